@@ -1,17 +1,24 @@
-"""The SMART3-S2 plant and controller: real-time factor, dynamics update, one control step.
+"""The SMART3-S2 closed loop, its physics step and its hybrid control step, in pin.rnea calls.
 
-Baselines measured in the same run: one bare ``pin.aba`` call (the Pinocchio floor of a
-physics step) and the paper's 1 ms control period (seed 004 sec VIII-A). Reported:
+Every cost is a ratio against ``pin.rnea`` (and ``pin.aba`` for the physics step) timed
+in the same run on the same model, so the figures carry across machines (they differ
+about 3x in speed). Times are medians over repeats of the thread's CPU time
+(``time.thread_time``): on an idle machine it equals the wall time, and on a loaded one
+it does not count the time the process waited for a core.
 
-- the simulator's real-time factor (simulated seconds per wall second), physics at
-  0.1 ms under a 1 ms controller, in free space and while sliding on an obstacle;
-- one physics step, as a multiple of ``pin.aba``;
-- one ``Robot`` dynamics update (``task_state`` + mass matrix + nonlinear effects), as a
-  multiple of ``pin.rnea``;
-- one full hybrid control step (estimation + replanner + law + inverse dynamics), with
-  and without a fresh force sample, as a fraction of the 1 ms period.
+Reported, on the README's library example (hybrid controller with PD laws, the tip
+sliding on the cylinder, sensors, logging, 1 ms control period), over its whole run:
 
-Times are medians of many repeats. Run ``python benchmarks/bench_arm.py [--quick]``.
+- one simulated millisecond of the closed loop, in the reference mode (0.1 ms physics)
+  and in the fast mode (1 ms physics; targets: <= 333 and <= 83 rnea), and the
+  real-time factor of each;
+- one hybrid control step, averaged over the run (target <= 60 rnea), itemised into its
+  parts (sensing, contact estimation on fresh force samples, replanning, position and
+  force feedback, inverse dynamics, the rest: projectors and diagnostics);
+- the loop's other parts per control period: physics, observation, truth, log row;
+- one physics step as a multiple of ``pin.aba``.
+
+Run ``python benchmarks/bench_arm.py [--quick]``.
 """
 
 from __future__ import annotations
@@ -20,15 +27,16 @@ import argparse
 import statistics
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from interact import load_robot, run
+import interact
 from interact.control import PD, ContactSettings, HybridForceMotionController
 from interact.estimation import TipDynamics
 from interact.planning import CubicPath, Replanner, TrapezoidalSpeed
-from interact.sim import Environment, Polygon, Simulator
+from interact.sim import FAST_PHYSICS_DT, REFERENCE_PHYSICS_DT, Disk, Environment, Simulator
 
 POINTS = (
     (0, 1.12, -0.52, 2.79),
@@ -36,99 +44,163 @@ POINTS = (
     (2 / 3, 1.32, -0.68, 2.79),
     (1, 1.40, -0.52, 2.79),
 )
-TIP = np.array([0.9, -1.4, 0.03, 0.25, 3.1e-4 + 0.25 * 0.037**2, 0.25 * 0.037])
+TIP = np.array([0.9, -1.4, 0.03, 0.25, 6.52e-4, 9.25e-3])
+_clock = time.thread_time
+PARTS = {
+    "sensing": ("acceleration.update_values", "task_map.values", "_tip_velocity"),
+    "contact_estimation": ("_update_contact",),
+    "replanning": ("_replan",),
+    "position_feedback": ("_position_feedback",),
+    "force_feedback": ("_force_feedback",),
+    "inverse_dynamics": ("inverse_dynamics.inverse_values", "inverse_dynamics.torque_values"),
+}
+
+
+def readme_loop(physics_dt: float) -> tuple[Simulator, HybridForceMotionController, float]:
+    """The README's library example: plant, controller and the run's duration (s)."""
+    plant = interact.load_robot("smart3s2")
+    nominal = plant.perturbed(mass_scale=0.1, friction_scale=0.9, seed=0)
+    path = CubicPath.through(POINTS)
+    speed = TrapezoidalSpeed(path.length(), cruise=0.06, ramp_time=0.5)
+    q0 = plant.solve_task_pose(path.pose(0.0), np.radians([138, -84, 105]))
+    environment = Environment((Disk([1.26, -0.98], 0.34),))
+    sim = Simulator(plant, environment, q0=q0, physics_dt=physics_dt)
+    controller = HybridForceMotionController(
+        nominal,
+        TipDynamics(TIP, np.zeros(3), 1.0),
+        Replanner(path, speed),
+        position_law=PD.critically_damped(40.0),
+        force_law=PD.critically_damped(40.0, size=1),
+        settings=ContactSettings(desired_force=20.0, friction_error_rate=40.0),
+    )
+    return sim, controller, speed.duration + 2.0
+
+
+def rnea_time(model: pin.Model) -> float:
+    """Median time of one ``pin.rnea`` (s)."""
+    data = model.createData()
+    q, v, a = pin.neutral(model), np.full(model.nv, 0.1), np.zeros(model.nv)
+    return median_time(lambda: pin.rnea(model, data, q, v, a), 7, 2000)
 
 
 def median_time(function: Callable[[], object], repeats: int, inner: int) -> float:
     """Median over ``repeats`` of the mean time of ``inner`` calls (s)."""
     samples = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = _clock()
         for _ in range(inner):
             function()
-        samples.append((time.perf_counter() - start) / inner)
+        samples.append((_clock() - start) / inner)
     return statistics.median(samples)
 
 
-def _setup(obstacle: bool):
-    robot = load_robot("smart3s2")
-    path = CubicPath.through(POINTS)
-    speed = TrapezoidalSpeed(path.length(), 0.06, 0.5)
-    q0 = robot.solve_task_pose(path.pose(0.0), np.radians([138.0, -84.0, 105.0]))
-    environment = (
-        Environment((Polygon.box([1.22, -0.69], 0.34, 0.10),)) if obstacle else Environment()
-    )
-    sim = Simulator(robot, environment, q0=q0)
-    controller = HybridForceMotionController(
-        robot.perturbed(mass_scale=0.1, seed=0),
-        TipDynamics(TIP, np.zeros(3), 1.0),
-        Replanner(path, speed),
-        PD.critically_damped(40.0),
-        PD.critically_damped(40.0, size=1),
-        ContactSettings(),
-    )
-    return robot, sim, controller
+class _Timed:
+    """Accumulates the time spent in the callables it wraps, by part."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    def wrap(self, owner: Any, attribute: str, part: str) -> None:
+        *path, name = attribute.split(".")
+        for step in path:
+            owner = getattr(owner, step)
+        inner = getattr(owner, name)
+        self.seconds.setdefault(part, 0.0)
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            start = _clock()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                self.seconds[part] += _clock() - start
+
+        setattr(owner, name, timed)
 
 
-def real_time_factor(obstacle: bool, duration: float, repeats: int) -> float:
-    """Simulated seconds per wall second of the closed loop over the whole ``2.5 + duration`` s.
-
-    With ``obstacle`` the tip meets the block at about 2.1 s and slides on it from then on.
-    """
-    factors = []
+def closed_loop(physics_dt: float, repeats: int) -> dict[str, float]:
+    """Seconds per simulated ms of the whole README run, and its parts per period."""
+    per_ms, parts = [], []
     for _ in range(repeats):
-        _, sim, controller = _setup(obstacle)
-        log = run(sim, controller, 2.5 + duration, record_truth=True)
-        wall = log.metadata["wall_time_s"]
-        factors.append((2.5 + duration) / wall)
-    return statistics.median(factors)
+        sim, controller, duration = readme_loop(physics_dt)
+        start = _clock()
+        log = interact.run(sim, controller, duration)
+        periods = len(log)
+        per_ms.append((_clock() - start) / periods)
+        timer = _Timed()
+        sim, controller, duration = readme_loop(physics_dt)
+        timer.wrap(controller, "step", "control_step")
+        timer.wrap(sim, "advance", "physics")
+        timer.wrap(sim, "observe", "observation")
+        timer.wrap(sim, "truth", "truth")
+        interact.run(sim, controller, duration)
+        parts.append({name: seconds / periods for name, seconds in timer.seconds.items()})
+    figures = {"per_ms": statistics.median(per_ms)}
+    for name in parts[0]:
+        figures[name] = statistics.median(p[name] for p in parts)
+    figures["log_row"] = figures["per_ms"] - sum(
+        figures[k] for k in ("control_step", "physics", "observation", "truth")
+    )
+    return figures
+
+
+def control_step_parts(repeats: int) -> dict[str, float]:
+    """The hybrid step's parts per control period over the fast-mode README run (s)."""
+    results = []
+    for _ in range(repeats):
+        sim, controller, duration = readme_loop(FAST_PHYSICS_DT)
+        timer = _Timed()
+        for part, attributes in PARTS.items():
+            for attribute in attributes:
+                timer.wrap(controller, attribute, part)
+        timer.wrap(controller, "step", "whole_step_instrumented")
+        log = interact.run(sim, controller, duration)
+        results.append({name: seconds / len(log) for name, seconds in timer.seconds.items()})
+    parts = {name: statistics.median(r[name] for r in results) for name in results[0]}
+    itemised = sum(parts[name] for name in PARTS)
+    parts["rest"] = parts.pop("whole_step_instrumented") - itemised
+    return parts
+
+
+def physics_step(physics_dt: float) -> float:
+    """Median time of one physics step in sliding contact (s)."""
+    sim, controller, _ = readme_loop(physics_dt)
+    interact.run(sim, controller, 3.0)  # the tip slides on the cylinder from ~2.4 s
+    return median_time(sim._physics_step, 7, 500)
 
 
 def main(argv: list[str] | None = None) -> dict[str, float]:
     """Print the table; return the figures."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
-    quick = parser.parse_args(argv).quick
-    repeats = 5 if quick else 15
-    robot, sim, controller = _setup(obstacle=True)
-    model, data = robot.model, robot.make_data()
-    q, v, tau = sim.q, np.full(3, 0.1), np.zeros(3)
-    aba = median_time(lambda: pin.aba(model, data, q, v, tau), repeats, 2000)
-    rnea = median_time(lambda: pin.rnea(model, data, q, v, tau), repeats, 2000)
-    physics = median_time(sim._physics_step, repeats, 500)
-
-    def dynamics_update() -> None:
-        robot.task_state(q, v)
-        robot.mass_matrix(q)
-        robot.nonlinear_effects(q, v)
-
-    update = median_time(dynamics_update, repeats, 500)
-    observation = sim.observe()
-    controller.reset(observation)
-    fresh = type(observation)(
-        observation.time, observation.signals, frozenset({"q", "dq", "wrench"})
-    )
-    stale = type(observation)(observation.time, observation.signals, frozenset({"q", "dq"}))
-    step_fresh = median_time(lambda: controller.step(0.0, fresh), repeats, 200)
-    step_stale = median_time(lambda: controller.step(0.0, stale), repeats, 200)
-    duration = 1.0 if quick else 3.0
-    figures = {
-        "pin_aba_us": 1e6 * aba,
-        "physics_step_us": 1e6 * physics,
-        "physics_step_over_aba": physics / aba,
+    repeats = 3 if parser.parse_args(argv).quick else 5
+    model = interact.load_robot("smart3s2").model
+    data = model.createData()
+    q, v, tau = pin.neutral(model), np.full(model.nv, 0.1), np.zeros(model.nv)
+    aba = median_time(lambda: pin.aba(model, data, q, v, tau), 7, 2000)
+    rnea = rnea_time(model)
+    fast = closed_loop(FAST_PHYSICS_DT, repeats)
+    reference = closed_loop(REFERENCE_PHYSICS_DT, repeats)
+    rnea = statistics.median([rnea, rnea_time(model)])  # before and after the loops
+    parts = control_step_parts(repeats)
+    figures: dict[str, float] = {
         "pin_rnea_us": 1e6 * rnea,
-        "robot_dynamics_update_us": 1e6 * update,
-        "robot_update_over_rnea": update / rnea,
-        "control_step_fresh_force_us": 1e6 * step_fresh,
-        "control_step_fresh_over_period": step_fresh / 1e-3,
-        "control_step_held_force_us": 1e6 * step_stale,
-        "control_step_held_over_period": step_stale / 1e-3,
-        "real_time_factor_free": real_time_factor(False, duration, 3 if quick else 5),
-        "real_time_factor_contact": real_time_factor(True, duration, 3 if quick else 5),
+        "pin_aba_us": 1e6 * aba,
+        "loop_ms_fast_rnea (target <= 83)": fast["per_ms"] / rnea,
+        "loop_ms_reference_rnea (target <= 333)": reference["per_ms"] / rnea,
+        "real_time_factor_fast": 1e-3 / fast["per_ms"],
+        "real_time_factor_reference": 1e-3 / reference["per_ms"],
+        "control_step_rnea (target <= 60)": fast["control_step"] / rnea,
     }
+    for name, seconds in parts.items():
+        figures[f"  control_step.{name}_rnea"] = seconds / rnea
+    for mode, loop in (("fast", fast), ("reference", reference)):
+        for name in ("physics", "observation", "truth", "log_row"):
+            figures[f"period_{mode}.{name}_rnea"] = loop[name] / rnea
+    figures["physics_step_reference_over_aba"] = physics_step(REFERENCE_PHYSICS_DT) / aba
+    figures["physics_step_fast_over_aba"] = physics_step(FAST_PHYSICS_DT) / aba
     width = max(len(name) for name in figures)
     for name, value in figures.items():
-        print(f"{name:<{width}}  {value:10.3f}")
+        print(f"{name:<{width}}  {value:10.2f}")
     return figures
 
 

@@ -6,13 +6,20 @@ prefixed by where they came from: ``obs.`` (what the controller saw), ``cmd.`` (
 commanded), ``ctrl.`` (its diagnostics), ``true.`` (the plant's truth). ``save`` writes
 one ``.npz`` file (arrays plus a JSON metadata string, loadable with
 ``allow_pickle=False``) atomically; ``to_csv`` flattens vectors into columns.
+
+Storage is columnar: each series is a preallocated ``float64`` array, grown in chunks
+(doubling), filled with NaN where a row did not carry the series. A group of signals
+that arrives as one :class:`~interact.signals.SignalRecord` (the arm's observation, the
+hybrid controller's diagnostics, the plant's truth) is stored as one block, its whole
+flat vector written in one operation; ``log[name]`` is then a view of the block's
+columns.
 """
 
 from __future__ import annotations
 
 import io
 import json
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -20,11 +27,42 @@ import numpy as np
 
 from interact._io import atomic_write_bytes, atomic_write_text
 from interact.errors import ConfigurationError, SignalError
+from interact.signals import SignalLayout, SignalRecord
 
 __all__ = ["Log", "peak", "rms", "settling_time"]
 
 _META_KEY = "__meta__"
 _TIME_KEY = "time"
+_FIRST_CAPACITY = 1024
+
+
+def _nan_array(rows: int, shape: tuple[int, ...]) -> np.ndarray:
+    return np.full((rows, *shape), np.nan)
+
+
+class _Block:
+    """The columns of one record layout under one prefix: a ``(capacity, size)`` array."""
+
+    def __init__(self, prefix: str, layout: SignalLayout, rows: int):
+        self.prefix = prefix
+        self.layout = layout
+        self.array = _nan_array(rows, (layout.size,))
+
+    @property
+    def names(self) -> list[str]:
+        """The prefixed series names."""
+        return [self.prefix + name for name in self.layout.names]
+
+    def grow(self, rows: int, used: int) -> None:
+        bigger = _nan_array(rows, (self.layout.size,))
+        bigger[:used] = self.array[:used]
+        self.array = bigger
+
+    def series(self, name: str, used: int) -> np.ndarray:
+        """Return the rows of prefixed series ``name``: a view, ``(used, *shape)``."""
+        entry = self.layout.entry(name[len(self.prefix) :])
+        columns = self.array[:used, entry.start : entry.stop]
+        return columns[:, 0] if not entry.shape else columns.reshape((used, *entry.shape))
 
 
 class Log:
@@ -36,53 +74,130 @@ class Log:
 
     def __init__(self, metadata: Mapping[str, Any] | None = None):
         self.metadata: dict[str, Any] = dict(metadata or {})
-        self._time: list[float] = []
-        self._rows: dict[str, list[Any]] = {}
-        self._arrays: dict[str, np.ndarray] = {}
+        self._used = 0
+        self._capacity = _FIRST_CAPACITY
+        self._time = np.full(self._capacity, np.nan)
+        self._columns: dict[str, np.ndarray] = {}  # name -> (capacity, *shape)
+        self._blocks: dict[tuple[str, int], _Block | None] = {}  # None: write per name
+        self._in_block: dict[str, _Block] = {}  # name -> its block
+
+    # --------------------------------------------------------------- writing
 
     def append(self, t: float, values: Mapping[str, Any]) -> None:
         """Record ``values`` (name -> number or array) at time ``t`` (s).
 
-        A series that first appears late is padded with NaN for the earlier samples, so
-        every series has one row per time stamp.
+        A series that first appears late is NaN for the earlier samples, and one that a
+        row leaves out is NaN in that row, so every series has one row per time stamp.
+
+        Raises:
+            ConfigurationError: A series changes shape.
         """
-        index = len(self._time)
-        self._time.append(float(t))
-        for name, value in values.items():
-            rows = self._rows.get(name)
-            if rows is None:
-                rows = self._rows[name] = [np.full(np.shape(value), np.nan)] * index
-            rows.append(value)
-        if len(values) != len(self._rows):  # some series missing from this row
-            for rows in self._rows.values():
-                if len(rows) <= index:
-                    rows.append(np.full(np.shape(rows[-1]), np.nan) if rows else np.nan)
-        if self._arrays:
-            self._arrays.clear()
+        self.append_groups(t, (("", values),))
+
+    def append_groups(self, t: float, groups: Sequence[tuple[str, Mapping[str, Any]]]) -> None:
+        """Record one row from several sources, each name prefixed (``"obs."``, ...).
+
+        A :class:`~interact.signals.SignalRecord` source is stored as one block; any
+        other mapping one series per name.
+        """
+        row = self._used
+        if row == self._capacity:
+            self._grow()
+        self._time[row] = t
+        for prefix, values in groups:
+            if isinstance(values, SignalRecord):
+                block = self._block(prefix, values.layout)
+                if block is not None:
+                    block.array[row] = values.vector
+                    continue
+            for name, value in values.items():
+                key = prefix + name if prefix else name
+                column = self._columns.get(key)
+                if column is None:
+                    column = self._new_series(key, value)
+                try:
+                    column[row] = value
+                except (ValueError, TypeError) as error:
+                    raise ConfigurationError(
+                        "series", key, f"changed shape: {np.shape(value)} after {column.shape[1:]}"
+                    ) from error
+        self._used = row + 1
+
+    def _block(self, prefix: str, layout: SignalLayout) -> _Block | None:
+        key = (prefix, id(layout))
+        if key in self._blocks:
+            return self._blocks[key]
+        block = _Block(prefix, layout, self._capacity)
+        if any(name in self for name in block.names):
+            # Some names are stored already (another layout, or loose values): write
+            # this layout's values one series at a time.
+            self._blocks[key] = None
+            return None
+        self._blocks[key] = block
+        for name in block.names:
+            self._in_block[name] = block
+        return block
+
+    def _new_series(self, name: str, value: Any) -> np.ndarray:
+        block = self._in_block.get(name)
+        if block is not None:
+            # A name of a block now arrives loose: the block becomes plain columns.
+            self._dissolve(block)
+            return self._columns[name]
+        column = self._columns[name] = _nan_array(self._capacity, np.shape(value))
+        return column
+
+    def _dissolve(self, block: _Block) -> None:
+        for name in block.names:
+            entry = block.layout.entry(name[len(block.prefix) :])
+            column = _nan_array(self._capacity, entry.shape)
+            column[: self._used] = block.series(name, self._used)
+            self._columns[name] = column
+            del self._in_block[name]
+        for key, candidate in self._blocks.items():
+            if candidate is block:
+                self._blocks[key] = None
+
+    def _grow(self) -> None:
+        used, rows = self._used, 2 * self._capacity
+        time = np.full(rows, np.nan)
+        time[:used] = self._time[:used]
+        self._time = time
+        for name, column in self._columns.items():
+            bigger = _nan_array(rows, column.shape[1:])
+            bigger[:used] = column[:used]
+            self._columns[name] = bigger
+        for block in self._blocks.values():
+            if block is not None:
+                block.grow(rows, used)
+        self._capacity = rows
+
+    # --------------------------------------------------------------- reading
 
     def __len__(self) -> int:
-        return len(self._time)
+        return self._used
 
     @property
     def time(self) -> np.ndarray:
         """Time stamps (s)."""
-        return np.asarray(self._time, dtype=float)
+        return self._time[: self._used]
 
     @property
     def names(self) -> list[str]:
         """Names of the recorded series."""
-        return sorted(self._rows)
+        return sorted({*self._columns, *self._in_block})
 
     def __contains__(self, name: object) -> bool:
-        return name in self._rows
+        return name in self._columns or name in self._in_block
 
     def __getitem__(self, name: str) -> np.ndarray:
-        if name not in self._rows:
-            raise SignalError(name, self._rows)
-        array = self._arrays.get(name)
-        if array is None:
-            array = self._arrays[name] = np.asarray(self._rows[name], dtype=float)
-        return array
+        column = self._columns.get(name)
+        if column is not None:
+            return column[: self._used]
+        block = self._in_block.get(name)
+        if block is None:
+            raise SignalError(name, self.names)
+        return block.series(name, self._used)
 
     def window(self, start: float, stop: float) -> np.ndarray:
         """Boolean mask of the samples with ``start <= t < stop``."""
@@ -96,7 +211,7 @@ class Log:
         path = Path(path)
         if path.suffix != ".npz":
             path = path.with_suffix(path.suffix + ".npz")
-        arrays = {name: self[name] for name in self._rows}
+        arrays = {name: self[name] for name in self.names}
         if _TIME_KEY in arrays or _META_KEY in arrays:
             raise ConfigurationError("series name", _TIME_KEY, "is reserved")
         buffer = io.BytesIO()
@@ -111,12 +226,12 @@ class Log:
         """Read a log written by :meth:`save` (no pickle involved)."""
         with np.load(Path(path), allow_pickle=False) as archive:
             log = cls(json.loads(str(archive[_META_KEY])))
-            log._time = archive[_TIME_KEY].tolist()
+            time = archive[_TIME_KEY]
+            log._used = log._capacity = len(time)
+            log._time = np.array(time, dtype=float)
             for name in archive.files:
                 if name not in (_TIME_KEY, _META_KEY):
-                    array = archive[name]
-                    log._rows[name] = list(array)
-                    log._arrays[name] = array
+                    log._columns[name] = np.array(archive[name], dtype=float)
         return log
 
     def to_csv(self, path: str | Path, names: Iterable[str] | None = None) -> Path:

@@ -14,8 +14,6 @@ import time as wallclock
 from collections.abc import Mapping
 from typing import Any, TextIO
 
-import numpy as np
-
 from interact.errors import ControllerError, check_positive
 from interact.log import Log
 from interact.types import Command, Controller, Plant
@@ -72,25 +70,26 @@ def run(
     observation = sim.observe()
     controller.reset(observation)
     report_every = max(1, steps // 100)
+    append, apply, advance, step = log.append_groups, sim.apply, sim.advance, controller.step
     for k in range(steps):
         t = sim.time
-        command = controller.step(t, observation)
+        command = step(t, observation)
         if not isinstance(command, Command):
             raise ControllerError(
                 f"{type(controller).__name__}.step returned {type(command).__name__}, "
                 "not a Command",
                 command,
             )
-        sim.apply(command)
-        row: dict[str, Any] = {f"obs.{name}": value for name, value in observation.signals.items()}
-        row["cmd.effort"] = np.asarray(command.effort, dtype=float)
-        for name, value in command.diagnostics.items():
-            row[f"ctrl.{name}"] = value
+        apply(command)
+        groups: list[tuple[str, Mapping[str, Any]]] = [
+            ("obs.", observation.signals),
+            ("cmd.", {"effort": command.effort}),
+            ("ctrl.", command.diagnostics),
+        ]
         if record_truth:
-            for name, value in sim.truth().items():
-                row[f"true.{name}"] = value
-        log.append(t, row)
-        sim.advance(control_period)
+            groups.append(("true.", sim.truth()))
+        append(t, groups)
+        advance(control_period)
         observation = sim.observe()
         if stream is not None and (k % report_every == 0 or k == steps - 1):
             _progress_bar(stream, (k + 1) / steps, started)

@@ -14,7 +14,9 @@ import importlib.resources
 import xml.etree.ElementTree as ElementTree
 from collections.abc import Sequence
 from dataclasses import dataclass
+from operator import mul
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -22,8 +24,10 @@ import pinocchio as pin
 from interact.errors import ModelError
 
 __all__ = [
+    "PlanarTaskMap",
     "Robot",
     "TaskState",
+    "TaskValues",
     "available_robots",
     "load_robot",
 ]
@@ -116,6 +120,7 @@ class Robot:
         self.package_dirs = tuple(Path(p) for p in package_dirs)
         self._data = model.createData()
         self._planar_error = _planar_error(model, name)
+        self._task_maps: dict[str, PlanarTaskMap] = {}
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, urdf={str(self.urdf_path)!r})"
@@ -269,18 +274,25 @@ class Robot:
         if self._planar_error is not None:
             raise ModelError(self._planar_error, self.name)
 
-    def _planar_pitch(self, rotation: np.ndarray, q: np.ndarray) -> float:
-        # The rotation about +y of a frame of a planar arm: read it from whichever
-        # local axis lies in the x-z plane, then make it continuous in q (the pitch is
-        # sum(q) plus the frame's constant offset), so that phi = q1 + q2 + q3 exactly
-        # and never jumps at +-pi.
-        if abs(rotation[1, 0]) < 0.5:
-            raw = np.arctan2(-rotation[2, 0], rotation[0, 0])
-        else:
-            raw = np.arctan2(rotation[0, 2], rotation[2, 2])
-        total = float(np.sum(q))
-        offset = (raw - total + np.pi) % (2.0 * np.pi) - np.pi
-        return total + float(offset)
+    def planar_task_map(self, frame: str = "tip", data: pin.Data | None = None) -> PlanarTaskMap:
+        """Return the planar task map of ``frame`` (eq 1-3) for a control loop.
+
+        Args:
+            frame: The frame whose task coordinates ``P = [x, y, phi]`` it computes.
+            data: The ``pin.Data`` it works in; a fresh one by default (each Data has
+                one owner: pass one only if nothing else uses it).
+
+        Raises:
+            ModelError: The robot is not a planar x-z arm, or has no such frame.
+        """
+        self._check_planar()
+        return PlanarTaskMap(self, frame, data)
+
+    def _task_map(self, frame: str) -> PlanarTaskMap:
+        task_map = self._task_maps.get(frame)
+        if task_map is None:
+            task_map = self._task_maps[frame] = self.planar_task_map(frame, self._data)
+        return task_map
 
     def task_pose(self, q: np.ndarray, frame: str = "tip") -> np.ndarray:
         """Return the paper's task coordinates ``P = C(q) = [x, y, phi]`` (seed 004 eq 1).
@@ -289,10 +301,9 @@ class Robot:
         about +y (rad), equal to ``q1 + q2 + q3`` for the SMART3-S2 (continuous, not
         wrapped to (-pi, pi]).
         """
-        self._check_planar()
-        placement = self.frame_placement(q, frame)
-        phi = self._planar_pitch(placement.rotation, q)
-        return np.array([placement.translation[0], placement.translation[2], phi])
+        task_map = self._task_map(frame)
+        q = self.check_configuration(q)
+        return np.array(task_map.pose_values(q))
 
     def task_state(self, q: np.ndarray, v: np.ndarray, frame: str = "tip") -> TaskState:
         """Pose, velocity, 3xN Jacobian and ``Jdot qdot`` of the planar task (eq 1-3).
@@ -300,19 +311,9 @@ class Robot:
         One pass of Pinocchio's kinematics; ``Jdot qdot`` is the classical acceleration
         of ``frame`` at zero joint acceleration (no finite differences).
         """
-        self._check_planar()
+        task_map = self._task_map(frame)
         q, v = self.check_configuration(q), self.check_velocity(v)
-        fid = self.frame_id(frame)
-        model, data = self.model, self._data
-        pin.forwardKinematics(model, data, q, v, np.zeros(self.nv))
-        pin.updateFramePlacement(model, data, fid)
-        pin.computeJointJacobians(model, data, q)
-        jacobian = pin.getFrameJacobian(model, data, fid, _LWA)[_PLANAR_ROWS]
-        bias = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[_PLANAR_ROWS]
-        placement = data.oMf[fid]
-        phi = self._planar_pitch(placement.rotation, q)
-        pose = np.array([placement.translation[0], placement.translation[2], phi])
-        return TaskState(pose=pose, velocity=jacobian @ v, jacobian=jacobian, jdot_qdot=bias)
+        return task_map.state(q, v)
 
     def task_jacobian(self, q: np.ndarray, frame: str = "tip") -> np.ndarray:
         """Return the 3xN planar Jacobian ``dP/dq`` of eq 1 (rows x, y, phi)."""
@@ -432,14 +433,106 @@ class Robot:
 
 
 def _planar_error(model: pin.Model, name: str) -> str | None:
-    """Why ``model`` is not a planar x-z arm (every joint revolute about +y), or None."""
+    """Why ``model`` is not a planar x-z arm (every joint revolute about world +y), or None."""
     for index, joint in enumerate(model.joints[1:], start=1):
         if joint.shortname() != "JointModelRY":
             return (
                 f"robot {name!r} is not a planar x-z arm: joint {model.names[index]!r} is "
                 f"{joint.shortname()}, not a revolute joint about +y"
             )
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    for index in range(1, model.njoints):
+        axis = data.oMi[index].rotation[:, 1]
+        if abs(float(axis[1]) - 1.0) > 1e-9:
+            return (
+                f"robot {name!r} is not a planar x-z arm: joint {model.names[index]!r} turns "
+                f"about world {np.round(axis, 6).tolist()}, not +y"
+            )
     return None
+
+
+def _planar_pitch(rotation: np.ndarray) -> float:
+    """Return the rotation about +y of a frame of a planar arm (rad, in (-pi, pi]).
+
+    Read from whichever local axis lies in the x-z plane.
+    """
+    if abs(rotation[1, 0]) < 0.5:
+        return float(np.arctan2(-rotation[2, 0], rotation[0, 0]))
+    return float(np.arctan2(rotation[0, 2], rotation[2, 2]))
+
+
+class PlanarTaskMap:
+    """The planar task map ``P = C(q) = [x, y, phi]`` of one frame (seed 004 eq 1-3).
+
+    For a planar x-z arm (every joint revolute about world +y): ``x``, ``y`` are the
+    frame's world x and z (m), ``phi = q1 + ... + qn + phi_0`` (rad) its rotation about
+    +y, continuous in ``q`` (``phi_0`` the frame's constant offset, read once). The
+    Jacobian ``J`` is rows (vx, vz, wy) of Pinocchio's LOCAL_WORLD_ALIGNED frame
+    Jacobian and ``Jdot qdot`` the frame's classical acceleration at zero joint
+    acceleration (eq 3). Nothing is validated here: a control loop calls it every
+    period with the arrays it was given (``Robot.task_state`` checks its inputs first).
+
+    Args:
+        robot: A planar arm (:meth:`Robot.planar_task_map` checks it).
+        frame: The frame.
+        data: The ``pin.Data`` to work in (a fresh one by default).
+    """
+
+    def __init__(self, robot: Robot, frame: str, data: pin.Data | None = None):
+        self.model = robot.model
+        self.data = data if data is not None else robot.make_data()
+        self.frame = frame
+        self.frame_id = robot.frame_id(frame)
+        self._zero = np.zeros(robot.nv)
+        q = robot.neutral()
+        pin.framesForwardKinematics(self.model, self.data, q)
+        self.pitch_offset = _planar_pitch(self.data.oMf[self.frame_id].rotation) - float(np.sum(q))
+
+    def pose_values(self, q: np.ndarray) -> tuple[float, float, float]:
+        """``P = [x, y, phi]`` (m, m, rad) at ``q``, as floats."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        x, _, z = self.data.oMf[self.frame_id].translation.tolist()
+        return x, z, sum(q.tolist()) + self.pitch_offset
+
+    def values(self, q: np.ndarray, v: np.ndarray) -> TaskValues:
+        """Pose, velocity, Jacobian rows and ``Jdot qdot`` at ``(q, v)``, as floats.
+
+        One forward pass with velocities (zero acceleration), the frame Jacobian and the
+        classical acceleration; ``Pdot = J qdot`` in floats.
+        """
+        model, data, fid = self.model, self.data, self.frame_id
+        pin.forwardKinematics(model, data, q, v, self._zero)
+        x, _, z = pin.updateFramePlacement(model, data, fid).translation.tolist()
+        jacobian = pin.computeFrameJacobian(model, data, q, fid, _LWA)[0::2].tolist()
+        bias = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[0::2].tolist()
+        rates = v.tolist()
+        velocity = (
+            sum(map(mul, jacobian[0], rates)),
+            sum(map(mul, jacobian[1], rates)),
+            sum(map(mul, jacobian[2], rates)),
+        )
+        pose = (x, z, sum(q.tolist()) + self.pitch_offset)
+        return TaskValues(pose, velocity, jacobian, bias)
+
+    def state(self, q: np.ndarray, v: np.ndarray) -> TaskState:
+        """:meth:`values` as a :class:`TaskState` of arrays."""
+        pose, velocity, jacobian, bias = self.values(q, v)
+        return TaskState(
+            pose=np.array(pose),
+            velocity=np.array(velocity),
+            jacobian=np.array(jacobian),
+            jdot_qdot=np.array(bias),
+        )
+
+
+class TaskValues(NamedTuple):
+    """:class:`TaskState` as floats: tuples, the Jacobian a tuple of its three rows."""
+
+    pose: tuple[float, float, float]
+    velocity: tuple[float, float, float]
+    jacobian: list[list[float]]
+    jdot_qdot: list[float]
 
 
 # ------------------------------------------------------------------ loading

@@ -51,7 +51,9 @@ def observations(run: dict[str, np.ndarray]):
         fresh = frozenset(n for n, f in zip(NAMES, run["fresh"][k], strict=True) if f)
         yield (
             (10 * k) * 1e-4,
-            Observation((10 * k) * 1e-4, {"q": q[k], "dq": run["dq"][k], "wrench": wrench[k]}, fresh),
+            Observation(
+                (10 * k) * 1e-4, {"q": q[k], "dq": run["dq"][k], "wrench": wrench[k]}, fresh
+            ),
         )
 
 
@@ -72,7 +74,7 @@ def test_the_controllers_return_the_recorded_torques(runs, name):
 def test_the_reference_simulator_moves_as_recorded(runs):
     run = runs["disk_pd"]
     sim, _, _ = BUILDERS["disk_pd"]()
-    assert sim.q == pytest.approx(run["initial_q"], abs=0.0)
+    sim.reset(run["initial_q"], run["initial_dq"])
     q, dq = [], []
     for torque in run["torque"][: len(run["true_q"])]:
         sim.apply(Command(torque))

@@ -12,11 +12,9 @@ from interact.estimation.tip_dynamics import (
     tip_regressor,
 )
 from interact.sim.arm import Simulator
-from interact.sim.contact import ContactForce
 
 # The plant's true tool (urdf/smart3s2.urdf): m, I about the sensor axis, m l_g.
 TRUE = np.array([0.0, 0.0, 0.0, 0.25, 3.1e-4 + 0.25 * 0.037**2, 0.25 * 0.037])
-NO_CONTACT = ContactForce(np.zeros(2), np.zeros(2), np.array([0.0, 1.0]), 0.0)
 
 
 def test_regressor_times_true_theta_is_pinocchio_newton_euler(smart, rng):
@@ -24,7 +22,8 @@ def test_regressor_times_true_theta_is_pinocchio_newton_euler(smart, rng):
     for _ in range(20):
         q = smart.random_configuration(rng)
         dq, ddq = rng.normal(size=3), 5.0 * rng.normal(size=3)
-        tool, _ = sim._sensor_wrenches(q, dq, ddq, NO_CONTACT)
+        sim._sample_true_wrenches(q, dq, ddq)  # no obstacle: the tool's load alone
+        tool = sim._true_tool_wrench
         assert tip_regressor(tip_motion(smart, q, dq, ddq)) @ TRUE == pytest.approx(tool, abs=1e-12)
 
 

@@ -46,18 +46,21 @@ sensor fault never reaches the torque. A non-finite torque is never returned.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from interact.control._small import inverse3, matvec3
 from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.control.laws import Law
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
 from interact.estimation.contact import ContactDetector, DirectionRate, contact_from_wrench
 from interact.estimation.differentiation import FilteredDerivative, InputObserver
-from interact.estimation.tip_dynamics import TipDynamics, tip_motion
-from interact.planning.replanner import Mode, Reference, Replanner
-from interact.robot import Robot, TaskState
+from interact.estimation.tip_dynamics import TipDynamics, TipMotionMap
+from interact.planning.replanner import Mode, ReferenceValues, Replanner
+from interact.robot import Robot, TaskValues
+from interact.signals import SignalLayout, SignalRecord
 from interact.types import Command, Observation
 
 __all__ = ["ContactSettings", "HybridForceMotionController"]
@@ -135,6 +138,16 @@ class HybridForceMotionController:
         sensor_frame: The force sensor's frame.
         law_space: ``"joint"`` (the laws act per joint, step 6) or ``"task"`` (per task
             coordinate x, y, phi).
+
+    Diagnostics (``Command.diagnostics``, a :class:`~interact.signals.SignalRecord`):
+    ``torque_demand`` (N m, before the limits), ``hybrid`` (0/1), ``mode`` (the index of
+    the replanner's :class:`~interact.planning.replanner.Mode`), ``reference`` and
+    ``pose`` (``P_r``, ``P``), ``position_error`` (``Sigma_p (P_r - P)``),
+    ``reference_offset`` (``P_r - P``), ``force_magnitude`` (``R``, N),
+    ``force_direction`` (``phi``, rad), ``direction_rate`` (rad/s), ``s`` (the path
+    parameter), ``damping`` (the inverse's ``lambda``), ``auxiliary_input`` (``y``),
+    ``joint_acceleration`` (eq 24), ``position_law_output``, ``slaved_joint`` (-1 when
+    none), ``force_error`` (``R_d - R``, N; NaN outside hybrid control).
     """
 
     def __init__(
@@ -162,10 +175,13 @@ class HybridForceMotionController:
         if law_space not in ("joint", "task"):
             raise ConfigurationError("law_space", law_space, "must be 'joint' or 'task'")
         self.law_space = law_space
-        robot.frame_id(frame)
-        robot.frame_id(sensor_frame)
+        if robot.nv != 3:
+            raise ConfigurationError(
+                "robot", robot.name, f"has {robot.nv} joints; the planar scheme needs 3"
+            )
+        self.task_map = robot.planar_task_map(frame)
+        self.tip_motion = TipMotionMap(robot, sensor_frame)
         self.inverse_dynamics = TaskInverseDynamics(robot)
-        self._motion_data = robot.make_data()
         s = self.settings
         self.detector = ContactDetector(s.r_low, s.r_high, s.samples)
         self.direction_rate = DirectionRate(s.force_period, s.direction_cutoff_hz)
@@ -176,6 +192,31 @@ class HybridForceMotionController:
             else InputObserver(period, 2.0 * math.pi * s.rate_observer_hz, 2)
         )
         self.torque_limits = robot.torque_limits
+        self._limits = self.torque_limits.tolist()
+        self._position_step = _law_step(position_law)
+        self._force_step = _law_step(force_law)
+        self._project_diagonal = getattr(position_law, "project_diagonal", None)
+        self.diagnostics_layout = SignalLayout(
+            [
+                ("torque_demand", robot.nv),
+                ("hybrid", ()),
+                ("mode", ()),
+                ("reference", 3),
+                ("pose", 3),
+                ("position_error", 3),
+                ("reference_offset", 3),
+                ("force_magnitude", ()),
+                ("force_direction", ()),
+                ("direction_rate", ()),
+                ("s", ()),
+                ("damping", ()),
+                ("auxiliary_input", 3),
+                ("joint_acceleration", robot.nv),
+                ("position_law_output", 3),
+                ("slaved_joint", ()),
+                ("force_error", ()),
+            ]
+        )
 
     def reset(self, observation: Observation) -> None:
         """Start the a-priori path from the beginning; clear estimators and laws."""
@@ -187,14 +228,14 @@ class HybridForceMotionController:
         self._direction_measured = False
         self.acceleration.reset(observation["dq"])
         if self.tip_velocity is not None:
-            task = self.robot.task_state(observation["q"], observation["dq"], self.frame)
-            self.tip_velocity.reset(task.pose[:2], task.velocity[:2])
-        self._commanded = np.zeros(2)
+            task = self.task_map.values(observation["q"], observation["dq"])
+            self.tip_velocity.reset(np.array(task.pose[:2]), np.array(task.velocity[:2]))
+        self._commanded = [0.0, 0.0]
         self.magnitude = 0.0
         self.direction = math.pi
         self._bad_samples = 0
         self._was_hybrid = False
-        self._feedback = np.zeros(3)
+        self._feedback = [0.0, 0.0, 0.0]
         self._force_output = 0.0
         self._slaved = -1
         self.faults = 0
@@ -202,23 +243,18 @@ class HybridForceMotionController:
     # ---------------------------------------------------------------- sensing
 
     def _update_contact(
-        self,
-        observation: Observation,
-        q: np.ndarray,
-        dq: np.ndarray,
-        ddq: np.ndarray,
-        tip_angle: float,
+        self, wrench: list[float], q: np.ndarray, dq: np.ndarray, ddq: list[float], tip_angle: float
     ) -> None:
-        wrench = observation["wrench"]
-        if not np.all(np.isfinite(wrench)):
+        """Step 2 on a fresh force sample: eq 6, eq 8-9, the flag, the direction's rate."""
+        if not all(map(math.isfinite, wrench)):
             self.faults += 1
             self._bad_samples += 1
             if self._bad_samples >= self.settings.max_bad_samples:
                 self.detector.reset(in_contact=False)
             return
         self._bad_samples = 0
-        motion = tip_motion(self.robot, q, dq, ddq, self.sensor_frame, self._motion_data)
-        compensated = self.tip.compensate(wrench, motion)  # eq 6
+        motion = self.tip_motion.values(q, dq, np.array(ddq))
+        compensated = self.tip.compensate_values(wrench, *motion)  # eq 6
         estimate = contact_from_wrench(compensated[:2], compensated[2], self.settings.tip_length)
         self.magnitude = estimate.magnitude
         in_contact = self.detector.update(estimate.magnitude)
@@ -240,161 +276,198 @@ class HybridForceMotionController:
     def step(self, t: float, observation: Observation) -> Command:
         """Return the torques for one control period (see the module docstring)."""
         q, dq = observation["q"], observation["dq"]
-        ddq = self.acceleration.update(dq)
-        task = self.robot.task_state(q, dq, self.frame)
-        tip_velocity = task.velocity[:2]
-        if self.tip_velocity is not None:
-            # Step 5: Pdot for chi_2, from last period's commanded acceleration and P now.
-            tip_velocity = self.tip_velocity.update(task.pose[:2], self._commanded)
-        if observation.is_fresh("wrench"):
-            self._update_contact(observation, q, dq, ddq, float(task.pose[2]))
-        in_contact = self.detector.in_contact
-        rate = self.direction_rate.rate if in_contact and self._direction_measured else 0.0
-        reference = self.replanner.update(t, task.pose, in_contact, self.direction, rate)
+        ddq = self.acceleration.update_values(dq.tolist())
+        task = self.task_map.values(q, dq)  # step 1
+        chi_rate_velocity = self._tip_velocity(task)
+        fresh = "wrench" in observation.fresh
+        if fresh:
+            self._update_contact(observation["wrench"].tolist(), q, dq, ddq, task.pose[2])
+        reference, rate = self._replan(t, task)  # step 3
         hybrid = reference.mode.hybrid
         switched = hybrid != self._was_hybrid
         self._was_hybrid = hybrid
-
-        push = np.array([math.sin(self.direction), math.cos(self.direction)])
-        tangent = np.array([math.cos(self.direction), -math.sin(self.direction)])  # eq 26: r
-        sigma_p = np.eye(3)
-        if hybrid:
-            sigma_p[:2, :2] = np.outer(tangent, tangent)  # eq 26: Sigma_p = r r^T
-        inverse = self.inverse_dynamics.inverse_map(task)
+        push = (math.sin(self.direction), math.cos(self.direction))
+        tangent = (push[1], -push[0])  # eq 26: r = [cos phi, -sin phi]
+        project = _projector(tangent) if hybrid else _identity
+        inverse, damping = self.inverse_dynamics.inverse_values(task.jacobian)
         if switched and hybrid:
             # Bumpless transfer: the force loop starts from the normal part of the
             # feedback the position loop was giving, so y and the torque stay continuous.
-            self.force_law.reset(np.array([push @ self._feedback[:2]]))
-
-        offset = reference.pose - task.pose
-        y, law_output = self._position_feedback(
-            task, reference, offset, sigma_p, push, tangent, inverse[0], hybrid, switched
+            self.force_law.reset(
+                np.array([push[0] * self._feedback[0] + push[1] * self._feedback[1]])
+            )
+        (rx, ry, rphi), (px, py, pphi) = reference.pose, task.pose
+        offset = [rx - px, ry - py, rphi - pphi]
+        feedback, law_output = self._position_feedback(
+            task, reference, offset, project, push, tangent, inverse, hybrid, switched
         )
-        feedback = y.copy()
-        y += sigma_p @ reference.acceleration  # eq 28: tangential feed-forward
+        ax, ay, aphi = project(reference.acceleration)
+        y = [feedback[0] + ax, feedback[1] + ay, feedback[2] + aphi]  # eq 28
         desired_force = None
-        diagnostics: dict[str, float | np.ndarray] = {}
+        force_error = math.nan
         if hybrid:
-            desired_force = self.settings.desired_force * push  # f_cd = R_d [sin, cos]
-            y_c2 = self._force_feedback(observation, tip_velocity, push, switched)
-            y[:2] += y_c2 * push  # eq 27 / 39: y_f = (I - Sigma_p) y_c2
-            feedback[:2] += y_c2 * push
+            desired = self.settings.desired_force
+            desired_force = (desired * push[0], desired * push[1])  # f_cd = R_d [sin, cos]
+            y_c2 = self._force_feedback(chi_rate_velocity, push, fresh or switched)
+            feedback[0] += y_c2 * push[0]  # eq 27 / 39: y_f = (I - Sigma_p) y_c2
+            feedback[1] += y_c2 * push[1]
+            y[0] += y_c2 * push[0]
+            y[1] += y_c2 * push[1]
             # eq 28, normal feed-forward: sliding at speed r . Pdot_r while the normal
             # turns at phidot bends the velocity by -phidot (r . Pdot_r) along push.
-            tangential_speed = float(tangent @ reference.velocity[:2])
-            y[:2] -= self.direction_rate.rate * tangential_speed * push
-            diagnostics["force_error"] = self.settings.desired_force - self.magnitude
+            tangential_speed = (
+                tangent[0] * reference.velocity[0] + tangent[1] * reference.velocity[1]
+            )
+            bend = self.direction_rate.rate * tangential_speed
+            y[0] -= bend * push[0]
+            y[1] -= bend * push[1]
+            force_error = desired - self.magnitude
         self._feedback = feedback
-        self._commanded = y[:2].copy()
-
+        self._commanded = [y[0], y[1]]
         # The velocity the controller asks for (the Coulomb term's sign, eq 23).
-        wanted_velocity = sigma_p @ (
-            reference.velocity + self.settings.friction_error_rate * offset
-        )
-        result = self.inverse_dynamics(q, dq, task, y, desired_force, wanted_velocity, inverse)
-        demand = result.torque
-        if not np.all(np.isfinite(demand)):
+        k = self.settings.friction_error_rate
+        (vx, vy, vphi), (ex, ey, ephi) = reference.velocity, offset
+        wanted = matvec3(inverse, project([vx + k * ex, vy + k * ey, vphi + k * ephi]))
+        demand, joint_acceleration = self.inverse_dynamics.torque_values(
+            q, dq, task, y, inverse, desired_force, wanted
+        )  # step 7
+        if not all(map(math.isfinite, demand)):
             self.faults += 1
-            demand = self.robot.gravity(q)
-        torque = np.clip(demand, -self.torque_limits, self.torque_limits)
-        diagnostics.update(
-            {
-                "torque_demand": demand,
-                "hybrid": float(hybrid),
-                "mode": _MODE_INDEX[reference.mode],
-                "reference": reference.pose,
-                "pose": task.pose,
-                "position_error": sigma_p @ offset,
-                "reference_offset": offset,
-                "force_magnitude": self.magnitude,
-                "force_direction": self.direction,
-                "direction_rate": rate,
-                "s": reference.s,
-                "damping": result.damping,
-                "auxiliary_input": y,
-                "joint_acceleration": result.joint_acceleration,
-                "position_law_output": law_output,
-                "slaved_joint": float(self._slaved),
-            }
+            demand = self.robot.gravity(q).tolist()
+        (d1, d2, d3), (l1, l2, l3) = demand, self._limits
+        torque = [min(max(d1, -l1), l1), min(max(d2, -l2), l2), min(max(d3, -l3), l3)]
+        diagnostics = [
+            *demand,
+            float(hybrid),
+            _MODE_INDEX[reference.mode],
+            *reference.pose,
+            *task.pose,
+            *project(offset),
+            *offset,
+            self.magnitude,
+            self.direction,
+            rate,
+            reference.s,
+            damping,
+            *y,
+            *joint_acceleration,
+            *law_output,
+            float(self._slaved),
+            force_error,
+        ]
+        return Command(
+            np.array(torque), SignalRecord(self.diagnostics_layout, np.array(diagnostics))
         )
-        return Command(torque, diagnostics)
+
+    def _tip_velocity(self, task: TaskValues) -> list[float]:
+        """Step 5: ``Pdot`` for chi_2, from last period's commanded acceleration and P now."""
+        if self.tip_velocity is None:
+            return [task.velocity[0], task.velocity[1]]
+        return self.tip_velocity.update_values([task.pose[0], task.pose[1]], self._commanded)
+
+    def _replan(self, t: float, task: TaskValues) -> tuple[ReferenceValues, float]:
+        """Step 3: the reference and the direction rate the replanner was given."""
+        in_contact = self.detector.in_contact
+        rate = self.direction_rate.rate if in_contact and self._direction_measured else 0.0
+        return self.replanner.update_values(t, task.pose, in_contact, self.direction, rate), rate
 
     def _position_feedback(
         self,
-        task: TaskState,
-        reference: Reference,
-        offset: np.ndarray,
-        sigma_p: np.ndarray,
-        push: np.ndarray,
-        tangent: np.ndarray,
-        inverse_jacobian: np.ndarray,
+        task: TaskValues,
+        reference: ReferenceValues,
+        offset: list[float],
+        project: Callable[[Sequence[float]], list[float]],
+        push: tuple[float, float],
+        tangent: tuple[float, float],
+        inverse_jacobian: list[list[float]],
         hybrid: bool,
         switched: bool,
-    ) -> tuple[np.ndarray, np.ndarray]:
+    ) -> tuple[list[float], list[float]]:
         """``y_p = Sigma_p C1(e_p)`` (eq 18, 27, 31, 37), ``e_p`` from ``offset = P_r - P``.
 
         Returns it with C1's output in the law's coordinates.
         """
-        position_error = sigma_p @ offset
-        position_rate = sigma_p @ (reference.velocity - task.velocity)
+        position_error = project(offset)
+        (rx, ry, rphi), (vx, vy, vphi) = reference.velocity, task.velocity
+        position_rate = project([rx - vx, ry - vy, rphi - vphi])
         if hybrid:
             # d/dt (Sigma_p e) = Sigma_p edot + Sigma_p_dot e (the terms of eq 29): with
             # r_dot = -phidot u, Sigma_p_dot = -phidot (u r^T + r u^T). On a curved
             # surface the reference's large normal offset makes the second term matter;
             # without it the error fed to C1 and its rate disagree.
             turning = self.direction_rate.rate
-            position_rate[:2] -= turning * (
-                push * (tangent @ offset[:2]) + tangent * (push @ offset[:2])
-            )
-        to_law, to_task, selection, slaved = self._law_coordinates(
-            task, sigma_p, push, inverse_jacobian, hybrid
+            along = tangent[0] * offset[0] + tangent[1] * offset[1]
+            across = push[0] * offset[0] + push[1] * offset[1]
+            position_rate[0] -= turning * (push[0] * along + tangent[0] * across)
+            position_rate[1] -= turning * (push[1] * along + tangent[1] * across)
+        to_law, to_task, slaved = self._law_coordinates(
+            task, project, push, inverse_jacobian, hybrid
         )
+        keep = [j != slaved for j in range(3)]
         if switched and not hybrid:
             # Bumpless transfer back to position control: start from the last feedback.
-            self.position_law.reset(to_law @ self._feedback)
+            self.position_law.reset(np.array(matvec3(to_law, self._feedback)))
         if slaved >= 0 and (switched or slaved != self._slaved):
             # New law coordinates: restart the position law from the feedback it gave
             # (expressed in them), with a fresh extremum memory.
-            self.position_law.reset(selection @ to_law @ self._feedback)
+            start = [
+                v if kept else 0.0
+                for v, kept in zip(matvec3(to_law, self._feedback), keep, strict=True)
+            ]
+            self.position_law.reset(np.array(start))
         self._slaved = slaved
-        self.position_law.project(selection)
-        law_error, law_rate = to_law @ position_error, to_law @ position_rate
+        self._project_law(hybrid, keep, project)
+        law_error, law_rate = matvec3(to_law, position_error), matvec3(to_law, position_rate)
         if slaved >= 0:
             # u . (Sigma_p_dot e) is not a position error: keep the normal channel silent.
-            law_error, law_rate = selection @ law_error, selection @ law_rate
-        law_output = self.position_law(law_error, law_rate)
-        return sigma_p @ (to_task @ law_output), law_output
+            law_error[slaved] = law_rate[slaved] = 0.0
+        law_output = self._position_step(law_error, law_rate)
+        return project(matvec3(to_task, law_output)), law_output
+
+    def _project_law(
+        self, hybrid: bool, keep: list[bool], project: Callable[[Sequence[float]], list[float]]
+    ) -> None:
+        """Eq 37/39: the law keeps only the output state in the coordinates it controls."""
+        if self.law_space == "task":
+            if hybrid:
+                rows = [project([1.0 if i == j else 0.0 for i in range(3)]) for j in range(3)]
+                self.position_law.project(np.array(rows).T)
+        elif all(keep):
+            return  # the identity keeps everything
+        elif self._project_diagonal is not None:
+            self._project_diagonal(keep)
+        else:
+            self.position_law.project(np.diag(np.array(keep, dtype=float)))
 
     def _law_coordinates(
         self,
-        task: TaskState,
-        sigma_p: np.ndarray,
-        push: np.ndarray,
-        inverse_jacobian: np.ndarray,
+        task: TaskValues,
+        project: Callable[[Sequence[float]], list[float]],
+        push: tuple[float, float],
+        inverse_jacobian: list[list[float]],
         hybrid: bool,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-        """Return the maps task -> law coordinates and back, the selection, the slaved joint.
+    ) -> tuple[list[list[float]], list[list[float]], int]:
+        """Return the maps task -> law coordinates and back, and the slaved joint.
 
         Per joint (step 6): ``J^-1`` and ``J`` in free space; in contact the joint that
         moves the tip most along the normal follows the constraint and its row becomes
-        the normal coordinate, so that ``Sigma_p`` is a plain selection. Per task
-        coordinate: identities.
+        the normal coordinate, so that ``Sigma_p`` is a plain selection (every channel
+        but the slaved one's). Per task coordinate: identities.
         """
         if self.law_space != "joint":
-            identity = np.eye(3)
-            return identity, identity, sigma_p, -1
+            return _IDENTITY, _IDENTITY, -1
         if not hybrid:
-            return inverse_jacobian, task.jacobian, np.eye(3), -1
-        normal = np.array([push[0], push[1], 0.0])
-        slaved = int(np.argmax(np.abs(task.jacobian.T @ normal)))
-        to_law = inverse_jacobian @ sigma_p
-        to_law[slaved] = normal
-        selection = np.eye(3)
-        selection[slaved, slaved] = 0.0
-        return to_law, np.linalg.inv(to_law), selection, slaved
+            return inverse_jacobian, [list(row) for row in task.jacobian], -1
+        jx, jy = task.jacobian[0], task.jacobian[1]
+        reach = [abs(jx[j] * push[0] + jy[j] * push[1]) for j in range(3)]
+        slaved = reach.index(max(reach))
+        # Rows of J^-1 Sigma_p: Sigma_p is symmetric, so row i is Sigma_p (J^-1)_i.
+        to_law = [project(row) for row in inverse_jacobian]
+        to_law[slaved] = [push[0], push[1], 0.0]
+        return to_law, inverse3(to_law), slaved
 
     def _force_feedback(
-        self, observation: Observation, velocity: np.ndarray, push: np.ndarray, switched: bool
+        self, velocity: list[float], push: tuple[float, float], update: bool
     ) -> float:
         """``y_c2`` along the normal (eq 38-39), on the virtual spring's deflection error.
 
@@ -402,12 +475,40 @@ class HybridForceMotionController:
         observer's, see ``ContactSettings.rate_observer_hz``); C2 runs at the force
         sample rate (its input is only new every 2 ms) and its output is held between.
         """
-        if observation.is_fresh("wrench") or switched:
+        if update:
             deflection_error = (
                 self.settings.desired_force - self.magnitude
             ) / self.settings.spring_stiffness
-            deflection_rate = -float(push @ velocity[:2])
-            self._force_output = float(
-                self.force_law(np.array([deflection_error]), np.array([deflection_rate]))[0]
-            )
+            deflection_rate = -(push[0] * velocity[0] + push[1] * velocity[1])
+            self._force_output = float(self._force_step([deflection_error], [deflection_rate])[0])
         return self._force_output
+
+
+_IDENTITY = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+
+
+def _identity(vector: Sequence[float]) -> list[float]:
+    return list(vector)
+
+
+def _projector(tangent: tuple[float, float]) -> Callable[[Sequence[float]], list[float]]:
+    """``v -> Sigma_p v`` with ``Sigma_p = r r^T`` on the position part (eq 26), 1 on phi."""
+    tx, ty = tangent
+    xx, xy, yy = tx * tx, tx * ty, ty * ty
+
+    def project(vector: Sequence[float]) -> list[float]:
+        return [xx * vector[0] + xy * vector[1], xy * vector[0] + yy * vector[1], vector[2]]
+
+    return project
+
+
+def _law_step(law: Law) -> Callable[[list[float], list[float]], list[float]]:
+    """Return the law's step on lists of floats: its ``step_values``, or its call on arrays."""
+    step_values = getattr(law, "step_values", None)
+    if step_values is not None:
+        return step_values
+
+    def step(error: list[float], error_rate: list[float]) -> list[float]:
+        return np.asarray(law(np.array(error), np.array(error_rate)), dtype=float).tolist()
+
+    return step

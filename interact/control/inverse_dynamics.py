@@ -18,13 +18,23 @@ falls below ``singular_threshold`` (Nakamura & Hanafusa 1986), reported in the r
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
+from interact.control._small import (
+    inverse3,
+    inverse_and_det3,
+    matmul3,
+    matvec3,
+    singular_value_floor3,
+    smallest_singular_value3,
+)
 from interact.errors import check_positive
-from interact.robot import Robot, TaskState
+from interact.robot import Robot, TaskState, TaskValues
 
 __all__ = ["InverseDynamicsResult", "TaskInverseDynamics"]
 
@@ -75,16 +85,38 @@ class TaskInverseDynamics:
         self.friction_velocity = check_positive("friction_velocity", friction_velocity)
         self.viscous = robot.viscous_friction
         self.coulomb = robot.coulomb_friction
+        self._friction = list(zip(self.coulomb.tolist(), self.viscous.tolist(), strict=True))
 
     def inverse_map(self, task: TaskState) -> tuple[np.ndarray, float]:
         """``J^-1`` at ``task`` (damped least squares near singularities) and its ``lambda``."""
-        jacobian = task.jacobian
-        sigma_min = float(np.linalg.svd(jacobian, compute_uv=False)[-1])
-        if sigma_min >= self.singular_threshold:
-            return np.linalg.inv(jacobian), 0.0
-        damping = self.max_damping * (1.0 - (sigma_min / self.singular_threshold) ** 2)
-        jjt = jacobian @ jacobian.T + damping**2 * np.eye(len(jacobian))
-        return jacobian.T @ np.linalg.inv(jjt), damping
+        inverse, damping = self.inverse_values(task.jacobian.tolist())
+        return np.array(inverse), damping
+
+    def inverse_values(
+        self, jacobian: Sequence[Sequence[float]]
+    ) -> tuple[list[list[float]], float]:
+        """:meth:`inverse_map` of the 3x3 ``J`` given as rows of floats (closed forms).
+
+        The smallest singular value is computed only when the cheap floor
+        ``2 |det J| / ||J||_F^2`` (a lower bound of it) is below the threshold.
+        """
+        threshold = self.singular_threshold
+        try:
+            inverse, det = inverse_and_det3(jacobian)
+        except ZeroDivisionError:
+            inverse, det = [], 0.0
+        if singular_value_floor3(jacobian, det) >= threshold:
+            return inverse, 0.0
+        sigma_min = smallest_singular_value3(jacobian)
+        if sigma_min >= threshold:
+            return inverse, 0.0
+        damping = self.max_damping * (1.0 - (sigma_min / threshold) ** 2)
+        # J^T (J J^T + lambda^2 I)^-1
+        transpose = [[jacobian[k][i] for k in range(3)] for i in range(3)]
+        jjt = matmul3(jacobian, transpose)
+        for i in range(3):
+            jjt[i][i] += damping * damping
+        return matmul3(transpose, inverse3(jjt)), damping
 
     def joint_acceleration(self, task: TaskState, y: np.ndarray) -> tuple[np.ndarray, float]:
         """Eq 24: ``qddot = J^-1 (y - Jdot qdot)``, damped near singularities."""
@@ -114,15 +146,65 @@ class TaskInverseDynamics:
                 rad/s); the Coulomb term's sign follows ``J^-1`` of it. None: measured.
             inverse: ``inverse_map(task)`` if the caller has it already (saves an SVD).
         """
-        inverse_jacobian, damping = inverse if inverse is not None else self.inverse_map(task)
-        ddq = inverse_jacobian @ (y - task.jdot_qdot)  # eq 24
-        torque = pin.rnea(self.robot.model, self.data, q, dq, ddq).copy()
-        friction_velocity = dq
-        if reference_velocity is not None:
-            friction_velocity = inverse_jacobian @ reference_velocity
-        torque += self.coulomb * np.tanh(friction_velocity / self.friction_velocity)
-        torque += self.viscous * dq
+        inverse_jacobian, damping = (
+            (inverse[0].tolist(), inverse[1])
+            if inverse is not None
+            else self.inverse_values(task.jacobian.tolist())
+        )
+        task_values = TaskValues(
+            tuple(task.pose.tolist()),
+            tuple(task.velocity.tolist()),
+            task.jacobian.tolist(),
+            task.jdot_qdot.tolist(),
+        )
+        wanted = (
+            None
+            if reference_velocity is None
+            else matvec3(inverse_jacobian, np.asarray(reference_velocity, dtype=float).tolist())
+        )
+        force = (
+            None if contact_force is None else (float(contact_force[0]), float(contact_force[1]))
+        )
+        torque, ddq = self.torque_values(
+            q, dq, task_values, np.asarray(y, dtype=float).tolist(), inverse_jacobian, force, wanted
+        )
+        return InverseDynamicsResult(np.array(torque), np.array(ddq), damping)
+
+    def torque_values(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        task: TaskValues,
+        y: Sequence[float],
+        inverse_jacobian: Sequence[Sequence[float]],
+        contact_force: tuple[float, float] | None = None,
+        friction_velocity: Sequence[float] | None = None,
+    ) -> tuple[list[float], list[float]]:
+        """Eq 23-24 on floats: the torque (N m) and ``qddot`` (rad/s^2) as lists.
+
+        Args:
+            q: Measured joint positions (rad), an array (Pinocchio's input).
+            dq: Measured joint velocities (rad/s), an array.
+            task: The nominal task values at (q, dq).
+            y: The auxiliary input ``y``.
+            inverse_jacobian: ``J^-1`` (or its damped form) as rows.
+            contact_force: ``f_cd`` ``(Fx, Fy)`` (N), or None when ``p = 0``.
+            friction_velocity: The joint velocity the Coulomb term's sign follows
+                (``J^-1 Pdot_ref``); None: the measured ``dq``.
+        """
+        bias = task.jdot_qdot
+        ddq = matvec3(inverse_jacobian, [y[0] - bias[0], y[1] - bias[1], y[2] - bias[2]])  # eq 24
+        torque = pin.rnea(self.robot.model, self.data, q, dq, np.array(ddq)).tolist()
+        rates = dq.tolist()
+        signs = rates if friction_velocity is None else friction_velocity
+        v_s = self.friction_velocity
+        for i, (coulomb, viscous) in enumerate(self._friction):
+            torque[i] += coulomb * math.tanh(signs[i] / v_s)
+            torque[i] += viscous * rates[i]
         if contact_force is not None:
             # p J^T f_cd: the feed-forward of the force the tip exerts on the obstacle.
-            torque += task.jacobian[:2].T @ contact_force
-        return InverseDynamicsResult(torque, ddq, damping)
+            fx, fy = contact_force
+            jx, jy = task.jacobian[0], task.jacobian[1]
+            for i in range(len(torque)):
+                torque[i] += jx[i] * fx + jy[i] * fy
+        return torque, ddq

@@ -16,6 +16,7 @@ contact; the gripper modules reuse them.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Protocol
 
 import numpy as np
@@ -23,6 +24,8 @@ import numpy as np
 from interact.errors import ConfigurationError, check_positive
 
 __all__ = ["FirstOrderSlidingMode", "Law", "PD", "SuboptimalSlidingMode"]
+
+Values = Sequence[float] | np.ndarray
 
 
 def _gains(name: str, value: np.ndarray | float, size: int, positive: bool) -> np.ndarray:
@@ -32,11 +35,24 @@ def _gains(name: str, value: np.ndarray | float, size: int, positive: bool) -> n
         raise ConfigurationError(
             name, array.tolist(), "must be finite and " + ("> 0" if positive else ">= 0")
         )
+    array.flags.writeable = False  # the laws keep float copies for their hot path
     return array
 
 
+def _floats(values: Values) -> list[float]:
+    return values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
+
+
+def _sign(value: float) -> float:
+    return 1.0 if value > 0.0 else (-1.0 if value < 0.0 else 0.0)
+
+
 class Law(Protocol):
-    """An error-feedback law: ``y = law(x1, x2)``, called once per control period."""
+    """An error-feedback law: ``y = law(x1, x2)``, called once per control period.
+
+    A law may also offer ``step_values(error, error_rate) -> list[float]``, the same
+    step on lists of floats (what the hybrid controller calls; the shipped laws do).
+    """
 
     def reset(self, output: np.ndarray | None = None) -> None:
         """Forget internal state; start an integrated output at ``output``.
@@ -66,6 +82,7 @@ class PD:
     def __init__(self, kp: np.ndarray | float, kd: np.ndarray | float, size: int = 3):
         self.kp = _gains("kp", kp, size, positive=True)
         self.kd = _gains("kd", kd, size, positive=False)
+        self._gains = list(zip(self.kp.tolist(), self.kd.tolist(), strict=True))
 
     @classmethod
     def critically_damped(cls, bandwidth: float, size: int = 3) -> PD:
@@ -79,9 +96,18 @@ class PD:
     def project(self, selection: np.ndarray) -> None:
         """Stateless: nothing to project."""
 
-    def __call__(self, error: np.ndarray, error_rate: np.ndarray) -> np.ndarray:
+    def project_diagonal(self, keep: Sequence[bool]) -> None:
+        """Stateless: nothing to project."""
+
+    def __call__(self, error: Values, error_rate: Values) -> np.ndarray:
         """Eq 32."""
-        return self.kp * error + self.kd * error_rate
+        return np.array(self.step_values(_floats(error), _floats(error_rate)))
+
+    def step_values(self, error: list[float], error_rate: list[float]) -> list[float]:
+        """Eq 32 on lists of floats."""
+        return [
+            kp * e + kd * r for (kp, kd), e, r in zip(self._gains, error, error_rate, strict=True)
+        ]
 
 
 class FirstOrderSlidingMode:
@@ -107,6 +133,14 @@ class FirstOrderSlidingMode:
         self.beta = _gains("beta", beta, size, positive=True)
         self.amplitude = _gains("amplitude", amplitude, size, positive=True)
         self.boundary_layer = _gains("boundary_layer", boundary_layer, size, positive=False)
+        self._gains = list(
+            zip(
+                self.beta.tolist(),
+                self.amplitude.tolist(),
+                self.boundary_layer.tolist(),
+                strict=True,
+            )
+        )
 
     def reset(self, output: np.ndarray | None = None) -> None:
         """Stateless: its output depends on the present error only."""
@@ -114,17 +148,27 @@ class FirstOrderSlidingMode:
     def project(self, selection: np.ndarray) -> None:
         """Stateless: nothing to project."""
 
+    def project_diagonal(self, keep: Sequence[bool]) -> None:
+        """Stateless: nothing to project."""
+
     def surface(self, error: np.ndarray, error_rate: np.ndarray) -> np.ndarray:
         """Eq 33: ``s = x2 + beta x1``."""
         return error_rate + self.beta * error
 
-    def __call__(self, error: np.ndarray, error_rate: np.ndarray) -> np.ndarray:
+    def __call__(self, error: Values, error_rate: Values) -> np.ndarray:
         """Eq 34."""
-        s = self.surface(error, error_rate)
-        layer = self.boundary_layer
-        with np.errstate(divide="ignore", invalid="ignore"):
-            smooth = np.clip(s / layer, -1.0, 1.0)
-        return self.amplitude * np.where(layer > 0.0, smooth, np.sign(s))
+        return np.array(self.step_values(_floats(error), _floats(error_rate)))
+
+    def step_values(self, error: list[float], error_rate: list[float]) -> list[float]:
+        """Eq 33-34 on lists of floats."""
+        out = []
+        for (beta, amplitude, layer), e, r in zip(self._gains, error, error_rate, strict=True):
+            s = r + beta * e  # eq 33
+            if layer > 0.0:
+                out.append(amplitude * min(max(s / layer, -1.0), 1.0))
+            else:
+                out.append(amplitude * _sign(s))  # eq 34
+        return out
 
 
 class SuboptimalSlidingMode:
@@ -199,18 +243,36 @@ class SuboptimalSlidingMode:
         self.output_limit = np.broadcast_to(np.asarray(output_limit, dtype=float), (size,)).copy()
         if not np.all(self.output_limit > 0.0):
             raise ConfigurationError("output_limit", output_limit, "must be > 0")
+        self.output_limit.flags.writeable = False
         self.size = size
+        self._gains = list(
+            zip(
+                self.beta.tolist(),
+                self.amplitude.tolist(),
+                self.hysteresis.tolist(),
+                self.output_limit.tolist(),
+                strict=True,
+            )
+        )
         self.reset()
+
+    @property
+    def output(self) -> np.ndarray:
+        """The integrated output ``y`` (output units)."""
+        return np.array(self._output)
+
+    @property
+    def s_max(self) -> np.ndarray:
+        """``s_M``: the last extremal value of ``s`` per coordinate."""
+        return np.array(self._s_max)
 
     def reset(self, output: np.ndarray | None = None) -> None:
         """Clear the extremum memory; start the integrated output at ``output`` (or 0)."""
-        self.output = (
-            np.zeros(self.size) if output is None else np.asarray(output, dtype=float).copy()
-        )
-        self._previous_s: np.ndarray | None = None
-        self._direction = np.zeros(self.size)  # +1 rising, -1 falling, 0 not yet known
-        self._running = np.zeros(self.size)  # the extreme value since the last extremum
-        self.s_max = np.zeros(self.size)
+        self._output = [0.0] * self.size if output is None else _floats(output)
+        self._previous_s: list[float] | None = None
+        self._direction = [0.0] * self.size  # +1 rising, -1 falling, 0 not yet known
+        self._running = [0.0] * self.size  # the extreme value since the last extremum
+        self._s_max = [0.0] * self.size
 
     def project(self, selection: np.ndarray) -> None:
         """Eq 37/39: keep the integrated output in the directions now controlled.
@@ -219,42 +281,70 @@ class SuboptimalSlidingMode:
         removes (``s`` is zero there but ``s_M`` is not), and the stored output hits the
         plant at the next switch of the projector.
         """
-        self.output = selection @ self.output
+        output = self._output
+        self._output = [
+            sum(entry * value for entry, value in zip(row, output, strict=True))
+            for row in selection.tolist()
+        ]
+
+    def project_diagonal(self, keep: Sequence[bool]) -> None:
+        """:meth:`project` for a diagonal 0/1 selection: zero the channels not kept."""
+        self._output = [
+            value if kept else 0.0 for value, kept in zip(self._output, keep, strict=True)
+        ]
 
     def surface(self, error: np.ndarray, error_rate: np.ndarray) -> np.ndarray:
         """Eq 36: ``s = x2 + beta x1``."""
         return error_rate + self.beta * error
 
-    def _update_extremum(self, s: np.ndarray) -> None:
-        if self._previous_s is None:
-            self.s_max = s.copy()
-            self._running = s.copy()
-            self._previous_s = s.copy()
+    def _update_extremum(self, s: Values) -> None:
+        """Register ``s`` in the peak detector that finds ``s_M`` (see ``extremum_hysteresis``)."""
+        values = _floats(s)
+        previous = self._previous_s
+        if previous is None:
+            self._s_max, self._running, self._previous_s = list(values), list(values), list(values)
             return
-        rising = self._direction > 0.0
-        falling = self._direction < 0.0
-        # Follow the running extreme in the current direction of travel.
-        self._running = np.where(rising, np.maximum(self._running, s), self._running)
-        self._running = np.where(falling, np.minimum(self._running, s), self._running)
-        # s has turned back from it (by more than epsilon): that extreme is s_M.
-        turned_down = rising & (s < self._running - self.hysteresis) & (s < self._previous_s)
-        turned_up = falling & (s > self._running + self.hysteresis) & (s > self._previous_s)
-        turned = turned_down | turned_up
-        self.s_max = np.where(turned, self._running, self.s_max)
-        start = (self._direction == 0.0) & (np.abs(s - self._running) > self.hysteresis)
-        direction = np.where(turned_down, -1.0, np.where(turned_up, 1.0, self._direction))
-        self._direction = np.where(start, np.sign(s - self._running), direction)
-        self._running = np.where(turned, s, self._running)
-        self._previous_s = s.copy()
+        for i, (value, (_, _, hysteresis, _)) in enumerate(zip(values, self._gains, strict=True)):
+            direction, running = self._direction[i], self._running[i]
+            # Follow the running extreme in the current direction of travel.
+            if direction > 0.0:
+                running = max(running, value)
+            elif direction < 0.0:
+                running = min(running, value)
+            # s has turned back from it (by more than epsilon): that extreme is s_M.
+            turned_down = direction > 0.0 and value < running - hysteresis and value < previous[i]
+            turned_up = direction < 0.0 and value > running + hysteresis and value > previous[i]
+            if turned_down or turned_up:
+                self._s_max[i] = running
+            if direction == 0.0 and abs(value - running) > hysteresis:
+                direction = _sign(value - running)
+            elif turned_down:
+                direction = -1.0
+            elif turned_up:
+                direction = 1.0
+            self._direction[i] = direction
+            self._running[i] = value if (turned_down or turned_up) else running
+        self._previous_s = list(values)
 
-    def __call__(self, error: np.ndarray, error_rate: np.ndarray) -> np.ndarray:
+    def __call__(self, error: Values, error_rate: Values) -> np.ndarray:
         """One period: eq 36 on the derivative, then integrate (eq 37/39 project outside)."""
-        s = self.surface(error, error_rate)
-        self._update_extremum(s)
-        half = 0.5 * self.s_max
-        alpha = np.where((s - half) * (self.s_max - s) > 0.0, self.alpha_star, 1.0)
-        derivative = alpha * self.amplitude * np.sign(s - half)
-        self.output = np.clip(
-            self.output + self.period * derivative, -self.output_limit, self.output_limit
-        )
-        return self.output.copy()
+        return np.array(self.step_values(_floats(error), _floats(error_rate)))
+
+    def step_values(self, error: list[float], error_rate: list[float]) -> list[float]:
+        """:meth:`__call__` on lists of floats."""
+        surface = [
+            r + beta * e
+            for (beta, _, _, _), e, r in zip(self._gains, error, error_rate, strict=True)
+        ]  # eq 36
+        self._update_extremum(surface)
+        period, alpha_star = self.period, self.alpha_star
+        output = []
+        for s, s_max, y, (_, amplitude, _, limit) in zip(
+            surface, self._s_max, self._output, self._gains, strict=True
+        ):
+            half = 0.5 * s_max
+            alpha = alpha_star if (s - half) * (s_max - s) > 0.0 else 1.0
+            y = y + period * (alpha * amplitude * _sign(s - half))
+            output.append(min(max(y, -limit), limit))
+        self._output = output
+        return list(output)

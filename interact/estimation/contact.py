@@ -12,6 +12,7 @@ direction is ``phi = phi' + phi_tip``.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,7 +45,9 @@ class ContactEstimate:
         return self.direction + tip_angle
 
 
-def contact_from_wrench(force_xy: np.ndarray, torque: float, tip_length: float) -> ContactEstimate:
+def contact_from_wrench(
+    force_xy: Sequence[float] | np.ndarray, torque: float, tip_length: float
+) -> ContactEstimate:
     """Magnitude and direction of the contact force from a compensated wrench (eq 8-9).
 
     Args:

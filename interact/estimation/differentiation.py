@@ -35,23 +35,31 @@ class FilteredDerivative:
 
     def reset(self, value: np.ndarray | None = None, derivative: np.ndarray | None = None) -> None:
         """Start from ``value`` with derivative ``derivative`` (zeros by default)."""
-        self._previous = None if value is None else np.asarray(value, dtype=float).copy()
-        self.derivative = (
-            np.zeros(self.size)
-            if derivative is None
-            else np.asarray(derivative, dtype=float).copy()
-        )
+        self._previous = None if value is None else _floats(value)
+        self._derivative = [0.0] * self.size if derivative is None else _floats(derivative)
+
+    @property
+    def derivative(self) -> np.ndarray:
+        """The current derivative estimate."""
+        return np.array(self._derivative)
 
     def update(self, value: np.ndarray) -> np.ndarray:
         """Add sample ``x_k``; returns the derivative estimate."""
-        value = np.asarray(value, dtype=float)
-        if not np.all(np.isfinite(value)):
-            return self.derivative.copy()
-        if self._previous is not None:
-            raw = (value - self._previous) / self.period
-            self.derivative = self.derivative + self.alpha * (raw - self.derivative)
-        self._previous = value.copy()
-        return self.derivative.copy()
+        return np.array(self.update_values(_floats(value)))
+
+    def update_values(self, value: list[float]) -> list[float]:
+        """:meth:`update` on a list of floats, returning a list."""
+        if not all(map(math.isfinite, value)):
+            return list(self._derivative)
+        previous = self._previous
+        if previous is not None:
+            period, alpha = self.period, self.alpha
+            self._derivative = [
+                d + alpha * ((x - x0) / period - d)
+                for d, x, x0 in zip(self._derivative, value, previous, strict=True)
+            ]
+        self._previous = list(value)
+        return list(self._derivative)
 
 
 class InputObserver:
@@ -88,11 +96,24 @@ class InputObserver:
 
     def reset(self, position: np.ndarray, velocity: np.ndarray | None = None) -> None:
         """Start at ``position`` with ``velocity`` (zeros by default) and no bias."""
-        self.position = np.asarray(position, dtype=float).copy()
-        self.velocity = (
-            np.zeros(self.size) if velocity is None else np.asarray(velocity, dtype=float).copy()
-        )
-        self.bias = np.zeros(self.size)
+        self._position = _floats(position)
+        self._velocity = [0.0] * self.size if velocity is None else _floats(velocity)
+        self._bias = [0.0] * self.size
+
+    @property
+    def position(self) -> np.ndarray:
+        """``xhat``."""
+        return np.array(self._position)
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """``vhat``."""
+        return np.array(self._velocity)
+
+    @property
+    def bias(self) -> np.ndarray:
+        """``bhat``."""
+        return np.array(self._bias)
 
     def update(self, position: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
         """One Euler step from the measured ``x_k`` with the acceleration ``a``.
@@ -101,15 +122,28 @@ class InputObserver:
         velocity before it computes its next command passes the last one: the command is
         held, so it is the best guess of the next.
         """
+        return np.array(self.update_values(_floats(position), _floats(acceleration)))
+
+    def update_values(self, position: list[float], acceleration: list[float]) -> list[float]:
+        """:meth:`update` on lists of floats, returning a list."""
         w, period = self.bandwidth, self.period
-        measured = np.asarray(position, dtype=float)
-        residual = measured - self.position
-        residual = np.where(np.isfinite(residual), residual, 0.0)
-        drive = np.asarray(acceleration, dtype=float) + self.bias
-        self.position = self.position + period * (self.velocity + 3.0 * w * residual)
-        self.velocity = self.velocity + period * (drive + 3.0 * w * w * residual)
-        self.bias = self.bias + period * w**3 * residual
-        return self.velocity.copy()
+        w3 = w**3
+        positions, velocities, biases = [], [], []
+        for x, a, x_hat, v_hat, b_hat in zip(
+            position, acceleration, self._position, self._velocity, self._bias, strict=True
+        ):
+            residual = x - x_hat
+            if not math.isfinite(residual):
+                residual = 0.0
+            positions.append(x_hat + period * (v_hat + 3.0 * w * residual))
+            velocities.append(v_hat + period * ((a + b_hat) + 3.0 * w * w * residual))
+            biases.append(b_hat + period * w3 * residual)
+        self._position, self._velocity, self._bias = positions, velocities, biases
+        return list(velocities)
+
+
+def _floats(values: np.ndarray | list[float]) -> list[float]:
+    return np.asarray(values, dtype=float).tolist()
 
 
 def savgol_derivatives(

@@ -20,7 +20,8 @@ paper's axis orientation; these are derived for the frame documented in
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -32,6 +33,7 @@ __all__ = [
     "THETA_NAMES",
     "TipDynamics",
     "TipMotion",
+    "TipMotionMap",
     "identify_tip_dynamics",
     "tip_motion",
     "tip_regressor",
@@ -60,6 +62,43 @@ class TipMotion:
     phidd: np.ndarray
 
 
+class TipMotionMap:
+    """The motion quantities of eq 3-5 at the sensor frame, one sample at a time, by Pinocchio.
+
+    Owns its ``pin.Data``; nothing is validated (a control loop calls it every force
+    sample with the arrays it was given).
+
+    Args:
+        robot: The model (the controller's nominal one online).
+        sensor_frame: The measuring frame.
+        data: A Pinocchio data to work in (a fresh one by default).
+    """
+
+    def __init__(self, robot: Robot, sensor_frame: str = "sensor", data: pin.Data | None = None):
+        self.model = robot.model
+        self.data = data if data is not None else robot.make_data()
+        self.frame_id = robot.frame_id(sensor_frame)
+
+    def values(
+        self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
+    ) -> tuple[tuple[float, float], float, float, float]:
+        """``((a_x, a_y), phi, phid, phidd)`` at one ``(q, dq, ddq)``: see :class:`TipMotion`.
+
+        The sensor origin's classical acceleration (eq 3, so ``Jdot qdot`` is included)
+        resolved in the sensor frame; ``phi = q1 + ... + qn``.
+        """
+        model, data, fid = self.model, self.data, self.frame_id
+        pin.forwardKinematics(model, data, q, dq, ddq)
+        rotation = pin.updateFramePlacement(model, data, fid).rotation.tolist()
+        classical = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.tolist()
+        velocity = pin.getFrameVelocity(model, data, fid, _LWA).vector.tolist()
+        lx, ly, lz = classical[0], classical[1], classical[2]
+        # R^T a: the acceleration in the sensor frame (its x and y).
+        a_x = rotation[0][0] * lx + rotation[1][0] * ly + rotation[2][0] * lz
+        a_y = rotation[0][1] * lx + rotation[1][1] * ly + rotation[2][1] * lz
+        return (a_x, a_y), sum(q.tolist()), velocity[4], classical[4]
+
+
 def tip_motion(
     robot: Robot,
     q: np.ndarray,
@@ -82,22 +121,12 @@ def tip_motion(
         data: A Pinocchio data to work in (the robot's private one by default).
     """
     q2, dq2, ddq2 = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, dq, ddq))
-    model = robot.model
-    data = data if data is not None else robot.make_data()
-    fid = robot.frame_id(sensor_frame)
+    motion_map = TipMotionMap(robot, sensor_frame, data)
     count = len(q2)
     acceleration = np.empty((count, 2))
     phi, phid, phidd = np.empty(count), np.empty(count), np.empty(count)
     for k in range(count):
-        pin.forwardKinematics(model, data, q2[k], dq2[k], ddq2[k])
-        pin.updateFramePlacement(model, data, fid)
-        rotation = data.oMf[fid].rotation
-        classical = pin.getFrameClassicalAcceleration(model, data, fid, _LWA)
-        local = rotation.T @ classical.linear
-        acceleration[k] = local[:2]
-        phi[k] = float(np.sum(q2[k]))
-        phid[k] = pin.getFrameVelocity(model, data, fid, _LWA).angular[1]
-        phidd[k] = classical.angular[1]
+        acceleration[k], phi[k], phid[k], phidd[k] = motion_map.values(q2[k], dq2[k], ddq2[k])
     if np.ndim(q) == 1:
         return TipMotion(acceleration[0], phi[0], phid[0], phidd[0])
     return TipMotion(acceleration, phi, phid, phidd)
@@ -135,6 +164,13 @@ class TipDynamics:
     theta: np.ndarray
     residual_rms: np.ndarray
     condition: float
+    _theta: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        theta = np.asarray(self.theta, dtype=float)
+        if theta.shape != (6,) or not np.all(np.isfinite(theta)):
+            raise ConfigurationError("theta", theta, f"must be 6 finite numbers {THETA_NAMES}")
+        object.__setattr__(self, "_theta", tuple(theta.tolist()))
 
     @property
     def parameters(self) -> dict[str, float]:
@@ -148,6 +184,34 @@ class TipDynamics:
     def compensate(self, wrench: np.ndarray, motion: TipMotion) -> np.ndarray:
         """``fc_hat = f - Phi theta_LS`` (eq 6): the contact part of a sensor reading."""
         return np.asarray(wrench, dtype=float) - self.predict(motion)
+
+    def compensate_values(
+        self,
+        wrench: list[float],
+        acceleration: tuple[float, float],
+        phi: float,
+        phid: float,
+        phidd: float,
+        gravity: float = GRAVITY,
+    ) -> tuple[float, float, float]:
+        """:meth:`compensate` for one sample on floats: eq 5 written out, then eq 6.
+
+        Args:
+            wrench: ``[f_x, f_y, tau_z]`` read by the sensor (N, N, N m).
+            acceleration: ``(a_x, a_y)``, the sensor origin's acceleration in its frame.
+            phi: The tip angle (rad).
+            phid: Its rate (rad/s).
+            phidd: Its acceleration (rad/s^2).
+            gravity: ``g`` (m/s^2).
+        """
+        b_x, b_y, b_tau, m, inertia, m_lg = self._theta
+        a_x, a_y = acceleration
+        sin, cos = math.sin(phi), math.cos(phi)
+        # eq 5: the tip's own load f0 = Phi theta
+        load_x = b_x + (gravity * sin - a_x) * m - phidd * m_lg
+        load_y = b_y - (gravity * cos + a_y) * m + phid * phid * m_lg
+        load_tau = b_tau + phidd * inertia + (a_x - gravity * sin) * m_lg
+        return wrench[0] - load_x, wrench[1] - load_y, wrench[2] - load_tau  # eq 6
 
 
 def identify_tip_dynamics(wrenches: np.ndarray, motion: TipMotion) -> TipDynamics:

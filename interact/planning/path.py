@@ -3,20 +3,27 @@
 The a-priori cubic of eq 10-12 and the straight temporary segments of the replanner.
 
 A path maps a scalar parameter ``s`` to a pose; the time law (time_law.py) decides how
-``s`` moves with time. Each path gives the pose and its first two derivatives in ``s``.
+``s`` moves with time. Each path gives the pose and its first two derivatives in ``s``,
+as arrays (``pose``, ``tangent``, ``second_derivative``) and, for the control loop, as
+one tuple of floats (``values``).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
 
 from interact.errors import ConfigurationError
 
-__all__ = ["CubicPath", "Path", "StraightSegment"]
+__all__ = ["CubicPath", "Path", "PathValues", "StraightSegment"]
+
+Triple = tuple[float, float, float]
+PathValues = tuple[Triple, Triple, Triple]
+"""``(P(s), dP/ds, d^2P/ds^2)``, each ``(x, y, phi)`` as floats."""
 
 
 class Path(Protocol):
@@ -45,6 +52,19 @@ class Path(Protocol):
         ...
 
 
+def path_values(path: Path, s: float) -> PathValues:
+    """``(P, dP/ds, d^2P/ds^2)`` at ``s`` as floats: ``path.values`` if it has one."""
+    values = getattr(path, "values", None)
+    if values is not None:
+        return values(s)
+    pose, tangent, second = path.pose(s), path.tangent(s), path.second_derivative(s)
+    return (
+        (float(pose[0]), float(pose[1]), float(pose[2])),
+        (float(tangent[0]), float(tangent[1]), float(tangent[2])),
+        (float(second[0]), float(second[1]), float(second[2])),
+    )
+
+
 @dataclass(frozen=True)
 class CubicPath:
     """The a-priori path of eq 10: one cubic in ``s`` per task coordinate.
@@ -58,6 +78,13 @@ class CubicPath:
     coefficients: np.ndarray
     s_start: float
     s_end: float
+    _rows: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        coefficients = np.asarray(self.coefficients, dtype=float)
+        if coefficients.shape != (3, 4):
+            raise ConfigurationError("coefficients", coefficients.shape, "must be (3, 4)")
+        object.__setattr__(self, "_rows", tuple(tuple(row) for row in coefficients.tolist()))
 
     @classmethod
     def through(cls, points: Sequence[Sequence[float]]) -> CubicPath:
@@ -89,6 +116,24 @@ class CubicPath:
         """``d^2 Pd / ds^2``."""
         return self.coefficients[:, 2:] @ np.array([2.0, 6.0 * s])
 
+    def values(self, s: float) -> PathValues:
+        """Eq 10 and its two derivatives in ``s``, as floats (Horner's rule per row)."""
+        pose, tangent, second = [], [], []
+        for a0, a1, a2, a3 in self._rows:
+            pose.append(a0 + s * (a1 + s * (a2 + s * a3)))
+            tangent.append(a1 + s * (2.0 * a2 + s * 3.0 * a3))
+            second.append(2.0 * a2 + 6.0 * a3 * s)
+        return (
+            (pose[0], pose[1], pose[2]),
+            (tangent[0], tangent[1], tangent[2]),
+            (second[0], second[1], second[2]),
+        )
+
+    def planar_speed(self, s: float) -> float:
+        """``v(dPd/ds)`` of eq 14 (the x-y norm of the tangent), per unit ``s``."""
+        (_, b1, b2, b3), (_, c1, c2, c3) = self._rows[0], self._rows[1]
+        return math.hypot(b1 + s * (2.0 * b2 + s * 3.0 * b3), c1 + s * (2.0 * c2 + s * 3.0 * c3))
+
     def length(self, samples: int = 2001) -> float:
         """Length of the x-y part (m), by the trapezoid rule on ``samples`` points."""
         s = np.linspace(self.s_start, self.s_end, samples)
@@ -109,9 +154,14 @@ class StraightSegment:
     s_start: float = 0.0
     s_end: float = 1.0
 
+    _floats: tuple = field(init=False, repr=False, compare=False)
+
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", np.asarray(self.start, dtype=float).reshape(3))
         object.__setattr__(self, "end", np.asarray(self.end, dtype=float).reshape(3))
+        start = tuple(self.start.tolist())
+        delta = tuple((self.end - self.start).tolist())
+        object.__setattr__(self, "_floats", (start, delta))
 
     def pose(self, s: float) -> np.ndarray:
         """``P'(s_r)``."""
@@ -124,6 +174,16 @@ class StraightSegment:
     def second_derivative(self, s: float) -> np.ndarray:
         """Zero."""
         return np.zeros(3)
+
+    def values(self, s: float) -> PathValues:
+        """Pose, tangent and (zero) second derivative as floats."""
+        (x0, y0, phi0), (dx, dy, dphi) = self._floats
+        return (x0 + s * dx, y0 + s * dy, phi0 + s * dphi), (dx, dy, dphi), (0.0, 0.0, 0.0)
+
+    def planar_speed(self, s: float) -> float:
+        """``v(dP'/ds)`` of eq 14: the segment's x-y length (constant)."""
+        (_, (dx, dy, _)) = self._floats
+        return math.hypot(dx, dy)
 
     def length(self) -> float:
         """Length of the x-y part (m)."""

@@ -40,16 +40,20 @@ hands back at ``s(T + delta)``.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 import numpy as np
 
 from interact.errors import check_nonnegative, check_positive
-from interact.planning.path import Path, StraightSegment
-from interact.planning.time_law import PathSample, TimeLaw, TrapezoidalSpeed
+from interact.planning.path import Path, StraightSegment, Triple
+from interact.planning.time_law import SampleValues, TimeLaw, TrapezoidalSpeed
 
-__all__ = ["Mode", "ReplanEvent", "Reference", "Replanner"]
+__all__ = ["Mode", "ReplanEvent", "Reference", "ReferenceValues", "Replanner"]
+
+_ZERO: Triple = (0.0, 0.0, 0.0)
 
 
 class Mode(Enum):
@@ -83,6 +87,16 @@ class ReplanEvent:
     kind: str
     mode: Mode
     pose: tuple[float, float, float]
+
+
+class ReferenceValues(NamedTuple):
+    """:class:`Reference` as floats: what :meth:`Replanner.update_values` returns."""
+
+    pose: Triple
+    velocity: Triple
+    acceleration: Triple
+    mode: Mode
+    s: float
 
 
 @dataclass(frozen=True)
@@ -158,7 +172,7 @@ class Replanner:
         self.mode = Mode.FREE
         self.events: list[ReplanEvent] = []
         self._segment_law: TimeLaw | None = None
-        self._target: np.ndarray | None = None
+        self._target: Triple | None = None
         self._detour_hand_back: tuple[float, float] | None = None
         self._dwell_until = -math.inf
         self._segment_end_time = math.inf
@@ -169,14 +183,12 @@ class Replanner:
         """The end of the a-priori path."""
         return self.path.pose(self.path.s_end)
 
-    def _enter(self, t: float, kind: str, mode: Mode, pose: np.ndarray) -> None:
+    def _enter(self, t: float, kind: str, mode: Mode, pose: Triple) -> None:
         self.mode = mode
-        self.events.append(
-            ReplanEvent(t, kind, mode, (float(pose[0]), float(pose[1]), float(pose[2])))
-        )
+        self.events.append(ReplanEvent(t, kind, mode, pose))
 
-    def _start_segment(self, pose: np.ndarray, target: np.ndarray, initial_speed: float) -> None:
-        segment = StraightSegment(pose, target)
+    def _start_segment(self, pose: Triple, target: Triple, initial_speed: float) -> None:
+        segment = StraightSegment(np.array(pose), np.array(target))
         length = segment.length()
         if length < 1e-6:
             self._segment_law = None
@@ -209,6 +221,25 @@ class Replanner:
                 ``[sin phi, cos phi]``.
             direction_rate: ``phidot_hat`` (rad/s), eq 21.
         """
+        values = self.update_values(t, pose, in_contact, direction, direction_rate)
+        return Reference(
+            np.array(values.pose),
+            np.array(values.velocity),
+            np.array(values.acceleration),
+            values.mode,
+            values.s,
+        )
+
+    def update_values(
+        self,
+        t: float,
+        pose: Sequence[float] | np.ndarray,
+        in_contact: bool,
+        direction: float,
+        direction_rate: float,
+    ) -> ReferenceValues:
+        """:meth:`update` with the pose as floats, returning the reference as floats."""
+        pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         mode = self.mode
         if not in_contact:
             self._released = True
@@ -246,7 +277,7 @@ class Replanner:
             self._hand_back(t, "detour_done", Mode.CONTACT, pose)
         return self._reference()
 
-    def _hand_back(self, t: float, kind: str, mode: Mode, pose: np.ndarray) -> None:
+    def _hand_back(self, t: float, kind: str, mode: Mode, pose: Triple) -> None:
         # Back on the a-priori path: its law resumes with the speed ramped in over the
         # temporary ramp time, so the reference velocity does not step.
         self._segment_law = None
@@ -262,51 +293,55 @@ class Replanner:
             self._segment_end_time = t
         return t - self._segment_end_time
 
-    def _arrived(self, pose: np.ndarray) -> bool:
-        target = self._target if self._target is not None else self.law.sample().pose
-        return bool(np.linalg.norm(pose[:2] - target[:2]) < self.arrival_tolerance) and (
-            self._segment_law is None or self._segment_law.finished
-        )
+    def _arrived(self, pose: Triple) -> bool:
+        target = self._target if self._target is not None else self._path_sample()[1]
+        near = math.hypot(pose[0] - target[0], pose[1] - target[1]) < self.arrival_tolerance
+        return near and (self._segment_law is None or self._segment_law.finished)
 
-    def _return(self, t: float, kind: str, pose: np.ndarray) -> None:
+    def _path_sample(self) -> SampleValues:
+        return self.law.sample_values()
+
+    def _return(self, t: float, kind: str, pose: Triple) -> None:
         # Events 1 and 3: a straight line from P(T) to Pd(s(T)); the a-priori law pauses.
-        target = self.law.sample().pose
+        target = self._path_sample()[1]
         self._start_segment(pose, target, initial_speed=0.0)
         self._detour_hand_back = None
         self._enter(t, kind, Mode.RETURN, pose)
 
-    def _crossed(self, pose: np.ndarray, direction: float) -> bool:
-        offset = self.law.sample().pose[:2] - pose[:2]
-        push = math.sin(direction) * offset[0] + math.cos(direction) * offset[1]
+    def _crossed(self, pose: Triple, direction: float) -> bool:
+        target = self._path_sample()[1]
+        push = math.sin(direction) * (target[0] - pose[0]) + math.cos(direction) * (
+            target[1] - pose[1]
+        )
         return push < -self.crossing_margin
 
     def _aligned(self, direction: float) -> bool:
         # Event 2: the reference moves (nearly) along the force direction, into the
         # surface: Sigma_p = r r^T would leave it no tangential component.
-        velocity = self.law.sample().velocity[:2]
+        velocity = self._path_sample()[2]
         speed = math.hypot(velocity[0], velocity[1])
         if speed < 1e-6:
             return False
-        push = (math.sin(direction), math.cos(direction))
-        return (velocity[0] * push[0] + velocity[1] * push[1]) / speed > self.alignment_cosine
+        along = velocity[0] * math.sin(direction) + velocity[1] * math.cos(direction)
+        return along / speed > self.alignment_cosine
 
-    def _detour(self, t: float, pose: np.ndarray) -> None:
+    def _detour(self, t: float, pose: Triple) -> None:
         # Event 2: re-aim at Pd(s(T + delta)) instead of Pd(s(T)).
         s_ahead = self.law.peek(self.lookahead)
         target = self.path.pose(s_ahead)
-        self._start_segment(pose, target, initial_speed=0.0)
+        self._start_segment(pose, (float(target[0]), float(target[1]), float(target[2])), 0.0)
         self._detour_hand_back = (s_ahead, self.law.clock + self.lookahead)
         self._enter(t, "alignment", Mode.DETOUR, pose)
 
-    def _reference(self) -> Reference:
+    def _reference(self) -> ReferenceValues:
         if self.mode in (Mode.RETURN, Mode.DETOUR):
             if self._segment_law is None:
-                target = self._target if self._target is not None else self.law.sample().pose
-                sample = PathSample(self.law.s, target, np.zeros(3), np.zeros(3))
+                target = self._target if self._target is not None else self._path_sample()[1]
+                pose, velocity, acceleration = target, _ZERO, _ZERO
             else:
-                sample = self._segment_law.sample()
+                _, pose, velocity, acceleration = self._segment_law.sample_values()
                 self._segment_law.advance(self.period)
         else:
-            sample = self.law.sample()
+            _, pose, velocity, acceleration = self._path_sample()
             self.law.advance(self.period)
-        return Reference(sample.pose, sample.velocity, sample.acceleration, self.mode, self.law.s)
+        return ReferenceValues(pose, velocity, acceleration, self.mode, self.law.s)

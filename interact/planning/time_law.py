@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
-from interact.planning.path import Path
+from interact.planning.path import Path, Triple, path_values
 
 __all__ = ["PathSample", "TimeLaw", "TrapezoidalSpeed"]
 
@@ -55,6 +55,10 @@ class TrapezoidalSpeed:
                 self.length,
                 f"is shorter than the two ramps ({ramps:.4g} m): lower cruise or ramp_time",
             )
+        self._set_cruise_time((self.length - ramps) / self.cruise)
+
+    def _set_cruise_time(self, value: float) -> None:
+        object.__setattr__(self, "_cruise_time", value)
 
     def _ramp_distance(self) -> float:
         return 0.5 * (self.initial + 2.0 * self.cruise) * self.ramp_time
@@ -62,7 +66,7 @@ class TrapezoidalSpeed:
     @property
     def cruise_time(self) -> float:
         """Duration of the constant-speed part (s)."""
-        return (self.length - self._ramp_distance()) / self.cruise
+        return float(self._cruise_time)  # type: ignore[attr-defined]
 
     @property
     def duration(self) -> float:
@@ -71,7 +75,8 @@ class TrapezoidalSpeed:
 
     def __call__(self, t: float) -> float:
         """``v_d(t)`` (m/s)."""
-        ramp, cruise_end = self.ramp_time, self.ramp_time + self.cruise_time
+        ramp = self.ramp_time
+        cruise_end = ramp + self._cruise_time  # type: ignore[attr-defined]
         if t <= 0.0:
             return self.initial
         if t < ramp:
@@ -134,11 +139,20 @@ class TimeLaw:
         self.s = path.s_start
         self._ramp_start = -math.inf
         self._ramp_length = 1.0
+        self._s_end = path.s_end
+        self._duration = speed.duration
+        planar_speed = getattr(path, "planar_speed", None)
+        self._planar_speed = planar_speed if planar_speed is not None else self._tangent_norm
+        self._sampled: tuple[float, float, SampleValues] | None = None
+
+    def _tangent_norm(self, s: float) -> float:
+        tangent = self.path.tangent(s)
+        return math.hypot(float(tangent[0]), float(tangent[1]))
 
     @property
     def finished(self) -> bool:
         """True once ``s`` has reached the end of the path."""
-        return self.s >= self.path.s_end
+        return self.s >= self._s_end
 
     def resume(self, ramp_time: float) -> None:
         """Ramp the speed in from zero over ``ramp_time`` s from the current clock.
@@ -149,6 +163,7 @@ class TimeLaw:
         self._ramp_length = check_positive("ramp_time", ramp_time)
         self.clock -= 0.5 * ramp_time
         self._ramp_start = self.clock
+        self._sampled = None
 
     def _scale(self, clock: float) -> tuple[float, float]:
         """Return the resume factor ``k`` and its rate ``dk/dt``."""
@@ -158,7 +173,14 @@ class TimeLaw:
         return max(progress, 0.0), 1.0 / self._ramp_length
 
     def _speed(self, clock: float) -> float:
-        return max(self.speed(clock) * self._scale(clock)[0], self._creep(clock))
+        """``v_d k`` at ``clock`` (m/s), or the creep speed past the profile if larger."""
+        speed = self.speed(clock)
+        progress = (clock - self._ramp_start) / self._ramp_length
+        if progress < 1.0:
+            speed *= progress if progress > 0.0 else 0.0
+        if speed < self.creep_speed and clock >= self._duration:
+            return self.creep_speed
+        return speed
 
     def _creep(self, clock: float) -> float:
         # Past the profile's end with s short of s_end (integration error, or distance
@@ -167,8 +189,8 @@ class TimeLaw:
 
     def _sdot(self, clock: float, s: float) -> float:
         # eq 17: sdot = v_d(t) / v(dPd/ds), with v of eq 14.
-        tangent = self.path.tangent(min(s, self.path.s_end))
-        return self._speed(clock) / max(math.hypot(tangent[0], tangent[1]), self.min_path_speed)
+        norm = self._planar_speed(s if s < self._s_end else self._s_end)
+        return self._speed(clock) / max(norm, self.min_path_speed)
 
     def peek(self, duration: float) -> float:
         """``s`` after another ``duration`` seconds, without moving the law."""
@@ -178,7 +200,7 @@ class TimeLaw:
         for _ in range(steps):
             s = self._rk4(clock, s, h)
             clock += h
-        return min(s, self.path.s_end)
+        return min(s, self._s_end)
 
     def _rk4(self, clock: float, s: float, h: float) -> float:
         k1 = self._sdot(clock, s)
@@ -192,33 +214,59 @@ class TimeLaw:
         if self.finished:
             self.clock += dt
             return
-        self.s = min(self._rk4(self.clock, self.s, dt), self.path.s_end)
+        self.s = min(self._rk4(self.clock, self.s, dt), self._s_end)
         self.clock += dt
-        if self.s >= self.path.s_end - 1e-12:
-            self.s = self.path.s_end
+        if self.s >= self._s_end - 1e-12:
+            self.s = self._s_end
 
     def jump_to(self, s: float, clock: float) -> None:
         """Set ``s`` and the clock (used when a detour hands back further along)."""
-        self.s = min(max(s, self.path.s_start), self.path.s_end)
+        self.s = min(max(s, self.path.s_start), self._s_end)
         self.clock = clock
+        self._sampled = None
 
     def sample(self) -> PathSample:
         """Pose, ``Pdot = P' sdot`` and ``Pddot = P'' sdot^2 + P' sddot`` at the current s."""
-        s = self.s
-        tangent = self.path.tangent(s)
-        second = self.path.second_derivative(s)
+        s, pose, velocity, acceleration = self.sample_values()
+        return PathSample(s, np.array(pose), np.array(velocity), np.array(acceleration))
+
+    def sample_values(self) -> SampleValues:
+        """:meth:`sample` as floats ``(s, pose, velocity, acceleration)``.
+
+        Computed once per state of the law (the replanner asks several times a period).
+        """
+        s, clock = self.s, self.clock
+        cached = self._sampled
+        if cached is not None and cached[0] == s and cached[1] == clock:
+            return cached[2]
+        pose, tangent, second = path_values(self.path, s)
         if self.finished:
-            return PathSample(s, self.path.pose(s), np.zeros(3), np.zeros(3))
-        norm = max(math.hypot(tangent[0], tangent[1]), self.min_path_speed)
-        scale, scale_rate = self._scale(self.clock)
-        speed = self.speed(self.clock) * scale
-        speed_rate = self.speed.derivative(self.clock) * scale + self.speed(self.clock) * scale_rate
-        if self._creep(self.clock) > speed:
-            speed, speed_rate = self._creep(self.clock), 0.0
-        sdot = speed / norm
-        # d/dt of eq 17: sddot = vdot_d / |P'| - v_d (P' . P'') sdot / |P'|^3.
-        sddot = (
-            speed_rate / norm
-            - speed * (tangent[0] * second[0] + tangent[1] * second[1]) * sdot / norm**3
-        )
-        return PathSample(s, self.path.pose(s), tangent * sdot, second * sdot**2 + tangent * sddot)
+            values: SampleValues = (s, pose, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        else:
+            norm = max(math.hypot(tangent[0], tangent[1]), self.min_path_speed)
+            scale, scale_rate = self._scale(clock)
+            speed = self.speed(clock) * scale
+            speed_rate = self.speed.derivative(clock) * scale + self.speed(clock) * scale_rate
+            creep = self._creep(clock)
+            if creep > speed:
+                speed, speed_rate = creep, 0.0
+            sdot = speed / norm
+            # d/dt of eq 17: sddot = vdot_d / |P'| - v_d (P' . P'') sdot / |P'|^3.
+            sddot = (
+                speed_rate / norm
+                - speed * (tangent[0] * second[0] + tangent[1] * second[1]) * sdot / norm**3
+            )
+            sdot2 = sdot * sdot
+            velocity = (tangent[0] * sdot, tangent[1] * sdot, tangent[2] * sdot)
+            acceleration = (
+                second[0] * sdot2 + tangent[0] * sddot,
+                second[1] * sdot2 + tangent[1] * sddot,
+                second[2] * sdot2 + tangent[2] * sddot,
+            )
+            values = (s, pose, velocity, acceleration)
+        self._sampled = (s, clock, values)
+        return values
+
+
+SampleValues = tuple[float, Triple, Triple, Triple]
+"""``(s, pose, velocity, acceleration)`` of :meth:`TimeLaw.sample_values`, as floats."""

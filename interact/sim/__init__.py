@@ -5,7 +5,7 @@ the gripper and finger rigs of seeds 000-003 have their own plants. Every plant 
 the :class:`~interact.types.Plant` protocol, so :func:`interact.run` drives them all.
 """
 
-from interact.sim.arm import Simulator
+from interact.sim.arm import FAST_PHYSICS_DT, REFERENCE_PHYSICS_DT, Simulator
 from interact.sim.base_motion import BaseMotion
 from interact.sim.contact import ContactForce, PenaltyContact
 from interact.sim.dubey_rig import DubeyRig
@@ -17,6 +17,8 @@ from interact.sim.sensors import Encoders, ForceTorqueSensor
 from interact.sim.underactuated_finger import UnderactuatedFinger
 
 __all__ = [
+    "FAST_PHYSICS_DT",
+    "REFERENCE_PHYSICS_DT",
     "BaseMotion",
     "ContactForce",
     "CoulombFrictionSolver",

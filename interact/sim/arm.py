@@ -1,17 +1,30 @@
 """The arm plant: a Pinocchio rigid-body model touching obstacles it alone knows.
 
-Integrator (one physics step of length ``dt``, default 0.1 ms), semi-implicit
-(symplectic) Euler over Pinocchio's forward dynamics:
+Integrator (one physics step of length ``dt``), semi-implicit (symplectic) Euler over
+Pinocchio's forward dynamics:
 
-1. contact force on the tip wheel from the current state (penalty, `contact.py`),
+1. the contact force on the tip wheel at the current state (penalty, `contact.py`),
    applied through Pinocchio's external forces on the wheel's joint;
 2. ``a = ABA(q, v, tau - Fv v, f_ext)``, ``v_free = v + dt a``;
 3. the Coulomb joint friction impulse from the box LCP of `joint_friction.py`
    (true sticking), ``v+ = v_free - dt B^-1 f``;
-4. ``q+ = q (+) dt v+``.
+4. ``q+ = q (+) dt v+``, and the kinematics and contact at ``(q+, v+)`` for the next
+   step and for :meth:`Simulator.truth`.
 
-Symplectic Euler keeps the energy of the frictionless arm bounded (no drift) and the
-0.1 ms step resolves the stiffest mode, the tip contact (about 20 Hz - 200 Hz here).
+Two step lengths are documented (``physics_dt``):
+
+* :data:`REFERENCE_PHYSICS_DT` = 0.1 ms, the default and the reference: it resolves
+  the stiffest mode, the tip contact (about 20 Hz - 200 Hz here), many times over.
+* :data:`FAST_PHYSICS_DT` = 1 ms, the fast mode: one physics step per 1 ms control
+  period. Symplectic Euler is stable for this arm far beyond it (the contact's
+  ``k = 2e4 N/m`` against the tip's inertia: limit ~15 ms; the joint stops ~2.5 ms);
+  ``tests/test_fast_mode.py`` bounds its departure from the reference on the README's
+  closed loop (tip path, contact force, replanner events).
+
+Symplectic Euler keeps the energy of the frictionless arm bounded (no drift). The step
+is lean: inputs are checked at the API (construction, :meth:`Simulator.reset`,
+:meth:`Simulator.apply`), the contact geometry runs on floats, and one forward
+kinematics pass per step serves the contact, the next step and the truth.
 
 Sensors: joint encoders (quantised, 1 kHz by default) and the wrist force/torque
 sensor (2 ms), each sample-and-held. The force sensor reads the wrench the tool
@@ -19,38 +32,65 @@ sensor (2 ms), each sample-and-held. The force sensor reads the wrench the tool
 tool's spatial Newton-Euler equation with its true inertia:
 ``f = f_gravity + f_contact - (Y a + v x* Y v)``, in the sensor frame.
 
-Observation signals: ``"q"`` (rad), ``"dq"`` (rad/s), ``"wrench"`` ``[f_x, f_y, tau_z]``
-(N, N, N m) in the sensor frame. Command effort: joint torques (N m), saturated at the
-model's effort limits.
+Observation signals (a :class:`~interact.signals.SignalRecord`): ``"q"`` (rad),
+``"dq"`` (rad/s), ``"wrench"`` ``[f_x, f_y, tau_z]`` (N, N, N m) in the sensor frame.
+Command effort: joint torques (N m), saturated at the model's effort limits.
 """
 
 from __future__ import annotations
+
+import math
+from operator import mul
 
 import numpy as np
 import pinocchio as pin
 
 from interact.errors import ModelError, check_positive, check_whole_steps
 from interact.robot import Robot
-from interact.sim.contact import ContactForce, PenaltyContact
+from interact.signals import SignalLayout, SignalRecord
+from interact.sim.contact import ContactTuple, PenaltyContact
 from interact.sim.effort import checked_effort
 from interact.sim.joint_friction import CoulombFrictionSolver
 from interact.sim.obstacles import Environment
 from interact.sim.sensors import SMART3S2_ENCODER_RESOLUTION, Encoders, ForceTorqueSensor
 from interact.types import Command, Observation
 
-__all__ = ["Simulator"]
+__all__ = ["FAST_PHYSICS_DT", "REFERENCE_PHYSICS_DT", "Simulator"]
+
+REFERENCE_PHYSICS_DT = 1e-4
+"""The reference physics step (s): the default."""
+
+FAST_PHYSICS_DT = 1e-3
+"""The fast mode's physics step (s): one step per 1 ms control period."""
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_PLANE = np.array([0, 2])  # world x and world z: the paper's x and y
+# Joints whose configuration is a plain vector: q (+) dv = q + dv.
+_VECTOR_JOINTS = {
+    "JointModelRX",
+    "JointModelRY",
+    "JointModelRZ",
+    "JointModelRevoluteUnaligned",
+    "JointModelPX",
+    "JointModelPY",
+    "JointModelPZ",
+    "JointModelPrismaticUnaligned",
+}
 
 
 def _is_downstream(model: pin.Model, index: int, ancestor: int) -> bool:
-    """Return True if frame ``index`` hangs (through fixed frames) below frame ``ancestor``."""
+    """Return True if frame ``index`` hangs (through fixed frames) below frame ``ancestor``.
+
+    The walk up ``parentFrame`` stops at the root and at a frame that is its own parent
+    (Pinocchio 4.1's reduced models have such frames).
+    """
     while index != 0:
-        index = model.frames[index].parentFrame
-        if index == ancestor:
+        parent = model.frames[index].parentFrame
+        if parent == ancestor:
             return True
+        if parent == index:
+            return False
+        index = parent
     return False
 
 
@@ -72,7 +112,9 @@ class Simulator:
         environment: Obstacles (only the simulator knows them).
         q0: Initial configuration (rad).
         v0: Initial velocity (rad/s); zero by default.
-        physics_dt: Physics step (s).
+        physics_dt: Physics step (s): :data:`REFERENCE_PHYSICS_DT` (0.1 ms, default) or
+            :data:`FAST_PHYSICS_DT` (1 ms, the fast mode), or any step whose multiples
+            make the sensor periods.
         contact: Penalty contact law at the wheel.
         contact_frame: Frame at the wheel centre.
         sensor_frame: The force sensor's measuring frame (its y axis along the tool).
@@ -97,7 +139,7 @@ class Simulator:
         environment: Environment | None = None,
         q0: np.ndarray | None = None,
         v0: np.ndarray | None = None,
-        physics_dt: float = 1e-4,
+        physics_dt: float = REFERENCE_PHYSICS_DT,
         contact: PenaltyContact | None = None,
         contact_frame: str = "tip",
         sensor_frame: str = "sensor",
@@ -136,15 +178,43 @@ class Simulator:
         )
         self.saturate = saturate
         self._has_coulomb = bool(np.any(self.coulomb.coulomb > 0.0))
+        self._coulomb_limits = self.coulomb.coulomb.tolist()
         self.torque_limits = robot.torque_limits
         self.joint_stops = joint_stops
         self.stop_stiffness = check_positive("stop_stiffness", stop_stiffness)
         self.stop_damping = check_positive("stop_damping", stop_damping)
         self._lower, self._upper = robot.position_limits
+        self._limits = list(zip(self._lower.tolist(), self._upper.tolist(), strict=True))
+        self._vector_space = self.model.nq == self.model.nv and all(
+            joint.shortname() in _VECTOR_JOINTS for joint in self.model.joints[1:]
+        )
+        self._pitch_offset = _pitch_offset(robot, contact_frame)
         self._fext = pin.StdVec_Force()
         for _ in range(self.model.njoints):
             self._fext.append(pin.Force.Zero())
         self._zero_force = pin.Force.Zero()
+        self._world_wrench_force = pin.Force.Zero()
+        self._world_wrench_vector = self._world_wrench_force.vector  # a view: written in place
+        self._gravity_world = self.model.gravity.linear.copy()
+        self._zero3 = np.zeros(3)
+        nv = robot.nv
+        self._observation_layout = SignalLayout([("q", nv), ("dq", nv), ("wrench", 3)])
+        self._truth_layout = SignalLayout(
+            [
+                ("q", robot.nq),
+                ("dq", nv),
+                ("tip_pose", 3),
+                ("torque", nv),
+                ("contact_force", 2),
+                ("contact_point", 2),
+                ("contact_normal", 2),
+                ("penetration", ()),
+                ("in_contact", ()),
+                ("tool_wrench", 3),
+                ("contact_wrench", 3),
+            ]
+        )
+        self._advance_steps: tuple[float, int] = (math.nan, 0)
         self.reset(robot.neutral() if q0 is None else q0, v0)
 
     # ---------------------------------------------------------------- state
@@ -171,21 +241,17 @@ class Simulator:
         self._v = self._v.copy()
         self._time = 0.0
         self._step_index = 0
-        self._torque = np.zeros(self.robot.nv)
         self._applied_torque = np.zeros(self.robot.nv)
         self.coulomb.reset()
-        self._contact = self._contact_at(self._q, self._v)
-        self._q_meas, self._dq_meas = self.encoders.reset(self._q, self._v)
+        self._update_contact()
+        q_meas, dq_meas = self.encoders.reset(self._q, self._v)
+        self._q_meas, self._dq_meas = q_meas.tolist(), dq_meas.tolist()
         self._steps_per_encoder = self._steps_per(self.encoders.period, "encoders.period")
         self._steps_per_force = self._steps_per(self.force_sensor.period, "force_sensor.period")
         # The first force sample sees the arm as held at t = 0 (brakes on): zero
         # joint acceleration, whatever torque will be applied afterwards.
-        self._true_tool_wrench, self._true_contact_wrench = self._sensor_wrenches(
-            self._q, self._v, np.zeros(self.robot.nv), self._contact
-        )
-        self._wrench_meas = self.force_sensor.sample(
-            0.0, self._true_tool_wrench + self._true_contact_wrench
-        )
+        self._sample_true_wrenches(self._q, self._v, np.zeros(self.robot.nv))
+        self._sample_wrench()
         self._fresh = {"q", "dq", "wrench"}
         return self.observe()
 
@@ -196,14 +262,9 @@ class Simulator:
 
     def observe(self) -> Observation:
         """Return the held sensor readings; ``fresh`` names those sampled since the last call."""
+        values = np.array(self._q_meas + self._dq_meas + self._wrench_meas)
         observation = Observation(
-            time=self._time,
-            signals={
-                "q": self._q_meas.copy(),
-                "dq": self._dq_meas.copy(),
-                "wrench": self._wrench_meas.copy(),
-            },
-            fresh=frozenset(self._fresh),
+            self._time, SignalRecord(self._observation_layout, values), frozenset(self._fresh)
         )
         self._fresh = set()
         return observation
@@ -214,11 +275,11 @@ class Simulator:
         Raises:
             ControllerError: Wrong size or non-finite torques.
         """
-        torque = checked_effort(command, self.robot.nv, "the arm")
-        self._torque = torque.copy()
-        self._applied_torque = (
-            np.clip(torque, -self.torque_limits, self.torque_limits) if self.saturate else torque
-        )
+        if self.saturate:
+            limit = self.torque_limits
+            self._applied_torque = checked_effort(command, self.robot.nv, "the arm", limit=limit)
+        else:
+            self._applied_torque = checked_effort(command, self.robot.nv, "the arm").copy()
 
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` s (the control period: a whole number of physics steps).
@@ -226,127 +287,182 @@ class Simulator:
         Raises:
             ConfigurationError: ``duration`` is not a whole multiple (>= 1) of ``physics_dt``.
         """
-        for _ in range(check_whole_steps("duration", duration, self.physics_dt, "physics_dt")):
+        last, steps = self._advance_steps
+        if duration != last:
+            steps = check_whole_steps("duration", duration, self.physics_dt, "physics_dt")
+            self._advance_steps = (duration, steps)
+        for _ in range(steps):
             self._physics_step()
 
-    def truth(self) -> dict[str, float | np.ndarray]:
-        """Return the true state for logs and metrics: joints, tip, contact, wrenches."""
-        pose = self.robot.task_pose(self._q, self.model.frames[self.contact_id].name)
-        return {
-            "q": self._q.copy(),
-            "dq": self._v.copy(),
-            "tip_pose": pose,
-            "torque": self._applied_torque.copy(),
-            "contact_force": self._contact.force.copy(),
-            "contact_point": self._contact.point.copy(),
-            "contact_normal": self._contact.normal.copy(),
-            "penetration": self._contact.penetration,
-            "in_contact": float(self._contact.active),
-            "tool_wrench": self._true_tool_wrench.copy(),
-            "contact_wrench": self._true_contact_wrench.copy(),
-        }
+    def truth(self) -> SignalRecord:
+        """Return the true state for logs and metrics: joints, tip, contact, wrenches.
+
+        Signals: ``q`` (rad), ``dq`` (rad/s), ``tip_pose`` ``[x, y, phi]`` of the contact
+        frame (m, m, rad; seed 004 eq 1, ``phi`` NaN for a non-planar arm), ``torque``
+        (the applied, saturated joint torques, N m), ``contact_force``,
+        ``contact_point``, ``contact_normal`` (world x-z plane, N and m),
+        ``penetration`` (m), ``in_contact`` (0 or 1), ``tool_wrench`` and
+        ``contact_wrench`` (the true sensor-frame parts of the last force sample).
+        """
+        contact = self._contact
+        x, z = self._contact_center
+        values = (
+            self._q.tolist()
+            + self._v.tolist()
+            + [x, z, sum(self._q.tolist()) + self._pitch_offset]
+            + self._applied_torque.tolist()
+            + list(contact[:6])
+            + [contact[6], float(contact[6] > 0.0)]
+            + self._true_tool_wrench
+            + self._true_contact_wrench
+        )
+        return SignalRecord(self._truth_layout, np.array(values))
 
     def energy(self) -> float:
         """Kinetic + gravitational potential + contact and end-stop spring energy (J)."""
         kinetic = self.robot.kinetic_energy(self._q, self._v)
         potential = self.robot.potential_energy(self._q)
-        spring = 0.5 * self.contact_law.stiffness * self._contact.penetration**2
+        spring = 0.5 * self.contact_law.stiffness * self._contact[6] ** 2
         if self.joint_stops:
             beyond = self._beyond_limits()
-            spring += 0.5 * self.stop_stiffness * float(beyond @ beyond)
+            spring += 0.5 * self.stop_stiffness * sum(b * b for b in beyond)
         return kinetic + potential + spring
 
     # --------------------------------------------------------------- physics
 
-    def _contact_at(self, q: np.ndarray, v: np.ndarray) -> ContactForce:
-        pin.forwardKinematics(self.model, self.data, q, v)
-        pin.updateFramePlacement(self.model, self.data, self.contact_id)
-        center = self.data.oMf[self.contact_id].translation[_PLANE]
-        velocity = pin.getFrameVelocity(self.model, self.data, self.contact_id, _LWA).linear
-        return self.contact_law.evaluate(self.environment, center, velocity[_PLANE])
+    def _update_contact(self) -> None:
+        """Kinematics at the current state, and the contact there (world x-z floats)."""
+        model, data, cid = self.model, self.data, self.contact_id
+        pin.forwardKinematics(model, data, self._q, self._v)
+        pin.updateFramePlacement(model, data, cid)
+        x, _, z = data.oMf[cid].translation.tolist()
+        vx, _, vz = pin.getFrameVelocity(model, data, cid, _LWA).linear.tolist()
+        self._contact_center = (x, z)
+        self._contact = self.contact_law.evaluate_xy(self.environment, x, z, vx, vz)
 
-    def _contact_world_wrench(self, contact: ContactForce) -> pin.Force:
-        """Return the contact force as a wrench about the world origin, world axes."""
-        fx, fz = float(contact.force[0]), float(contact.force[1])
-        px, pz = float(contact.point[0]), float(contact.point[1])
-        # torque = point x force with both in the x-z plane: only its y part is nonzero.
-        return pin.Force(np.array([fx, 0.0, fz]), np.array([0.0, pz * fx - px * fz, 0.0]))
+    def _beyond_limits(self) -> list[float]:
+        """How far each joint is past its lower (< 0) or upper (> 0) stop (rad)."""
+        return [
+            (angle - low if angle < low else 0.0) + (angle - high if angle > high else 0.0)
+            for angle, (low, high) in zip(self._q.tolist(), self._limits, strict=True)
+        ]
 
-    def _free_acceleration(self) -> np.ndarray:
-        fext = self._fext
-        fext[self.contact_joint] = (
-            self.data.oMi[self.contact_joint].actInv(self._contact_world_wrench(self._contact))
-            if self._contact.active
-            else self._zero_force
-        )
-        tau = self._applied_torque - self.viscous * self._v
-        if self.joint_stops:
-            tau = tau + self._stop_torque()
-        return pin.aba(self.model, self.data, self._q, self._v, tau, fext).copy()
-
-    def _beyond_limits(self) -> np.ndarray:
-        return np.minimum(self._q - self._lower, 0.0) + np.maximum(self._q - self._upper, 0.0)
-
-    def _stop_torque(self) -> np.ndarray:
+    def _stop_torque(self) -> np.ndarray | None:
+        """Return the end stops' spring-damper torque (N m), None while no joint is past one."""
         beyond = self._beyond_limits()
-        if not beyond.any():
-            return beyond
-        engaged = beyond != 0.0
-        return np.where(engaged, -(self.stop_stiffness * beyond + self.stop_damping * self._v), 0.0)
+        if not any(beyond):
+            return None
+        k, c = self.stop_stiffness, self.stop_damping
+        return np.array(
+            [
+                -(k * b + c * rate) if b != 0.0 else 0.0
+                for b, rate in zip(beyond, self._v.tolist(), strict=True)
+            ]
+        )
 
     def _physics_step(self) -> None:
-        dt = self.physics_dt
-        self._contact = self._contact_at(self._q, self._v)
-        acceleration = self._free_acceleration()
-        v_free = self._v + dt * acceleration
-        v_next = v_free
-        if self._has_coulomb:
-            delassus = dt * pin.computeMinverse(self.model, self.data, self._q)
-            v_next = v_free - delassus @ self._coulomb_torque(v_free, delassus)
+        model, data, dt = self.model, self.data, self.physics_dt
+        q, v = self._q, self._v
+        joint = self.contact_joint
+        # 1. The contact at (q, v), from the kinematics the last step ended with.
+        self._fext[joint] = (
+            data.oMi[joint].actInv(self._world_wrench(self._contact))
+            if self._contact[6] > 0.0
+            else self._zero_force
+        )
+        tau = self._applied_torque - self.viscous * v
+        if self.joint_stops:
+            stops = self._stop_torque()
+            if stops is not None:
+                tau = tau + stops
+        # 2. Forward dynamics and the free velocity.
+        v_free = v + dt * pin.aba(model, data, q, v, tau, self._fext)
+        # 3. Coulomb friction with sticking.
+        v_next = self._with_coulomb(v_free) if self._has_coulomb else v_free
         self._step_index += 1
         sample_force = self._step_index % self._steps_per_force == 0
         if sample_force:
-            true_acceleration = (v_next - self._v) / dt
-            self._true_tool_wrench, self._true_contact_wrench = self._sensor_wrenches(
-                self._q, self._v, true_acceleration, self._contact
-            )
-        self._q = pin.integrate(self.model, self._q, v_next * dt)
+            self._sample_true_wrenches(q, v, (v_next - v) / dt)
+        # 4. Integrate, then the kinematics and contact at the new state.
+        self._q = q + dt * v_next if self._vector_space else pin.integrate(model, q, v_next * dt)
         self._v = v_next
         self._time = self._step_index * dt
+        self._update_contact()
         if self._step_index % self._steps_per_encoder == 0:
-            self._q_meas, self._dq_meas = self.encoders.sample(self._q)
+            self._q_meas, self._dq_meas = self.encoders.sample_values(self._q.tolist())
             self._fresh.update(("q", "dq"))
         if sample_force:
-            self._wrench_meas = self.force_sensor.sample(
-                self._time, self._true_tool_wrench + self._true_contact_wrench
-            )
+            self._sample_wrench()
             self._fresh.add("wrench")
 
-    def _coulomb_torque(self, v_free: np.ndarray, delassus: np.ndarray) -> np.ndarray:
+    def _with_coulomb(self, v_free: np.ndarray) -> np.ndarray:
+        """``v+ = v_free - W f`` with the Coulomb impulse ``f`` of the box LCP (W = dt B^-1)."""
+        dt = self.physics_dt
+        inverse = pin.computeMinverse(self.model, self.data, self._q).tolist()
+        free = v_free.tolist()
         # Fast path: if every joint keeps sliding the way it was going, f = Fs sign(v)
         # solves the LCP (its solution is unique), so no iteration is needed.
-        limit = self.coulomb.coulomb
-        guess = limit * np.sign(v_free)
-        v_next = v_free - delassus @ guess
-        if (v_free * v_next > 0.0).all():
-            return guess
-        return self.coulomb.solve(v_free, delassus)
+        guess = [
+            limit if velocity > 0.0 else (-limit if velocity < 0.0 else 0.0)
+            for limit, velocity in zip(self._coulomb_limits, free, strict=True)
+        ]
+        after = [
+            velocity - dt * sum(map(mul, row, guess))
+            for velocity, row in zip(free, inverse, strict=True)
+        ]
+        if all(map(_same_sign, free, after)):
+            return np.array(after)
+        delassus = [[dt * entry for entry in row] for row in inverse]
+        force = self.coulomb.solve_values(free, delassus)
+        return np.array(
+            [
+                velocity - dt * sum(map(mul, row, force))
+                for velocity, row in zip(free, inverse, strict=True)
+            ]
+        )
 
-    def _sensor_wrenches(
-        self, q: np.ndarray, v: np.ndarray, a: np.ndarray, contact: ContactForce
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Planar (f_x, f_y, tau_z) in the sensor frame: the tool's own load and contact."""
-        model, data, sid = self.model, self.data, self.sensor_id
+    def _sample_true_wrenches(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+        """Compute the true planar ``(f_x, f_y, tau_z)`` in the sensor frame: tool and contact.
+
+        The tool's load is ``Y (g - a) - v x* Y v`` (Pinocchio's spatial algebra, sensor
+        frame), with ``Y`` its inertia, ``g`` the gravity and ``v``, ``a`` the sensor
+        frame's spatial velocity and acceleration (LOCAL).
+        """
+        model, data, sid, inertia = self.model, self.data, self.sensor_id, self.tool_inertia
         pin.forwardKinematics(model, data, q, v, a)
-        pin.updateFramePlacement(model, data, sid)
+        placement = pin.updateFramePlacement(model, data, sid)
         velocity = pin.getFrameVelocity(model, data, sid, _LOCAL)
+        gravity = pin.Motion(placement.rotation.T @ self._gravity_world, self._zero3)
         acceleration = pin.getFrameAcceleration(model, data, sid, _LOCAL)
-        rotation = data.oMf[sid].rotation
-        gravity = pin.Motion(rotation.T @ model.gravity.linear, np.zeros(3))
-        inertia = self.tool_inertia
-        tool = inertia * gravity - (inertia * acceleration + velocity.cross(inertia * velocity))
-        contact_wrench = np.zeros(3)
-        if contact.active:
-            local = data.oMf[sid].actInv(self._contact_world_wrench(contact))
-            contact_wrench = np.array([local.linear[0], local.linear[1], local.angular[2]])
-        return np.array([tool.linear[0], tool.linear[1], tool.angular[2]]), contact_wrench
+        tool = (inertia * (gravity - acceleration) - velocity.cross(inertia * velocity)).vector
+        self._true_tool_wrench = [float(tool[0]), float(tool[1]), float(tool[5])]
+        self._true_contact_wrench = [0.0, 0.0, 0.0]
+        if self._contact[6] > 0.0:
+            local = placement.actInv(self._world_wrench(self._contact)).vector.tolist()
+            self._true_contact_wrench = [local[0], local[1], local[5]]
+
+    def _world_wrench(self, contact: ContactTuple) -> pin.Force:
+        """Write the contact force as a wrench about the world origin, world axes (one object)."""
+        fx, fz, px, pz = contact[0], contact[1], contact[2], contact[3]
+        # torque = point x force with both in the x-z plane: only its y part is nonzero.
+        vector = self._world_wrench_vector
+        vector[0], vector[2], vector[4] = fx, fz, pz * fx - px * fz
+        return self._world_wrench_force
+
+    def _sample_wrench(self) -> None:
+        tool, contact = self._true_tool_wrench, self._true_contact_wrench
+        true_wrench = [tool[0] + contact[0], tool[1] + contact[1], tool[2] + contact[2]]
+        self._wrench_meas = self.force_sensor.sample_values(self._time, true_wrench)
+
+
+def _same_sign(a: float, b: float) -> bool:
+    return a * b > 0.0
+
+
+def _pitch_offset(robot: Robot, frame: str) -> float:
+    """``phi - (q1 + ... + qn)`` of ``frame`` for a planar arm (constant), NaN otherwise."""
+    try:
+        q = robot.neutral()
+        return float(robot.task_pose(q, frame)[2] - sum(q.tolist()))
+    except ModelError:
+        return math.nan

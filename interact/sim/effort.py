@@ -9,6 +9,8 @@ actuators' limits that most plants apply at once, for the arm and the one-actuat
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -51,9 +53,10 @@ def checked_effort(
         raise ControllerError(
             f"command effort has shape {effort.shape}, {plant} needs ({size},)", effort
         )
-    if not np.all(np.isfinite(effort)):
+    values = effort.tolist()
+    if not all(map(math.isfinite, values)):
         raise ControllerError(f"command effort is not finite: {effort}", effort)
     if limit is None:
         return effort
-    bound = np.asarray(limit, dtype=float)
-    return np.clip(effort, -bound, bound)
+    bounds = np.broadcast_to(np.asarray(limit, dtype=float), (size,)).tolist()
+    return np.array([min(max(u, -b), b) for u, b in zip(values, bounds, strict=True)])

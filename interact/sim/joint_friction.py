@@ -40,11 +40,13 @@ class CoulombFrictionSolver:
         self.coulomb = coulomb
         self.tolerance = float(tolerance)
         self.max_sweeps = int(max_sweeps)
-        self._warm = np.zeros_like(coulomb)
+        self._limits: list[float] = coulomb.tolist()
+        self._any = any(limit > 0.0 for limit in self._limits)
+        self._warm = [0.0] * len(self._limits)
 
     def reset(self) -> None:
         """Forget the warm start."""
-        self._warm[:] = 0.0
+        self._warm = [0.0] * len(self._limits)
 
     def solve(self, free_velocity: np.ndarray, delassus: np.ndarray) -> np.ndarray:
         """Friction torques ``f`` (N m) for one step.
@@ -56,24 +58,30 @@ class CoulombFrictionSolver:
         Returns:
             ``f``; the caller sets ``v+ = v_free - W f``.
         """
-        limit = self.coulomb
-        if not np.any(limit > 0.0):
-            return np.zeros_like(limit)
-        force = self._warm.copy()
-        n = len(limit)
-        diagonal = np.diag(delassus)
-        w_rows = [delassus[i] for i in range(n)]
+        rows = np.asarray(delassus, dtype=float).tolist()
+        return np.array(self.solve_values(np.asarray(free_velocity, dtype=float).tolist(), rows))
+
+    def solve_values(self, free_velocity: list[float], delassus: list[list[float]]) -> list[float]:
+        """:meth:`solve` on lists of floats (the simulator's path), returning a list."""
+        limits = self._limits
+        if not self._any:
+            return [0.0] * len(limits)
+        force = list(self._warm)
+        joints = range(len(limits))
         for _ in range(self.max_sweeps):
             largest_change = 0.0
-            for i in range(n):
-                if limit[i] == 0.0:
+            for i in joints:
+                limit = limits[i]
+                if limit == 0.0:
                     continue
-                velocity_i = free_velocity[i] - float(w_rows[i] @ force)
-                updated = min(limit[i], max(-limit[i], force[i] + velocity_i / diagonal[i]))
+                row = delassus[i]
+                velocity_i = free_velocity[i] - sum(w * f for w, f in zip(row, force, strict=True))
+                updated = min(limit, max(-limit, force[i] + velocity_i / row[i]))
                 change = abs(updated - force[i])
-                largest_change = max(largest_change, change)
+                if change > largest_change:
+                    largest_change = change
                 force[i] = updated
             if largest_change <= self.tolerance:
                 break
         self._warm = force
-        return force.copy()
+        return list(force)

@@ -50,8 +50,9 @@ class Encoders:
     resolution: np.ndarray
     period: float = 1e-3
     velocity_cutoff_hz: float = 100.0
-    _previous: np.ndarray = field(init=False, repr=False)
-    _velocity: np.ndarray = field(init=False, repr=False)
+    _previous: list[float] = field(init=False, repr=False)
+    _velocity: list[float] = field(init=False, repr=False)
+    _steps: list[float] = field(init=False, repr=False)
     _alpha: float = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -68,17 +69,26 @@ class Encoders:
 
     def reset(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Start from a known state; returns the first (position, velocity) reading."""
-        self._previous = self.quantise(q)
-        self._velocity = np.asarray(v, dtype=float).copy()
-        return self._previous.copy(), self._velocity.copy()
+        self._steps = self.resolution.tolist()
+        self._previous = self.quantise(q).tolist()
+        self._velocity = np.asarray(v, dtype=float).tolist()
+        return np.array(self._previous), np.array(self._velocity)
 
     def sample(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One sample: quantised position (rad) and filtered velocity (rad/s)."""
-        position = self.quantise(q)
-        raw_velocity = (position - self._previous) / self.period
-        self._velocity = self._velocity + self._alpha * (raw_velocity - self._velocity)
-        self._previous = position
-        return position, self._velocity.copy()
+        position, velocity = self.sample_values(np.asarray(q, dtype=float).tolist())
+        return np.array(position), np.array(velocity)
+
+    def sample_values(self, q: list[float]) -> tuple[list[float], list[float]]:
+        """:meth:`sample` on a list of floats, returning lists (the simulator's path)."""
+        period, alpha = self.period, self._alpha
+        position = [round(angle / step) * step for angle, step in zip(q, self._steps, strict=True)]
+        velocity = [
+            v + alpha * ((new - old) / period - v)
+            for v, new, old in zip(self._velocity, position, self._previous, strict=True)
+        ]
+        self._previous, self._velocity = position, velocity
+        return position, velocity
 
 
 @dataclass
@@ -121,11 +131,19 @@ class ForceTorqueSensor:
             check_nonnegative("noise_std", value)
         for value in self.measuring_range:
             check_positive("measuring_range", value)
+        self._bias = self.bias.tolist()
+        self._std = self.noise_std.tolist()
+        self._range = self.measuring_range.tolist()
 
     def sample(self, t: float, true_wrench: np.ndarray) -> np.ndarray:
         """Return the reading for the true planar wrench ``[f_x, f_y, tau_z]`` at time ``t``."""
-        reading = true_wrench + self.bias + self.noise_std * self.rng.standard_normal(3)
-        reading = np.clip(reading, -self.measuring_range, self.measuring_range)
+        return np.array(self.sample_values(t, np.asarray(true_wrench, dtype=float).tolist()))
+
+    def sample_values(self, t: float, true_wrench: list[float]) -> list[float]:
+        """:meth:`sample` on a list of floats, returning a list (the simulator's path)."""
+        noise = self.rng.standard_normal(3).tolist()
+        channels = zip(true_wrench, self._bias, self._std, noise, self._range, strict=True)
+        reading = [min(max(w + b + s * n, -r), r) for w, b, s, n, r in channels]
         if self.corrupt is not None:
-            reading = np.asarray(self.corrupt(t, reading), dtype=float)
+            reading = np.asarray(self.corrupt(t, np.array(reading)), dtype=float).tolist()
         return reading

@@ -51,10 +51,19 @@ def laws(kind: str):
         )
     drift, drift_n = W * ETA_JOINT, W * np.array([ETA_NORMAL])
     return (
-        SuboptimalSlidingMode(W, 5 * drift, 0.5, 1e-3, drift, output_limit=3 * ETA_JOINT,
-                              extremum_hysteresis=5e-3, size=3),
-        SuboptimalSlidingMode(W, 5 * drift_n, 0.5, 2e-3, drift_n,
-                              output_limit=3 * ETA_NORMAL, size=1),
+        SuboptimalSlidingMode(
+            W,
+            5 * drift,
+            0.5,
+            1e-3,
+            drift,
+            output_limit=3 * ETA_JOINT,
+            extremum_hysteresis=5e-3,
+            size=3,
+        ),
+        SuboptimalSlidingMode(
+            W, 5 * drift_n, 0.5, 2e-3, drift_n, output_limit=3 * ETA_NORMAL, size=1
+        ),
     )
 
 
@@ -68,8 +77,11 @@ def build(obstacle: str, law: str, seed: int):
     sim = Simulator(plant, Environment((OBSTACLES[obstacle],)), q0=q0, force_sensor=sensor)
     position_law, force_law = laws(law)
     controller = HybridForceMotionController(
-        nominal, TipDynamics(TIP, np.zeros(3), 1.0), Replanner(path, speed),
-        position_law=position_law, force_law=force_law,
+        nominal,
+        TipDynamics(TIP, np.zeros(3), 1.0),
+        Replanner(path, speed),
+        position_law=position_law,
+        force_law=force_law,
         settings=ContactSettings(desired_force=20.0, friction_error_rate=40.0),
     )
     return sim, controller, speed.duration + 1.0
@@ -79,6 +91,7 @@ def excitation(q0):
     def reference(t):
         phase = 2 * np.pi * np.array([0.4, 0.6, 0.9]) * t
         return q0 + min(t, 1.0) * np.array([0.08, 0.12, 0.35]) * np.sin(phase)
+
     return reference
 
 
@@ -86,10 +99,12 @@ def build_joint_pd(seed: int):
     plant = interact.load_robot("smart3s2")
     nominal = plant.perturbed(mass_scale=0.1, friction_scale=0.9, seed=seed)
     q0 = np.radians([135.0, -85.0, 80.0])
-    sim = Simulator(plant, Environment(), q0=q0,
-                    force_sensor=ForceTorqueSensor(rng=np.random.default_rng(seed)))
-    controller = JointPDGravity(nominal, [20000.0, 8000.0, 800.0], [1500.0, 400.0, 30.0],
-                                excitation(q0))
+    sim = Simulator(
+        plant, Environment(), q0=q0, force_sensor=ForceTorqueSensor(rng=np.random.default_rng(seed))
+    )
+    controller = JointPDGravity(
+        nominal, [20000.0, 8000.0, 800.0], [1500.0, 400.0, 30.0], excitation(q0)
+    )
     return sim, controller, 3.0
 
 

@@ -1,7 +1,16 @@
-"""Fuzzy inference time per evaluation: interact.fuzzy against scikit-fuzzy, same rule base.
+"""Fuzzy inference time per evaluation: against today's scalar path and scikit-fuzzy.
 
-The rule base is seed 001's 4x3 slip/force -> torque FAM (Fig. 5, 12 rules, 6 output
-sets), Mamdani max-min with centroid defuzzification. We time:
+First, the number that the grasp controllers pay once per control period: one scalar
+Mamdani evaluation (max-min, exact centroid) of seed 001's FAM, of the shipped
+``dubey_grasp.fis`` and of Birglen's force controller, against :class:`TodaysScalar`,
+a copy of the scalar path of interact d20f2c2 (plain-Python rules, then the exact
+aggregate's NumPy defuzzification of one row), timed in the same run. Every repeat
+times both on the same fresh inputs, back to back; the speed-up is the median of the
+per-repeat ratios (the machine is shared, so the load drifts between repeats). The
+10^4-sample batch time of the same systems follows.
+
+Then the rule base is seed 001's 4x3 slip/force -> torque FAM (Fig. 5, 12 rules, 6 output
+sets), Mamdani max-min with centroid defuzzification, against scikit-fuzzy. We time:
 
 - one sample at a time (the 1 kHz controller's case) and a batch of 10^4 samples;
 - our exact centroid (the default) and our 1001-sample grid;
@@ -20,15 +29,26 @@ or, with pytest-benchmark, ``pytest benchmarks/bench_fuzzy.py``.
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from functools import partial
+from operator import itemgetter
 
 import numpy as np
 
 from interact.fuzzy import Constant, FuzzySystem, Triangular, Variable
-from interact.gripper.dubey import FIG5_FAM, FORCE_TERMS, SLIP_TERMS, TORQUE_TERMS
+from interact.fuzzy.defuzz import ExactAggregate
+from interact.gripper.birglen import force_fuzzy_system
+from interact.gripper.dubey import (
+    FIG5_FAM,
+    FORCE_TERMS,
+    SLIP_TERMS,
+    TORQUE_TERMS,
+    load_dubey_fis,
+)
 from interact.gripper.otoole import TABLE1_RULES
 
 FAM = {s: tuple(FIG5_FAM[s, f] for f in FORCE_TERMS) for s in SLIP_TERMS}
@@ -88,6 +108,149 @@ def sliding_surface() -> FuzzySystem:
     ]
     inputs = [Variable("slip", (0, 1), sets), Variable("slip_rate", (0, 1), sets)]
     return FuzzySystem(inputs, [Variable("S11", (5, 20), gains)], rules, kind="sugeno")
+
+
+def _todays_at(xs: tuple[float, ...], ys: tuple[float, ...], x: float) -> float:
+    """Today's ``_PiecewiseLinear.at``: the vertices' interpolant, as ``np.interp``."""
+    if x < xs[0] or x > xs[-1]:
+        return 0.0
+    for i in range(1, len(xs)):
+        if x < xs[i]:
+            return (ys[i] - ys[i - 1]) / (xs[i] - xs[i - 1]) * (x - xs[i - 1]) + ys[i - 1]
+    return ys[-1]
+
+
+class TodaysScalar:
+    """The scalar path of interact d20f2c2 for a Mamdani system, the baseline of the speed-up.
+
+    Its ``FuzzySystem.evaluate`` for scalars, step by step: check the names and types,
+    clip, fuzzify through each set's vertices, the complements, rule strengths by
+    ``itemgetter`` over one column per input plus a neutral one, the largest strength
+    per concluded set, then :meth:`ExactAggregate.defuzzify` of a one-row array. Only
+    what the grasp systems use: one output, min/max, exact centroid, sets with vertices.
+    """
+
+    def __init__(self, system: FuzzySystem):
+        exact = ("min", "max", "min", "max", "centroid")
+        if system.kind != "mamdani" or tuple(system.methods.values()) != exact:
+            raise ValueError(f"the baseline covers max-min centroid only, not {system.methods}")
+        inputs, (output,) = system.inputs, system.outputs
+        self.names = system.input_names
+        self.name_set = frozenset(self.names)
+        self.output = output.name
+        self.lo_hi = [v.range for v in inputs]
+        sets = [(i, mf) for i, v in enumerate(inputs) for mf in v.terms.values()]
+        self.sets = [
+            (i, partial(_todays_at, *(tuple(p[j] for p in mf.vertices) for j in (0, 1))))
+            for i, mf in sets
+        ]
+        n_sets = len(sets)
+        offsets = np.cumsum([0] + [len(v.terms) for v in inputs]).tolist()
+        self.rules = []
+        members: dict[int, list[int]] = {}
+        for r, rule in enumerate(system.rules):
+            row = [2 * n_sets + (rule.connective == "or")] * (len(inputs) + 1)
+            for clause in rule.antecedent:
+                i = self.names.index(clause.variable)
+                row[i] = offsets[i] + inputs[i].index(clause.term) + n_sets * clause.negated
+            combine = min if rule.connective == "and" else max
+            self.rules.append((itemgetter(*row), combine, rule.weight))
+            members.setdefault(output.index(rule.consequent[0].term), []).append(r)
+        concluded = sorted(members)
+        self.getters = [itemgetter(*members[k], members[k][0]) for k in concluded]
+        functions = list(output.terms.values())
+        lo, hi = output.range
+        self.aggregate = ExactAggregate([functions[k].vertices for k in concluded], lo, hi)
+        self.fallback = 0.5 * (lo + hi)
+
+    def evaluate(self, inputs: Mapping[str, float]) -> dict[str, float]:
+        """Today's ``FuzzySystem.evaluate`` for one sample."""
+        if inputs.keys() != self.name_set:
+            raise ValueError(f"inputs must be {self.names}")
+        values = [inputs[name] for name in self.names]
+        if not all(isinstance(v, (float, int, np.floating, np.integer)) for v in values):
+            raise ValueError("the baseline takes scalars only")
+        x = []
+        for value, (lo, hi) in zip([float(v) for v in values], self.lo_hi, strict=True):
+            if not math.isfinite(value):
+                raise ValueError(f"{value} is not finite")
+            x.append(lo if value < lo else hi if value > hi else value)
+        table = [at(x[i]) for i, at in self.sets]
+        table += [1.0 - m for m in table] + [1.0, 0.0]
+        strength = [combine(get(table)) * weight for get, combine, weight in self.rules]
+        levels = [max(get(strength)) for get in self.getters]
+        centroid = self.aggregate.defuzzify(np.array([levels]), "centroid", self.fallback)
+        return {self.output: float(centroid[0])}
+
+
+def against_today(
+    system: FuzzySystem, repeats: int, samples: int, rng: np.random.Generator
+) -> tuple[float, float, float, float]:
+    """``(ours_s, today_s, speed_up, worst_difference)`` of one scalar evaluation.
+
+    Each repeat evaluates ``samples`` fresh inputs (uniform over 110 % of each range,
+    so some are clipped) with ours and with :class:`TodaysScalar`, in alternating
+    order; times are the medians over repeats, the speed-up the median of the
+    per-repeat ratios.
+    """
+    today = TodaysScalar(system)
+    names = system.input_names
+    ranges = [v.range for v in system.inputs]
+    ours_times, today_times, worst = [], [], 0.0
+    (output,) = system.output_names
+    for _ in range(repeats):
+        rows = [
+            {n: float(rng.uniform(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)))
+             for n, (lo, hi) in zip(names, ranges, strict=True)}
+            for _ in range(samples)
+        ]  # fmt: skip
+        engines: list[tuple[str, FuzzySystem | TodaysScalar]] = [("ours", system), ("today", today)]
+        results, times = {}, {}
+        for name, engine in engines[:: 1 if len(ours_times) % 2 else -1]:  # alternate
+            start = time.perf_counter()
+            results[name] = [engine.evaluate(row)[output] for row in rows]
+            times[name] = (time.perf_counter() - start) / samples
+        ours_times.append(times["ours"])
+        today_times.append(times["today"])
+        worst = max(worst, *np.abs(np.subtract(results["ours"], results["today"])))
+    ratios = [t / o for o, t in zip(ours_times, today_times, strict=True)]
+    return (
+        statistics.median(ours_times),
+        statistics.median(today_times),
+        statistics.median(ratios),
+        worst,
+    )
+
+
+def batch_time(system: FuzzySystem, batch: int, repeats: int, rng: np.random.Generator) -> float:
+    """Median time of one evaluation of ``batch`` samples at once (s)."""
+    inputs = [{v.name: rng.uniform(*v.range, batch) for v in system.inputs} for _ in range(repeats)]
+    return median_time(lambda k: system.evaluate(inputs[k]), repeats)
+
+
+def print_against_today(quick: bool) -> None:
+    """Print the scalar Mamdani table against today's path, and the batch times."""
+    rng = np.random.default_rng(1)
+    repeats, samples, batch = (9, 200, 1000) if quick else (31, 500, 10_000)
+    systems = {
+        "seed 001 FAM (normalised)": grasp(),
+        "dubey_grasp.fis": load_dubey_fis(),
+        "birglen2005 force": force_fuzzy_system(),
+    }
+    print(
+        f"Scalar Mamdani (max-min, exact centroid), ours against today's path (d20f2c2), "
+        f"median of {repeats} x {samples} fresh samples:"
+    )
+    header = f"{'system':<28} {'ours us':>9} {'today us':>9} {'speed-up':>9} {'max |diff|':>11}"
+    print(f"{header} {f'batch {batch} ms':>14} {'us/sample':>10}")
+    for label, system in systems.items():
+        ours, today, ratio, worst = against_today(system, repeats, samples, rng)
+        whole = batch_time(system, batch, max(3, repeats // 3), rng)
+        print(
+            f"{label:<28} {ours * 1e6:9.2f} {today * 1e6:9.2f} {ratio:8.2f}x {worst:11.1e} "
+            f"{whole * 1e3:14.2f} {whole / batch * 1e6:10.3f}"
+        )
+    print()
 
 
 def median_time(run: Callable[[int], object], repeats: int) -> float:
@@ -177,6 +340,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller batches and fewer runs")
     args = parser.parse_args(argv)
+    print_against_today(args.quick)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # scikit-fuzzy's NumPy deprecation warnings
         rows = measure(args.quick)

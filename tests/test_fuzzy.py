@@ -19,6 +19,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from interact.errors import ConfigurationError, FisFormatError
@@ -39,7 +41,16 @@ from interact.fuzzy import (
     load_fis,
     loads_fis,
 )
-from interact.gripper.dubey import FIG5_FAM, FORCE_TERMS, SLIP_TERMS, TORQUE_TERMS
+from interact.fuzzy.defuzz import ExactAggregate
+from interact.gripper.birglen import force_fuzzy_system
+from interact.gripper.dubey import (
+    FIG5_FAM,
+    FORCE_TERMS,
+    SLIP_TERMS,
+    TORQUE_TERMS,
+    dubey_fuzzy_system,
+    load_dubey_fis,
+)
 from interact.gripper.otoole import TABLE1_RULES
 
 T = Triangular
@@ -390,15 +401,23 @@ def test_mamdani_matches_skfuzzy_control_on_the_tipping_problem():
     assert np.abs(ours - reference).max() < 1e-6
 
 
+@pytest.mark.parametrize("scalar", [False, True], ids=["array", "scalar"])
 @pytest.mark.parametrize("weighted", [False, True], ids=["fam", "weights_and_not"])
-def test_mamdani_matches_skfuzzy_control_on_the_slip_force_fam(weighted):
+def test_mamdani_matches_skfuzzy_control_on_the_slip_force_fam(weighted, scalar):
     rng = np.random.default_rng(1)
     inputs = {"slip": rng.uniform(0, 1, 30), "force": rng.uniform(0, 1, 30)}
     # dx = 1e-4 and slopes of 5: <= 1.25e-8 area per crossing.
     reference = run_skfuzzy(skfuzzy_grasp(10001, weighted), inputs, "torque")
     system = grasp_system((GRASP_NOT_RULE,), weights=True) if weighted else grasp_system()
     assert system.exact_outputs == ("torque",)
-    assert np.abs(system.evaluate(inputs)["torque"] - reference).max() < 1e-6
+    if scalar:
+        ours = [
+            system.evaluate({"slip": s, "force": f})["torque"]
+            for s, f in zip(*inputs.values(), strict=True)
+        ]
+    else:
+        ours = system.evaluate(inputs)["torque"]
+    assert np.abs(ours - reference).max() < 1e-6
 
 
 def test_exact_centroid_is_the_limit_of_skfuzzy_as_its_universe_is_refined():
@@ -809,6 +828,131 @@ def test_vectorised_evaluation_equals_looped_scalar_evaluation(build):
             ]
         ).reshape(6, 7)
         np.testing.assert_allclose(batch[name], looped, rtol=0, atol=1e-12)
+
+
+# -- the scalar exact centroid (one sample per control period) ---------------------------
+
+GRASP_SYSTEMS = {
+    "dubey_grasp_fis": load_dubey_fis,
+    "dubey_fuzzy_system": dubey_fuzzy_system,
+    "birglen2005": force_fuzzy_system,
+    "fam_weights_and_not": lambda: grasp_system((GRASP_NOT_RULE,), weights=True),
+    "tipping_or": tipping_system,
+}
+
+
+def scalar_and_array(system: FuzzySystem, columns: dict[str, np.ndarray]):
+    """The outputs of ``system`` for each sample one at a time, and for all of them at once."""
+    (name,) = system.output_names
+    samples = zip(*columns.values(), strict=True)
+    scalar = [system.evaluate(dict(zip(columns, v, strict=True)))[name] for v in samples]
+    return np.array(scalar), system.evaluate(columns)[name]
+
+
+def samples_with_ties(system: FuzzySystem, rng: np.random.Generator, n: int):
+    """``n`` samples over 110 % of each input range, then every vertex and range end."""
+    columns = {}
+    for v in system.inputs:
+        lo, hi = v.range
+        special = [lo, hi, *(x for mf in v.terms.values() for x, _ in mf.vertices or ())]
+        random = rng.uniform(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo), n)
+        columns[v.name] = np.concatenate([random, rng.permutation(np.resize(special, n))])
+    return columns
+
+
+@pytest.mark.parametrize("build", GRASP_SYSTEMS.values(), ids=GRASP_SYSTEMS.keys())
+def test_scalar_exact_centroid_equals_the_array_path_on_the_grasp_systems(build):
+    system = build()
+    assert system.exact_outputs == system.output_names
+    scalar, batch = scalar_and_array(
+        system, samples_with_ties(system, np.random.default_rng(9), 400)
+    )
+    np.testing.assert_allclose(scalar, batch, rtol=0, atol=1e-12)
+
+
+# Vertices (and weights) on a 1e-6 grid of [0, 1], vertices also past it, often shared:
+# sets far narrower than the range, or subnormal levels, are beyond what the array path
+# resolves (it interpolates every set on one shifted axis, and levels near 5e-324 lose
+# every digit in either path).
+POINTS = st.floats(-0.3, 1.3).map(lambda p: round(p, 6)) | st.sampled_from([0.0, 0.25, 0.5, 1.0])
+WEIGHTS = st.floats(0, 1).map(lambda w: round(w, 6))
+
+
+@st.composite
+def piecewise_linear_sets(draw, count):
+    """Triangles and trapezoids on [0, 1] and past it, with shoulders and shared vertices."""
+    sets = {}
+    for k in range(count):
+        params = sorted(draw(POINTS) for _ in range(draw(st.sampled_from([3, 4]))))
+        sets[f"s{k}"] = Triangular(*params) if len(params) == 3 else Trapezoidal(*params)
+    return sets
+
+
+def on_range(name: str, lo: float, width: float, sets: dict) -> Variable:
+    """A variable on ``[lo, lo + width]`` with ``sets`` drawn on [0, 1] moved onto it."""
+    moved = {n: type(mf)(*(lo + width * p for p in mf.params)) for n, mf in sets.items()}
+    return Variable(name, (lo, lo + width), moved)
+
+
+@st.composite
+def mamdani_systems(draw):
+    """Max-min Mamdani systems with an exact output: any rules, AND/OR methods, NOT, weights."""
+    ranges = st.tuples(st.floats(-5, 5), st.floats(0.1, 10))
+    inputs = [
+        on_range(f"x{i}", *draw(ranges), draw(piecewise_linear_sets(draw(st.integers(1, 4)))))
+        for i in range(draw(st.integers(1, 3)))
+    ]
+    output = on_range("out", *draw(ranges), draw(piecewise_linear_sets(draw(st.integers(1, 6)))))
+    rules = []
+    for _ in range(draw(st.integers(1, 8))):
+        tested = draw(st.lists(st.sampled_from(inputs), min_size=1, unique_by=lambda v: v.name))
+        antecedent = tuple(
+            Clause(v.name, draw(st.sampled_from(v.term_names)), draw(st.booleans())) for v in tested
+        )
+        consequent = (Clause("out", draw(st.sampled_from(output.term_names))),)
+        weight = draw(st.sampled_from([1.0]) | WEIGHTS)
+        rules.append(Rule(antecedent, consequent, draw(st.sampled_from(["and", "or"])), weight))
+    methods = {"and_method": draw(st.sampled_from(["min", "prod"])),
+               "or_method": draw(st.sampled_from(["max", "probor"]))}  # fmt: skip
+    return FuzzySystem(inputs, [output], rules, **methods)
+
+
+@settings(max_examples=150, deadline=None)
+@given(system=mamdani_systems(), seed=st.integers(0, 2**32 - 1))
+def test_scalar_exact_centroid_equals_the_array_path_on_random_systems(system, seed):
+    assert system.exact_outputs == ("out",)
+    scalar, batch = scalar_and_array(
+        system, samples_with_ties(system, np.random.default_rng(seed), 20)
+    )
+    np.testing.assert_allclose(scalar, batch, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    sets=st.integers(1, 6).flatmap(piecewise_linear_sets),
+    levels=st.lists(st.sampled_from([0.0, 0.5, 1.0]) | WEIGHTS, min_size=6, max_size=6),
+    scale=st.sampled_from([1.0, 1e-3, 1e-9, 1e-12, 1e-100]),
+)
+def test_scalar_centroid_equals_defuzzify_down_to_tiny_clipping_levels(sets, levels, scale):
+    # Tiny levels clip every set near its feet: the centroid stays a ratio of small areas.
+    aggregate = ExactAggregate([mf.vertices for mf in sets.values()], 0.0, 1.0)
+    row = [scale * w for w in levels[: len(sets)]]
+    expected = aggregate.defuzzify(np.array([row]), "centroid", 0.5)[0]
+    assert aggregate.centroid(row, 0.5) == pytest.approx(expected, abs=1e-12)
+
+
+def test_scalar_centroid_of_many_overlapping_sets_falls_back_to_numpy_with_the_same_result():
+    sets = [T(0, 0.3 + 0.04 * k, 1) for k in range(10)]  # 1023 overlapping groups
+    aggregate = ExactAggregate([mf.vertices for mf in sets], 0.0, 1.0)
+    assert aggregate._groups is None
+    for row in np.random.default_rng(10).uniform(0, 1, (20, 10)):
+        expected = aggregate.defuzzify(row[None], "centroid", 0.5)[0]
+        assert aggregate.centroid(row.tolist(), 0.5) == pytest.approx(expected, abs=1e-15)
+
+
+def test_scalar_centroid_of_nothing_fired_is_the_fallback():
+    aggregate = ExactAggregate([T(0, 0.5, 1).vertices, T(0.5, 1, 1).vertices], 0.0, 1.0)
+    assert aggregate.centroid([0.0, 0.0], 0.25) == 0.25
 
 
 def test_large_batches_are_evaluated_in_chunks_with_the_same_results():

@@ -12,7 +12,9 @@ defuzzify it with the closed forms for linear pieces:
   clipping level ``W_j``. It evaluates ``mu`` at the two Gauss-Legendre points of every
   segment between consecutive candidates, which is exact for linear pieces (and
   for their first moment) and never looks at ``mu`` on a kink or a shoulder's jump.
-  The centroid is exact to rounding: no universe resolution at all.
+  The centroid is exact to rounding: no universe resolution at all. For one sample,
+  :meth:`ExactAggregate.centroid` gives the same centroid in plain Python (NumPy's
+  per-call cost is larger than the arithmetic), from tables built at construction.
 - :class:`GridAggregate` (any sets and any implication/aggregation). ``mu`` is sampled
   at ``n`` evenly spaced points (the toolbox samples 101) and linearly interpolated
   between them, as scikit-fuzzy's ``defuzz`` does; its centroid error is
@@ -24,7 +26,9 @@ middle of the output range, as the toolbox does, never NaN.
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from collections.abc import Callable, Sequence
+from operator import itemgetter
 from typing import Literal
 
 import numpy as np
@@ -38,6 +42,12 @@ DEFUZZ_METHODS: tuple[str, ...] = ("centroid", "bisector", "mom", "som", "lom")
 
 _HALF_GAUSS = 0.5 / np.sqrt(3.0)  # Gauss-Legendre points at mid +- width / (2 sqrt 3)
 _PEAK_TOLERANCE = 1e-12  # relative: a segment end within this of the peak is at the peak
+_MAX_GROUPS = 64  # ExactAggregate.centroid loops over the groups: beyond, NumPy is as fast
+
+_Line = tuple[int, float, float]  # (set k, mu_k at the left end, at the right end)
+_Piece = tuple[float, float, tuple[_Line, ...]]  # (x0, x1, the sets not zero there)
+_Segment = tuple[float, float, float, float]  # (x0, x1, h(x0+), h(x1-)), h linear between
+_Band = tuple[float, float, float, float, float, float, float, float]  # see _bands
 
 
 def _by_segments(
@@ -198,6 +208,9 @@ class GridAggregate:
 class ExactAggregate:
     """Exact max-min aggregation of piecewise-linear output sets on ``[lo, hi]``.
 
+    :meth:`defuzzify` takes a batch of levels in NumPy; :meth:`centroid` takes one
+    sample in plain Python, for the controllers that evaluate once per period.
+
     Args:
         vertices: For each set that rules conclude, its vertices ``(x, mu)`` (see
             :attr:`interact.fuzzy.membership.MembershipFunction.vertices`).
@@ -241,6 +254,16 @@ class ExactAggregate:
         self._x1 = np.array([b[0] for _, _, b in pairs])
         self._run = np.array([(b[0] - a[0]) / (b[1] - a[1]) for _, a, b in pairs])
         self._points = len(self._static) + len(pairs)
+        # One sample in plain Python (centroid): the tables of each group of overlapping
+        # sets, and a getter of the group's levels (a tuple even for one set).
+        self._middle = 0.5 * (lo + hi)
+        groups = _overlaps(_linear_pieces(outlines, self._static.tolist()), len(outlines))
+        self._groups = None
+        if groups is not None:
+            self._groups = [
+                (itemgetter(*members, members[0]), *_bands(h, self._middle, len(members) % 2 == 1))
+                for members, h in groups
+            ]
 
     @property
     def columns(self) -> int:
@@ -276,6 +299,146 @@ class ExactAggregate:
             return _ratio(moment, area, fallback)
         mean, change = 0.5 * (mu[:, 0] + mu[:, 1]), (0.5 * np.sqrt(3.0)) * (mu[:, 1] - mu[:, 0])
         return _by_segments(left, width, mean - change, mean + change, method, fallback)
+
+    def centroid(self, levels: Sequence[float], fallback: float) -> float:
+        """Centroid of one sample, exact, in plain Python: :meth:`defuzzify` for one row.
+
+        ``levels`` are the clipping levels ``W_k``, one per set; ``fallback`` is returned
+        for an empty set. By inclusion-exclusion of max and min, the aggregate is
+        ``mu = max_k min(W_k, mu_k) = sum_S (-1)^(|S| + 1) min(W_S, h_S)`` over the groups
+        ``S`` of sets that overlap, with ``W_S = min_(k in S) W_k`` and the static
+        ``h_S = min_(k in S) mu_k``. The area and first moment of ``min(c, h)`` are
+        ``int_0^c |{h > t}| dt`` and ``int_0^c int_{h > t} y dy dt``, polynomials in ``c``
+        between the heights of ``h``'s vertices, tabulated at construction
+        (:func:`_bands`); the centroid is their ratio. A system with more than
+        :data:`_MAX_GROUPS` groups uses :meth:`defuzzify` instead.
+        """
+        if self._groups is None:
+            return float(self.defuzzify(np.array([levels], dtype=float), "centroid", fallback)[0])
+        area = moment = 0.0
+        for get, starts, bands in self._groups:
+            c = min(get(levels))
+            if c > 0.0:
+                t, a, m, a0, a1, m0, m1, m2 = bands[bisect_left(starts, c) - 1]
+                d = c - t
+                area += a + d * (a0 + d * a1)
+                moment += m + d * (m0 + d * (m1 + d * m2))
+        return self._middle + moment / area if area > 0.0 else fallback
+
+
+def _linear_pieces(
+    outlines: Sequence[Sequence[tuple[float, float]]], static: Sequence[float]
+) -> list[_Piece]:
+    """List the sets on each interval ``[x0, x1]`` between consecutive static candidates.
+
+    Every set is linear there, from ``mu_k(x0+)`` to ``mu_k(x1-)``; the sets not zero
+    there are listed highest first (the candidates include every crossing, so the
+    order holds on the whole interval). Values at vertices are the vertices' own, and
+    the others are interpolated from the lower end of the outline's segment, so that
+    a foot is exactly 0 and a value near it is accurate relative to its size (which a
+    clipping level close to 0 needs).
+    """
+    pieces = []
+    for x0, x1 in zip(static[:-1], static[1:], strict=True):
+        middle = 0.5 * (x0 + x1)
+        lines = []
+        for k, outline in enumerate(outlines):
+            for (u0, v0), (u1, v1) in zip(outline[:-1], outline[1:], strict=True):
+                if u0 <= middle < u1:
+                    y0, y1 = (_on_segment(x, u0, v0, u1, v1) for x in (x0, x1))
+                    if y0 > 0.0 or y1 > 0.0:
+                        lines.append((k, y0, y1))
+                    break
+        lines.sort(key=lambda line: -(line[1] + line[2]))
+        pieces.append((x0, x1, tuple(lines)))
+    return pieces
+
+
+def _on_segment(x: float, u0: float, v0: float, u1: float, v1: float) -> float:
+    """Evaluate the line through ``(u0, v0)`` and ``(u1, v1)`` at ``x``, from its lower end."""
+    if x == u0 or x == u1:
+        return v0 if x == u0 else v1
+    u, v = (u0, v0) if v0 <= v1 else (u1, v1)
+    return v + (v1 - v0) / (u1 - u0) * (x - u)
+
+
+def _overlaps(
+    pieces: Sequence[_Piece], n_sets: int
+) -> list[tuple[tuple[int, ...], list[_Segment]]] | None:
+    """Find every group of sets whose minimum ``h`` is not zero, with ``h`` on its intervals.
+
+    ``h`` is given as segments ``(x0, x1, h(x0+), h(x1-))``; ``None`` if there are more
+    than :data:`_MAX_GROUPS` groups.
+    """
+    rank = [{line[0]: p for p, line in enumerate(lines)} for _, _, lines in pieces]
+    # A group and, on each interval where all its sets are not zero, the lowest's rank.
+    stack: list[tuple[tuple[int, ...], list[tuple[int, int]]]] = [
+        ((k,), [(i, r[k]) for i, r in enumerate(rank) if k in r]) for k in reversed(range(n_sets))
+    ]
+    groups: list[tuple[tuple[int, ...], list[_Segment]]] = []
+    while stack:
+        members, lowest = stack.pop()
+        if not lowest:
+            continue
+        if len(groups) == _MAX_GROUPS:
+            return None
+        h = []
+        for i, p in lowest:
+            x0, x1, lines = pieces[i]
+            h.append((x0, x1, lines[p][1], lines[p][2]))
+        groups.append((members, h))
+        for j in reversed(range(members[-1] + 1, n_sets)):
+            stack.append(
+                ((*members, j), [(i, max(p, rank[i][j])) for i, p in lowest if j in rank[i]])
+            )
+    return groups
+
+
+def _bands(
+    h: Sequence[_Segment], middle: float, odd: bool
+) -> tuple[tuple[float, ...], tuple[_Band, ...]]:
+    """Tabulate ``A(c) = int min(c, h)`` and ``M(c) = int (y - middle) min(c, h) dy``.
+
+    ``h`` is linear on each segment ``(x0, x1, h(x0+), h(x1-))``. Between consecutive
+    heights ``t`` of its vertices, the set ``{h > t}`` is bounded by ends ``x(t)``
+    linear in ``t`` (a segment that rises through ``t`` starts it, one that falls ends
+    it), so its length is linear and ``int_{h > t} (y - middle) dy = sum +-(x(t) -
+    middle)^2 / 2`` quadratic in ``t``: with ``d = c - t``, ``A = a + d (a0 + a1 d)`` and
+    ``M = m + d (m0 + d (m1 + m2 d))``. Returns the band starts and the rows ``(t, a, m,
+    a0, a1, m0, m1, m2)``, negated unless ``odd`` (the sign of a group in the
+    inclusion-exclusion); the last band starts at the peak, where both stop growing.
+    """
+    heights = sorted({0.0, *(y for _, _, y0, y1 in h for y in (y0, y1))})
+    sign = 1.0 if odd else -1.0
+    area = moment = 0.0
+    rows: list[_Band] = []
+    for t, top in zip(heights[:-1], heights[1:], strict=True):
+        # |{h > t + d}| = a0 + a1 d and its moment m0 + m1 d + m2 d^2: each segment adds
+        # its part [p, q] of {h > t}, whose moving end (if any) is x + s run d.
+        a0 = a1 = m0 = m1 = m2 = 0.0
+        for x0, x1, y0, y1 in h:
+            if min(y0, y1) >= top:  # above the whole band
+                p, q, s = x0, x1, 0.0
+            elif max(y0, y1) > t:  # crosses the band
+                run = (x1 - x0) / (y1 - y0)
+                x = x0 + (t - y0) * run
+                p, q, s = (x, x1, -1.0) if y1 > y0 else (x0, x, 1.0)
+                a1 += s * run
+                m1 += s * (x - middle) * run
+                m2 += s * 0.5 * run * run
+            else:
+                continue
+            a0 += q - p  # lengths from the coordinates themselves, moment arms from middle
+            m0 += 0.5 * (q - p) * ((p - middle) + (q - middle))
+        a1, m1, m2 = 0.5 * a1, 0.5 * m1, m2 / 3.0  # integrated over d
+        rows.append(
+            (t, sign * area, sign * moment, sign * a0, sign * a1, sign * m0, sign * m1, sign * m2)
+        )
+        d = top - t
+        area += d * (a0 + d * a1)
+        moment += d * (m0 + d * (m1 + d * m2))
+    rows.append((heights[-1], sign * area, sign * moment, 0.0, 0.0, 0.0, 0.0, 0.0))
+    return tuple(row[0] for row in rows), tuple(rows)
 
 
 def _ratio(numerator: FloatArray, denominator: FloatArray, fallback: float) -> FloatArray:

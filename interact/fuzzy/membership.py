@@ -101,28 +101,17 @@ class MembershipFunction(ABC):
 
 
 class _PiecewiseLinear(MembershipFunction):
-    """Shared evaluation of the piecewise-linear functions through their vertices."""
+    """Shared vectorised evaluation of the piecewise-linear functions through their vertices."""
 
     @cached_property
-    def _table(self) -> tuple[tuple[float, ...], tuple[float, ...], FloatArray, FloatArray]:
-        xs = tuple(v[0] for v in self.vertices or ())
-        ys = tuple(v[1] for v in self.vertices or ())
-        return xs, ys, np.array(xs), np.array(ys)
+    def _table(self) -> tuple[FloatArray, FloatArray]:
+        vertices = self.vertices or ()
+        return np.array([v[0] for v in vertices]), np.array([v[1] for v in vertices])
 
     def __call__(self, x: ArrayLike) -> FloatArray:
         """Membership degree of ``x`` (any shape), in [0, 1], same shape as ``x``."""
-        _, _, xs, ys = self._table
+        xs, ys = self._table
         return np.interp(np.asarray(x, dtype=float), xs, ys, left=0.0, right=0.0)
-
-    def at(self, x: float) -> float:
-        """Membership degree of one number, by the same arithmetic as ``np.interp``."""
-        xs, ys, _, _ = self._table
-        if x < xs[0] or x > xs[-1]:
-            return 0.0
-        for i in range(1, len(xs)):
-            if x < xs[i]:
-                return (ys[i] - ys[i - 1]) / (xs[i] - xs[i - 1]) * (x - xs[i - 1]) + ys[i - 1]
-        return ys[-1]
 
 
 @dataclass(frozen=True)
@@ -153,6 +142,14 @@ class Triangular(_PiecewiseLinear):
     def params(self) -> tuple[float, ...]:
         """``(a, b, c)``."""
         return (self.a, self.b, self.c)
+
+    def at(self, x: float) -> float:
+        """Membership degree of one number, by the closed form."""
+        if x < self.b:
+            return (x - self.a) / (self.b - self.a) if x > self.a else 0.0
+        if x > self.b:
+            return (self.c - x) / (self.c - self.b) if x < self.c else 0.0
+        return 1.0
 
     @property
     def vertices(self) -> tuple[tuple[float, float], ...]:
@@ -194,6 +191,14 @@ class Trapezoidal(_PiecewiseLinear):
     def params(self) -> tuple[float, ...]:
         """``(a, b, c, d)``."""
         return (self.a, self.b, self.c, self.d)
+
+    def at(self, x: float) -> float:
+        """Membership degree of one number, by the closed form."""
+        if x < self.b:
+            return (x - self.a) / (self.b - self.a) if x > self.a else 0.0
+        if x > self.c:
+            return (self.d - x) / (self.d - self.c) if x < self.d else 0.0
+        return 1.0
 
     @property
     def vertices(self) -> tuple[tuple[float, float], ...]:

@@ -15,8 +15,11 @@ methods that combine them. Inference for each input sample:
 
 If no rule fires for an output, its value is the middle of its range (the toolbox's
 convention), never NaN. The system is immutable; everything that does not depend on
-the inputs (gather indices, sampled output curves, crossing points) is precomputed at
-construction so that a scalar evaluation costs tens of microseconds.
+the inputs (gather indices, sampled output curves, crossing points, the exact
+centroid's tables) is precomputed at construction. Arrays are evaluated with NumPy; a
+scalar sample (a controller's once-per-period call) on Python floats, without NumPy's
+per-call cost, up to the defuzzification of an exact centroid (a sampled output or
+another method defuzzifies its one row with NumPy), with the same results to rounding.
 """
 
 from __future__ import annotations
@@ -350,8 +353,8 @@ class FuzzySystem:
         self._input_set = frozenset(self._input_names)
         self._lo = np.array([v.range[0] for v in self._inputs])[:, None]
         self._hi = np.array([v.range[1] for v in self._inputs])[:, None]
-        # Membership table rows: every input set, then their complements, then 1 and 0
-        # (the neutral don't-care of AND and of OR rules).
+        # Membership table rows: every input set, then 1 and 0 (the neutral don't-care
+        # of AND and of OR rules), then the sets' complements (filled if a rule uses one).
         self._sets = [
             (i, cast(MembershipFunction, mf))  # checked by _check_sets
             for i, v in enumerate(self._inputs)
@@ -364,12 +367,16 @@ class FuzzySystem:
         # One column per input plus a neutral one, so that every rule gathers >= 2 values.
         gather = np.empty((len(self._rules), len(self._inputs) + 1), dtype=np.intp)
         consequents: list[list[tuple[int, int]]] = [[] for _ in self._outputs]
+        clauses: list[list[int]] = []  # the rows of each rule's clauses, >= 2 with neutral ones
         for r, rule in enumerate(self._rules):
-            gather[r] = 2 * n_sets + (rule.connective == "or")
+            gather[r] = n_sets + (rule.connective == "or")
             for clause in rule.antecedent:
                 i = _lookup("input", clause.variable, inputs)
                 row = offsets[i] + self._inputs[i].index(clause.term)
-                gather[r, i] = row + n_sets * clause.negated
+                gather[r, i] = row + (n_sets + 2) * clause.negated
+            neutral = int(gather[r, -1])
+            rows = [int(g) for g in gather[r, :-1] if g != neutral]
+            clauses.append(rows if len(rows) > 1 else [*rows, neutral])
             for clause in rule.consequent:
                 o = _lookup("output", clause.variable, outputs)
                 consequents[o].append((r, self._outputs[o].index(clause.term)))
@@ -377,6 +384,7 @@ class FuzzySystem:
         self._and_rules, self._or_rules = np.flatnonzero(~is_or), np.flatnonzero(is_or)
         self._and_gather, self._or_gather = gather[~is_or], gather[is_or]
         self._weights = np.array([rule.weight for rule in self._rules])[:, None]
+        self._negated = any(c.negated for rule in self._rules for c in rule.antecedent)
         # The same, as plain Python for one sample at a time (NumPy costs ~1 us a call).
         self._lo_hi = [v.range for v in self._inputs]
         self._scalar_sets = [(i, mf.at) for i, mf in self._sets]
@@ -385,8 +393,8 @@ class FuzzySystem:
             "or": max if self._or == "max" else _probor,
         }
         self._scalar_rules = [
-            (itemgetter(*(int(g) for g in row)), combine[rule.connective], rule.weight)
-            for row, rule in zip(gather, self._rules, strict=True)
+            (itemgetter(*rows), combine[rule.connective], rule.weight)
+            for rows, rule in zip(clauses, self._rules, strict=True)
         ]
         self._plans = [self._plan(self._outputs[o], c) for o, c in enumerate(consequents)]
         columns = [p.aggregate.columns for p in self._plans if isinstance(p, _MamdaniPlan)]
@@ -505,14 +513,16 @@ class FuzzySystem:
             )
 
     def _evaluate_scalar(self, values: list[float]) -> dict[str, float]:
-        """:meth:`evaluate` for one sample, in plain Python up to the defuzzification."""
+        """:meth:`evaluate` for one sample on floats (NumPy defuzzifies all but exact centroids)."""
         x = []
         for i, (value, (lo, hi)) in enumerate(zip(values, self._lo_hi, strict=True)):
             if not math.isfinite(value):
                 raise ConfigurationError(f"input {self._input_names[i]!r}", value, "must be finite")
             x.append(lo if value < lo else hi if value > hi else value)
         table = [at(x[i]) for i, at in self._scalar_sets]
-        table += [1.0 - m for m in table] + [1.0, 0.0]
+        table += (1.0, 0.0)
+        if self._negated:
+            table += [1.0 - m for m in table[:-2]]
         strength = [combine(get(table)) * weight for get, combine, weight in self._scalar_rules]
         result = {}
         for variable, plan in zip(self._outputs, self._plans, strict=True):
@@ -525,7 +535,10 @@ class FuzzySystem:
                     levels = [max(get(strength)) for get in plan.getters]
                 else:
                     levels = [strength[r] for r in plan.rules]
-                result[variable.name] = float(self._defuzzify(plan, np.array([levels]))[0])
+                if isinstance(plan.aggregate, ExactAggregate) and self._defuzz == "centroid":
+                    result[variable.name] = plan.aggregate.centroid(levels, plan.fallback)
+                else:
+                    result[variable.name] = float(self._defuzzify(plan, np.array([levels]))[0])
         return result
 
     def _sugeno_scalar(self, plan: _SugenoPlan, strength: list[float], x: list[float]) -> float:
@@ -549,8 +562,9 @@ class FuzzySystem:
         table = np.empty((2 * n_sets + 2, batch))
         for row, (i, mf) in enumerate(self._sets):
             table[row] = mf(x[i])
-        np.subtract(1.0, table[:n_sets], out=table[n_sets : 2 * n_sets])
-        table[-2], table[-1] = 1.0, 0.0
+        table[n_sets], table[n_sets + 1] = 1.0, 0.0
+        if self._negated:
+            np.subtract(1.0, table[:n_sets], out=table[n_sets + 2 :])
         strength = np.empty((len(self._rules), batch))
         if self._and_rules.size:
             clauses = table[self._and_gather]

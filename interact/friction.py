@@ -17,6 +17,12 @@ the surface exerts *against* the body, counted positive along positive velocity,
 the body obeys ``m a = F_applied - F`` and friction absorbs the power ``F v`` (W).
 States have shape ``(n_states, *batch)``; velocities and forces broadcast over
 ``batch``. All quantities are SI: m, m/s, s, N.
+
+The exact bristle step of the LuGre models is also a function,
+:func:`normal_load_lugre_step`, that a plant's hot loop calls without the methods'
+checks, on floats (one plant: ``xp = FLOAT_MATH``) or on arrays over a batch of trials
+(``xp = numpy``, the coefficients per trial): the same operations in the same order
+either way (:class:`FloatMath`).
 """
 
 from __future__ import annotations
@@ -33,13 +39,16 @@ from scipy.integrate import solve_ivp
 from interact.errors import ConfigurationError, check_at_least, check_nonnegative, check_positive
 
 __all__ = [
+    "FLOAT_MATH",
     "BlockResponse",
     "CoulombViscous",
     "Dahl",
+    "FloatMath",
     "FrictionModel",
     "Karnopp",
     "LuGre",
     "NormalLoadLuGre",
+    "normal_load_lugre_step",
     "simulate_block",
 ]
 
@@ -100,25 +109,120 @@ def _psi_series(x: Any) -> Any:
     return 0.5 + x * (-1.0 / 6.0 + x * (1.0 / 24.0 - x / 120.0))
 
 
-def _relaxation_weights(x: FloatArray) -> tuple[FloatArray, FloatArray]:
+class FloatMath:
+    """NumPy's elementwise functions for Python floats, at the speed of :mod:`math`.
+
+    The exact steps here, and the plants built on them, take a namespace ``xp`` of
+    elementwise functions: :mod:`numpy` itself for arrays (a batch of trials), or
+    :data:`FLOAT_MATH` for floats (one plant, where NumPy's per-call cost on a 0-d array
+    is ten times the arithmetic). Both run the same operations in the same order, so a
+    batch reproduces the scalar plant to the last bit wherever NumPy's ``exp`` and
+    ``expm1`` round as the C library's do (NumPy's own SIMD kernels, on CPUs with
+    AVX-512, may differ in the last bit). ``where`` evaluates both branches, as NumPy's
+    does, and ``maximum``/``minimum`` are Python's ``max``/``min`` (no NaN propagation).
+    """
+
+    abs = staticmethod(abs)
+    exp = staticmethod(math.exp)
+    expm1 = staticmethod(math.expm1)
+    maximum = staticmethod(max)
+    minimum = staticmethod(min)
+
+    @staticmethod
+    def where(condition: bool, if_true: float, if_false: float) -> float:
+        """``if_true`` if ``condition`` else ``if_false`` (both already evaluated)."""
+        return if_true if condition else if_false
+
+
+FLOAT_MATH = FloatMath()
+"""The :class:`FloatMath` namespace (pass ``numpy`` for arrays)."""
+
+
+def _relaxation_weights(xp: Any, x: Any) -> tuple[Any, Any]:
     """Weights of the exact solution of ``zdot = v - a z`` over a step, ``x = a dt >= 0``.
 
     Returns ``phi(x) = (1 - exp(-x)) / x`` and ``psi(x) = (x - 1 + exp(-x)) / x**2``
     (``phi(0) = 1``, ``psi(0) = 1/2``, both 0 at ``x = inf``) without cancellation:
-    ``expm1`` for ``phi``, the Taylor series for ``psi`` below ``_SERIES_BELOW``. A
-    scalar goes through ``math``, ten times faster than NumPy on 0-d arrays.
+    ``expm1`` for ``phi``, the Taylor series for ``psi`` below ``_SERIES_BELOW``; on
+    floats (``xp = FLOAT_MATH``) or arrays (``xp = numpy``).
     """
-    if x.ndim == 0:
-        xf = float(x)
-        phi = -math.expm1(-xf) / xf if xf > 0.0 else 1.0
-        psi = _psi_series(xf) if xf < _SERIES_BELOW else (1.0 - phi) / xf
-        return np.asarray(phi), np.asarray(psi)
-    x_safe = np.maximum(x, _SERIES_BELOW)
-    phi_arr = np.where(x > 0.0, -np.expm1(-x) / np.maximum(x, 1e-300), 1.0)
-    psi_arr = np.where(
-        x < _SERIES_BELOW, _psi_series(np.minimum(x, _SERIES_BELOW)), (1.0 - phi_arr) / x_safe
+    phi = xp.where(x > 0.0, -xp.expm1(-x) / xp.maximum(x, 1e-300), 1.0)
+    psi = xp.where(
+        x < _SERIES_BELOW,
+        _psi_series(xp.minimum(x, _SERIES_BELOW)),
+        (1.0 - phi) / xp.maximum(x, _SERIES_BELOW),
     )
-    return phi_arr, psi_arr
+    return phi, psi
+
+
+def _bristle_kernel(
+    xp: Any, z: Any, v: Any, dt: Any, g: Any, sigma0: Any, sigma1: Any, sigma2: Any
+) -> tuple[Any, Any]:
+    """Advance the bristles exactly with ``v`` and the Stribeck level ``g`` held (no checks).
+
+    Canudas de Wit et al. 1995: ``zdot = v - a z`` with ``a = sigma0 |v| / g``, solved
+    exactly over ``dt``; returns ``z(t + dt)`` and the mean force ``sigma0 mean(z) +
+    sigma1 mean(zdot) + sigma2 v`` over the step.
+    """
+    rate = sigma0 * xp.abs(v) / g
+    x = rate * dt
+    phi, psi = _relaxation_weights(xp, x)
+    held = v * dt
+    # z(t + dt) = z e^-x + v dt phi(x): no cancellation when x is large (z -> v / rate).
+    new_z = z * xp.exp(-x) + held * phi
+    mean_z = z * phi + held * psi
+    mean_force = sigma0 * mean_z + sigma1 * phi * (v - rate * z) + sigma2 * v
+    return new_z, mean_force
+
+
+def normal_load_lugre_step(
+    xp: Any,
+    z: Any,
+    v: Any,
+    dt: float,
+    normal_force: Any,
+    sigma0: Any,
+    sigma1: Any,
+    sigma2: Any,
+    mu_c: Any,
+    mu_s: Any,
+    vs: Any,
+) -> tuple[Any, Any]:
+    """Take the exact step of :class:`NormalLoadLuGre` on floats or arrays, unchecked.
+
+    ``g(v, N) = max(N, 1 nN) (mu_c + (mu_s - mu_c) exp(-(v / vs)^2))`` and the bristle
+    step of :meth:`LuGre.step` with ``v`` and ``N`` held for ``dt``. For a plant's hot
+    loop, where the constructor has checked the coefficients; the methods check their
+    inputs and call it.
+
+    Args:
+        xp: :data:`FLOAT_MATH` for floats, :mod:`numpy` for arrays.
+        z: Bristle deflection (m).
+        v: Sliding velocity (m/s).
+        dt: Step (s), >= 0.
+        normal_force: ``N`` (N).
+        sigma0: Bristle stiffness (N/m), > 0; floats or arrays, like the other
+            coefficients (one per trial in a batch).
+        sigma1: Bristle damping (N s/m).
+        sigma2: Viscous coefficient (N s/m).
+        mu_c: Coulomb coefficient.
+        mu_s: Static coefficient.
+        vs: Stribeck velocity (m/s).
+
+    Returns:
+        ``z(t + dt)`` (m) and the mean friction force over the step (N).
+    """
+    load = xp.maximum(normal_force, _MIN_NORMAL_FORCE)
+    u = v / vs
+    g = load * (mu_c + (mu_s - mu_c) * xp.exp(-(u * u)))
+    return _bristle_kernel(xp, z, v, dt, g, sigma0, sigma1, sigma2)
+
+
+def _scalar_or_array(values: tuple[Any, ...]) -> tuple[Any, tuple[Any, ...]]:
+    """``(FLOAT_MATH, floats)`` if every value is 0-d, else ``(numpy, arrays)``."""
+    if all(np.ndim(v) == 0 for v in values):
+        return FLOAT_MATH, tuple(float(v) for v in values)
+    return np, tuple(np.asarray(v, dtype=float) for v in values)
 
 
 def _check_dt(dt: ArrayLike) -> FloatArray:
@@ -347,7 +451,7 @@ class Dahl:
         displacement = np.asarray(velocity, dtype=float) * _check_dt(dt)
         limit = self.fc * np.sign(displacement)
         k = self.sigma * np.abs(displacement) / self.fc
-        phi, _ = _relaxation_weights(k)
+        phi, _ = _relaxation_weights(np, k)
         new_f = limit + (f - limit) * np.exp(-k)
         return new_f[np.newaxis], limit + (f - limit) * phi
 
@@ -399,17 +503,11 @@ class _Bristles:
     ) -> tuple[FloatArray, FloatArray]:
         """Exact step with ``v`` and ``g`` held: return (new state, mean force over the step)."""
         z = np.asarray(state, dtype=float)[0]
-        step = _check_dt(dt)
-        sigma0, sigma1, sigma2 = self.sigma0, self.sigma1, self.sigma2
-        rate = sigma0 * np.abs(v) / g
-        x = rate * step
-        phi, psi = _relaxation_weights(x)
-        held = v * step
-        # z(t + dt) = z e^-x + v dt phi(x): no cancellation when x is large (z -> v / rate).
-        new_z = z * np.exp(-x) + held * phi
-        mean_z = z * phi + held * psi
-        mean_force = sigma0 * mean_z + sigma1 * phi * (v - rate * z) + sigma2 * v
-        return new_z[np.newaxis], mean_force
+        xp, (z, v, step, g) = _scalar_or_array((z, v, _check_dt(dt), g))
+        new_z, mean_force = _bristle_kernel(
+            xp, z, v, step, g, self.sigma0, self.sigma1, self.sigma2
+        )
+        return np.asarray(new_z)[np.newaxis], np.asarray(mean_force)
 
 
 @dataclass(frozen=True)
@@ -541,6 +639,11 @@ class NormalLoadLuGre(_Bristles):
         object.__setattr__(self, "mu_s", check_at_least("mu_s", self.mu_s, "mu_c", self.mu_c))
         object.__setattr__(self, "vs", check_positive("vs", self.vs))
 
+    @property
+    def coefficients(self) -> tuple[float, float, float, float, float, float]:
+        """``(sigma0, sigma1, sigma2, mu_c, mu_s, vs)``, for :func:`normal_load_lugre_step`."""
+        return (self.sigma0, self.sigma1, self.sigma2, self.mu_c, self.mu_s, self.vs)
+
     def stribeck(self, velocity: ArrayLike, *, normal_force: ArrayLike) -> FloatArray:
         """``g(v, N) = N (mu_c + (mu_s - mu_c) exp(-(v / vs)**2))`` (N), N >= 1 nN."""
         v = np.asarray(velocity, dtype=float)
@@ -586,9 +689,15 @@ class NormalLoadLuGre(_Bristles):
         normal_force: ArrayLike,
         applied_force: ArrayLike = 0.0,
     ) -> tuple[FloatArray, FloatArray]:
-        """Exact step with velocity and load held for ``dt`` (s), as :meth:`LuGre.step`."""
-        v = np.asarray(velocity, dtype=float)
-        return self._bristle_step(state, v, dt, self.stribeck(v, normal_force=normal_force))
+        """Exact step with velocity and load held for ``dt`` (s), as :meth:`LuGre.step`.
+
+        :func:`normal_load_lugre_step` without the checks and with per-trial
+        coefficients.
+        """
+        z = np.asarray(state, dtype=float)[0]
+        xp, (z, v, step, load) = _scalar_or_array((z, velocity, _check_dt(dt), normal_force))
+        new_z, mean_force = normal_load_lugre_step(xp, z, v, step, load, *self.coefficients)
+        return np.asarray(new_z)[np.newaxis], np.asarray(mean_force)
 
 
 @dataclass(frozen=True)

@@ -29,26 +29,35 @@ on a slip in these conventions; its signs are flipped: ``u = 0.7 xdot + 0.08 xdd
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 from scipy.signal import butter
 
 from interact.errors import ConfigurationError, check_count, check_nonnegative, check_positive
-from interact.estimation.sample_gate import ScalarGate
+from interact.friction import FLOAT_MATH
 from interact.fuzzy import Constant, FuzzySystem, Triangular, Variable
 from interact.types import Command, Observation
 
+Values = Any
+"""A float (one controller) or an array over the trials of a batch."""
+
 __all__ = [
     "TABLE1_RULES",
+    "Conditioner",
     "FuzzySlidingModeController",
     "FuzzySlidingSurface",
     "NominalGrasp",
     "RestPositionObserver",
     "SensedState",
     "SignalConditioning",
+    "SlidingModeGains",
     "SlipPDController",
     "linear_control_gains",
+    "sliding_mode_torque",
+    "slip_pd_torque",
 ]
 
 # Table 1, the fuzzy associative memory: (slip, slip rate) -> sliding vector.
@@ -233,27 +242,30 @@ class SignalConditioning:
             check_positive(name, getattr(self, name))
         check_count("max_rejected", self.max_rejected)
 
-    def start(self, observation: Observation) -> _Conditioner:
+    def start(self, observation: Observation) -> Conditioner:
         """Return a fresh conditioner, started on ``observation``."""
-        return _Conditioner(self, observation)
+        return Conditioner(self, _scalars(observation), observation.time)
 
 
 class _Biquad:
-    """Second-order Butterworth low-pass, direct form II transposed, unit DC gain."""
+    """Second-order Butterworth low-pass, direct form II transposed, unit DC gain.
 
-    def __init__(self, cutoff_hz: float, period_s: float, initial: float):
+    On floats or on arrays (one filter per trial of a batch).
+    """
+
+    def __init__(self, cutoff_hz: float, period_s: float, initial: Values):
         b, a = butter(2, cutoff_hz, fs=1.0 / period_s)
         self._b = [float(v) for v in b / a[0]]
         self._a = [float(v) for v in a / a[0]]
         self.reset(initial)
 
-    def reset(self, value: float) -> None:
+    def reset(self, value: Values) -> None:
         b, a = self._b, self._a
         # Steady state for a constant input ``value`` (unit DC gain: output = value).
         self._z1 = value * (b[1] + b[2] - a[1] - a[2])
         self._z2 = value * (b[2] - a[2])
 
-    def __call__(self, x: float) -> float:
+    def __call__(self, x: Values) -> Values:
         b, a = self._b, self._a
         y = b[0] * x + self._z1
         self._z1 = b[1] * x - a[1] * y + self._z2
@@ -261,99 +273,186 @@ class _Biquad:
         return y
 
 
-def _gate(value_range: float, jump_rate: float, max_rejected: int, initial: float) -> ScalarGate:
-    """Return the gate ``|x| <= value_range``, ``|dx| <= jump_rate dt``, starting at 0 if need be.
+class _Gate:
+    """The hold-last-good gate of :class:`~interact.estimation.sample_gate.ScalarGate`.
 
-    ``initial`` is held until the first good sample, or 0 if it is not finite or out of range.
+    ``|x| <= value_range`` and ``|x - held| <= max_rate dt``, else the held value stays;
+    after ``max_rejected`` rejections in a row an in-range sample is accepted. The same
+    rule as ScalarGate (a test holds it to it), on floats or on arrays over trials.
+    ``initial`` is held until the first good sample, or 0 if it is not finite or out of
+    range.
     """
-    start = initial if math.isfinite(initial) and abs(initial) <= value_range else 0.0
-    return ScalarGate((-value_range, value_range), jump_rate, max_rejected, start)
+
+    __slots__ = ("bound", "max_rate", "max_rejected", "rejected", "value", "xp")
+
+    def __init__(
+        self, xp: Any, value_range: float, max_rate: float, max_rejected: int, initial: Values
+    ):
+        self.xp = xp
+        self.bound = value_range
+        self.max_rate = max_rate
+        self.max_rejected = max_rejected
+        self.value = xp.where(xp.abs(initial) <= value_range, initial, 0.0)  # False for NaN
+        self.rejected: Values = 0.0 * self.value  # rejections in a row (a whole number)
+
+    def __call__(self, reading: Values, dt: float) -> Values:
+        """Offer ``reading``, taken ``dt`` > 0 s after the last; return whether accepted."""
+        xp = self.xp
+        plausible = (reading >= -self.bound) & (reading <= self.bound)  # False for NaN
+        steady = xp.abs(reading - self.value) <= self.max_rate * dt
+        accept = plausible & (steady | (self.rejected >= self.max_rejected))
+        self.value = xp.where(accept, reading, self.value)
+        self.rejected = xp.where(accept, 0, self.rejected + 1)
+        return accept
 
 
 class _Derivative:
     """Filter (optional) then Euler difference of one signal; clipped to ``limit``."""
 
-    def __init__(self, config: SignalConditioning, initial: float, limit: float):
+    __slots__ = ("_filter", "_previous", "limit", "xp")
+
+    def __init__(self, xp: Any, config: SignalConditioning, initial: Values, limit: float):
         cutoff, period = config.cutoff_hz, config.sample_period_s
+        self.xp = xp
         self._filter = _Biquad(cutoff, period, initial) if cutoff is not None and period else None
         self._previous = initial
         self.limit = limit
 
-    def __call__(self, x: float, dt: float) -> tuple[float, float]:
-        """Return (filtered value, its clipped Euler rate)."""
+    def __call__(self, x: Values, dt: float) -> tuple[Values, Values]:
+        """Return (filtered value, its clipped Euler rate) for a sample ``dt`` > 0 s later."""
         y = self._filter(x) if self._filter is not None else x
-        rate = (y - self._previous) / dt if dt > 0.0 else 0.0
+        rate = (y - self._previous) / dt
         self._previous = y
-        return y, min(max(rate, -self.limit), self.limit)
+        return y, self.xp.minimum(self.xp.maximum(rate, -self.limit), self.limit)
 
 
-class _Conditioner:
-    """The running state of :class:`SignalConditioning` for one controller."""
+class Conditioner:
+    """The running state of :class:`SignalConditioning` for one controller, or for a batch.
 
-    def __init__(self, config: SignalConditioning, observation: Observation):
+    On floats (``xp = FLOAT_MATH``: one controller, :meth:`SignalConditioning.start`) or
+    on arrays with one entry per trial (``xp = numpy``: a batch of trials). The
+    conditioned signals are the attributes ``slip`` (m), ``slip_rate`` (m/s),
+    ``slip_acceleration`` (m/s^2), ``finger_angle`` (rad), ``finger_rate`` (rad/s) and
+    ``faults`` (samples rejected at the last update); :attr:`state` bundles them.
+
+    Args:
+        config: The front end's settings.
+        readings: The first samples by signal name (``"slip"``, ``"finger_angle"`` and,
+            when sensed, ``"slip_rate"`` and ``"finger_rate"``); a missing one counts
+            as a fault.
+        time: When they were taken (s).
+        xp: :data:`~interact.friction.FLOAT_MATH` for floats, :mod:`numpy` for arrays.
+    """
+
+    def __init__(
+        self,
+        config: SignalConditioning,
+        readings: Mapping[str, Values],
+        time: float,
+        xp: Any = FLOAT_MATH,
+    ):
         c = config
-        raw = _scalars(observation)
-        self.sensed_rates = c.use_sensed_rates and "slip_rate" in raw and "finger_rate" in raw
+        nan = math.nan
+        self.sensed_rates = (
+            c.use_sensed_rates and "slip_rate" in readings and "finger_rate" in readings
+        )
         self.gates = {
-            "slip": _gate(
-                c.slip_range_m, c.slip_rate_range_m_per_s, c.max_rejected, raw.get("slip", math.nan)
+            "slip": _Gate(
+                xp,
+                c.slip_range_m,
+                c.slip_rate_range_m_per_s,
+                c.max_rejected,
+                readings.get("slip", nan),
             ),
-            "finger_angle": _gate(
+            "finger_angle": _Gate(
+                xp,
                 c.finger_angle_range_rad,
                 c.finger_rate_range_rad_per_s,
                 c.max_rejected,
-                raw.get("finger_angle", math.nan),
+                readings.get("finger_angle", nan),
             ),
         }
         if self.sensed_rates:
-            self.gates["slip_rate"] = _gate(
+            self.gates["slip_rate"] = _Gate(
+                xp,
                 c.slip_rate_range_m_per_s,
                 c.slip_acceleration_range_m_per_s2,
                 c.max_rejected,
-                raw["slip_rate"],
+                readings["slip_rate"],
             )
-            self.gates["finger_rate"] = _gate(
+            self.gates["finger_rate"] = _Gate(
+                xp,
                 c.finger_rate_range_rad_per_s,
                 c.finger_acceleration_range_rad_per_s2,
                 c.max_rejected,
-                raw["finger_rate"],
+                readings["finger_rate"],
             )
-        slip, angle = self.gates["slip"].value, self.gates["finger_angle"].value
-        slip_rate = self.gates["slip_rate"].value if self.sensed_rates else 0.0
-        finger_rate = self.gates["finger_rate"].value if self.sensed_rates else 0.0
-        self.slip = _Derivative(c, slip, c.slip_rate_range_m_per_s)
-        self.angle = _Derivative(c, angle, c.finger_rate_range_rad_per_s)
-        self.slip_rate = _Derivative(c, slip_rate, c.slip_acceleration_range_m_per_s2)
-        self.finger_rate = _Derivative(c, finger_rate, c.finger_acceleration_range_rad_per_s2)
-        self.time = observation.time
-        self.state = SensedState(slip, slip_rate, 0.0, angle, finger_rate, 0)
+        self._gate_list = tuple(self.gates.items())
+        self.slip: Values = self.gates["slip"].value
+        self.finger_angle: Values = self.gates["finger_angle"].value
+        zero = 0.0 * self.slip
+        self.slip_rate: Values = self.gates["slip_rate"].value if self.sensed_rates else zero
+        self.finger_rate: Values = self.gates["finger_rate"].value if self.sensed_rates else zero
+        self.slip_acceleration: Values = zero
+        self.faults: Values = 0
+        self._slip = _Derivative(xp, c, self.slip, c.slip_rate_range_m_per_s)
+        self._angle = _Derivative(xp, c, self.finger_angle, c.finger_rate_range_rad_per_s)
+        self._slip_rate = _Derivative(xp, c, self.slip_rate, c.slip_acceleration_range_m_per_s2)
+        self._finger_rate = _Derivative(
+            xp, c, self.finger_rate, c.finger_acceleration_range_rad_per_s2
+        )
+        self.time = time
+
+    @property
+    def state(self) -> SensedState:
+        """The conditioned signals (floats for one controller)."""
+        return SensedState(
+            self.slip,
+            self.slip_rate,
+            self.slip_acceleration,
+            self.finger_angle,
+            self.finger_rate,
+            self.faults,
+        )
 
     def update(self, observation: Observation) -> SensedState:
         """Return the state after ``observation``; unchanged unless a sample is fresh."""
-        if not observation.fresh:
-            return self.state
-        dt = observation.time - self.time
+        if observation.fresh:
+            self.advance(observation.time, _scalars(observation))
+        return self.state
+
+    def advance(self, time: float, readings: Mapping[str, Values]) -> None:
+        """Take fresh samples ``readings`` (by signal name) taken at ``time`` (s).
+
+        Nothing changes unless ``time`` is after the last samples.
+        """
+        dt = time - self.time
         if dt <= 0.0:
-            return self.state
-        self.time = observation.time
-        raw = _scalars(observation)
+            return
+        self.time = time
+        nan = math.nan
         faults = 0
-        for name, gate in self.gates.items():
-            faults += not gate(raw.get(name, math.nan), dt)
-        slip, slip_rate = self.slip(self.gates["slip"].value, dt)
-        angle, finger_rate = self.angle(self.gates["finger_angle"].value, dt)
+        for name, gate in self._gate_list:
+            faults = faults + (1 - gate(readings.get(name, nan), dt))
+        slip, slip_rate = self._slip(self.gates["slip"].value, dt)
+        angle, finger_rate = self._angle(self.gates["finger_angle"].value, dt)
         if self.sensed_rates:
             slip_rate = self.gates["slip_rate"].value
             finger_rate = self.gates["finger_rate"].value
-        slip_rate, slip_acceleration = self.slip_rate(slip_rate, dt)
-        finger_rate, _ = self.finger_rate(finger_rate, dt)
-        self.state = SensedState(slip, slip_rate, slip_acceleration, angle, finger_rate, faults)
-        return self.state
+        self.slip_rate, self.slip_acceleration = self._slip_rate(slip_rate, dt)
+        self.finger_rate, _ = self._finger_rate(finger_rate, dt)
+        self.slip, self.finger_angle, self.faults = slip, angle, faults
 
 
 def _scalars(observation: Observation) -> dict[str, float]:
-    signals = observation.signals
-    return {name: float(np.asarray(value).reshape(-1)[0]) for name, value in signals.items()}
+    """Return the first entry of every signal of ``observation`` as a float."""
+    values = {}
+    for name, value in observation.signals.items():
+        if type(value) is np.ndarray and value.size == 1:
+            values[name] = float(value.item())
+        else:
+            values[name] = float(np.asarray(value).reshape(-1)[0])
+    return values
 
 
 class RestPositionObserver:
@@ -388,33 +487,42 @@ class RestPositionObserver:
         self._slip_scale = n.object_mass_kg / (
             n.mu_s * n.contact_stiffness_n_per_m * n.contact_radius_m
         )
-        self._z = 0.0
+        self._viscous_rate = n.viscous_n_s_per_m / n.object_mass_kg
+        self._z: Values = 0.0
+        self._dt = math.nan
+        self._decay = self._factor = math.nan
 
     @property
-    def rest_position(self) -> float:
+    def rest_position(self) -> Values:
         """The estimate ``theta_d`` (rad)."""
         return self.nominal.contact_angle_rad + self._z
 
-    def reset(self, finger_angle: float) -> None:
-        """Start at rest at ``finger_angle`` (rad): ``z = theta - theta0``."""
+    def reset(self, finger_angle: Values) -> None:
+        """Start at rest at ``finger_angle`` (rad): ``z = theta - theta0``.
+
+        An array of angles starts one observer per trial of a batch.
+        """
         self._z = finger_angle - self.nominal.contact_angle_rad
 
     def instantaneous(
-        self, slip_rate: float, slip_acceleration: float, finger_angle: float
-    ) -> float:
+        self, slip_rate: Values, slip_acceleration: Values, finger_angle: Values
+    ) -> Values:
         """``q`` of eq 8 (rad), from ``xdot`` (m/s), ``xddot`` (m/s^2) and ``theta`` (rad)."""
-        n = self.nominal
-        return self._slip_scale * (
-            slip_acceleration + n.viscous_n_s_per_m / n.object_mass_kg * slip_rate
-        ) + (finger_angle - n.contact_angle_rad)
+        return self._slip_scale * (slip_acceleration + self._viscous_rate * slip_rate) + (
+            finger_angle - self.nominal.contact_angle_rad
+        )
 
     def update(
-        self, slip_rate: float, slip_acceleration: float, finger_angle: float, dt: float
-    ) -> float:
+        self, slip_rate: Values, slip_acceleration: Values, finger_angle: Values, dt: float
+    ) -> Values:
         """Advance eq 8 by ``dt`` (s) and return ``theta_d`` (rad)."""
         q = self.instantaneous(slip_rate, slip_acceleration, finger_angle)
-        decay = math.exp(self.pole * dt)
-        self._z = decay * self._z + (decay - 1.0) / self.pole * self.gain * q
+        if dt != self._dt:
+            self._dt = dt
+            self._decay = math.exp(self.pole * dt)
+            self._factor = (self._decay - 1.0) / self.pole * self.gain
+        # Seed 000 eq 8, exact for q held over dt: z+ = e^(F dt) z + (e^(F dt) - 1) / F E q.
+        self._z = self._decay * self._z + self._factor * q
         return self.rest_position
 
 
@@ -475,14 +583,78 @@ class FuzzySlidingSurface:
             defuzzification="wtaver",
         )
 
-    def slip_rate_gain(self, slip: float, slip_rate: float) -> float:
-        """Return ``S11`` (rad/m) of eq 15 for slip ``x`` (m) and slip rate ``xdot`` (m/s)."""
-        return float(self.system.evaluate({"slip": slip, "slip_rate": slip_rate})["S11"])
+    def slip_rate_gain(self, slip: Values, slip_rate: Values) -> Values:
+        """Return ``S11`` (rad/m) of eq 15 for slip ``x`` (m) and slip rate ``xdot`` (m/s).
+
+        Floats give a float; arrays of equal shape (a batch of trials) an array.
+        """
+        return self.system.evaluate({"slip": slip, "slip_rate": slip_rate})["S11"]
 
 
-def _saturation(value: float) -> float:
-    """``sat`` of eq 13: ``value`` inside [-1, 1], its sign outside."""
-    return min(max(value, -1.0), 1.0)
+class SlidingModeGains(NamedTuple):
+    """The gains of the FSMC law (:func:`sliding_mode_torque`): floats, or arrays per trial.
+
+    Attributes:
+        position_gain: ``S12`` (1/s).
+        rate_gain: ``S2`` (dimensionless).
+        linear_gains: ``(k_x, k_theta, k_dtheta)`` of eq 11 (N m s/m, N m/rad, N m s/rad).
+        switching_gain: ``rho`` (N m).
+        boundary_layer: ``w`` (rad/s).
+        torque_limit: ``u_max`` (N m).
+    """
+
+    position_gain: Values
+    rate_gain: Values
+    linear_gains: tuple[Values, Values, Values]
+    switching_gain: Values
+    boundary_layer: Values
+    torque_limit: Values
+
+
+def sliding_mode_torque(
+    xp: Any,
+    gains: SlidingModeGains,
+    slip_rate: Values,
+    finger_angle: Values,
+    finger_rate: Values,
+    rest_position: Values,
+    slip_rate_gain: Values,
+) -> tuple[Values, Values, Values, Values, Values]:
+    """Seed 000 eq 10-13: the FSMC's torque from the conditioned signals.
+
+    On floats (``xp = FLOAT_MATH``) or arrays over a batch of trials (``xp = numpy``).
+
+    Returns:
+        ``(theta - theta_d, s, u_L, u_N, u)``: the position error (rad), the sliding
+        variable (rad/s), the linear and switching parts and the clipped torque (N m).
+    """
+    g = gains
+    # Eq 10: e = [xdot, theta - theta_d, thetadot]; the surface s = S e with S11 from eq 15.
+    error = finger_angle - rest_position
+    s = slip_rate_gain * slip_rate + g.position_gain * error + g.rate_gain * finger_rate
+    # Eq 11: u_L = -(S B)^-1 (S A - W S) e, Table 3's gains.
+    k_x, k_theta, k_dtheta = g.linear_gains
+    u_linear = k_x * slip_rate + k_theta * error + k_dtheta * finger_rate
+    # Eq 12-13: u_N = -rho sat(s / w), sat the unit saturation.
+    u_switching = -g.switching_gain * xp.minimum(xp.maximum(s / g.boundary_layer, -1.0), 1.0)
+    u = xp.minimum(xp.maximum(u_linear + u_switching, -g.torque_limit), g.torque_limit)
+    return error, s, u_linear, u_switching, u
+
+
+def slip_pd_torque(
+    xp: Any,
+    proportional_gain: Values,
+    derivative_gain: Values,
+    torque_limit: Values,
+    slip_rate: Values,
+    slip_acceleration: Values,
+) -> Values:
+    """Table 3's PD, ``u = k_p xdot + k_d xddot`` (signs for our conventions), clipped (N m).
+
+    On floats (``xp = FLOAT_MATH``) or arrays over a batch of trials (``xp = numpy``).
+    """
+    u = proportional_gain * slip_rate + derivative_gain * slip_acceleration
+    return xp.minimum(xp.maximum(u, -torque_limit), torque_limit)
 
 
 def _check_finite(name: str, value: float) -> float:
@@ -502,7 +674,8 @@ class FuzzySlidingModeController:
         u      = clip(u_L + u_N, -u_max, u_max)
 
     Table 3: ``k = (8, -1000, -15)``, ``S12 = 300``, ``S2 = 1``, ``rho = 50``, ``w = 1``.
-    The linear part is not re-scheduled with ``S11`` (sec 3: matched uncertainty).
+    The linear part is not re-scheduled with ``S11`` (sec 3: matched uncertainty). The
+    gains are read when a run starts (:meth:`reset`).
 
     Args:
         nominal: The controller's model (for eq 8).
@@ -544,37 +717,56 @@ class FuzzySlidingModeController:
         self.observer = RestPositionObserver(self.nominal, observer_pole)
         self.conditioning = conditioning if conditioning is not None else SignalConditioning()
         self.torque_limit = check_positive("torque_limit", torque_limit)
-        self._front: _Conditioner | None = None
+        self._front: Conditioner | None = None
+        self._gains = self.gains
         self._time = 0.0
+
+    @property
+    def gains(self) -> SlidingModeGains:
+        """The gains of the law, as :func:`sliding_mode_torque` takes them."""
+        k_x, k_theta, k_dtheta = self.linear_gains
+        return SlidingModeGains(
+            self.position_gain,
+            self.rate_gain,
+            (k_x, k_theta, k_dtheta),
+            self.switching_gain,
+            self.boundary_layer,
+            self.torque_limit,
+        )
 
     def reset(self, observation: Observation) -> None:
         """Start the front end and the observer at rest on ``observation``."""
         self._start(observation)
 
-    def _start(self, observation: Observation) -> _Conditioner:
+    def _start(self, observation: Observation) -> Conditioner:
         front = self._front = self.conditioning.start(observation)
-        self.observer.reset(front.state.finger_angle)
+        self.observer.reset(front.finger_angle)
+        self._gains = self.gains
         self._time = observation.time
         return front
 
     def step(self, t: float, observation: Observation) -> Command:
         """Return the motor torque (N m) for the period from ``t`` (resets if never reset)."""
         front = self._front if self._front is not None else self._start(observation)
-        x = front.update(observation)
+        if observation.fresh:
+            front.advance(observation.time, _scalars(observation))
         dt = max(t - self._time, 0.0)
         self._time = t
         rest = (
-            self.observer.update(x.slip_rate, x.slip_acceleration, x.finger_angle, dt)
+            self.observer.update(front.slip_rate, front.slip_acceleration, front.finger_angle, dt)
             if dt > 0.0
             else self.observer.rest_position
         )
-        error = x.finger_angle - rest
-        gain = self.surface.slip_rate_gain(x.slip, x.slip_rate)
-        s = gain * x.slip_rate + self.position_gain * error + self.rate_gain * x.finger_rate
-        k_x, k_theta, k_dtheta = self.linear_gains
-        u_linear = k_x * x.slip_rate + k_theta * error + k_dtheta * x.finger_rate
-        u_switching = -self.switching_gain * _saturation(s / self.boundary_layer)
-        u = min(max(u_linear + u_switching, -self.torque_limit), self.torque_limit)
+        gain = self.surface.slip_rate_gain(front.slip, front.slip_rate)
+        error, s, u_linear, u_switching, u = sliding_mode_torque(
+            FLOAT_MATH,
+            self._gains,
+            front.slip_rate,
+            front.finger_angle,
+            front.finger_rate,
+            rest,
+            gain,
+        )
         return Command(
             np.array([u]),
             {
@@ -584,9 +776,9 @@ class FuzzySlidingModeController:
                 "slip_rate_gain": gain,
                 "u_linear": u_linear,
                 "u_switching": u_switching,
-                "slip_rate": x.slip_rate,
-                "slip_acceleration": x.slip_acceleration,
-                "sensor_faults": float(x.faults),
+                "slip_rate": front.slip_rate,
+                "slip_acceleration": front.slip_acceleration,
+                "sensor_faults": float(front.faults),
             },
         )
 
@@ -617,7 +809,7 @@ class SlipPDController:
         self.derivative_gain = check_nonnegative("derivative_gain", derivative_gain)
         self.conditioning = conditioning if conditioning is not None else SignalConditioning()
         self.torque_limit = check_positive("torque_limit", torque_limit)
-        self._front: _Conditioner | None = None
+        self._front: Conditioner | None = None
 
     def reset(self, observation: Observation) -> None:
         """Start the front end on ``observation``."""
@@ -627,12 +819,20 @@ class SlipPDController:
         """Return the motor torque (N m) for the period from ``t`` (resets if never reset)."""
         if self._front is None:
             self._front = self.conditioning.start(observation)
-        x = self._front.update(observation)
-        u = self.proportional_gain * x.slip_rate + self.derivative_gain * x.slip_acceleration
-        u = min(max(u, -self.torque_limit), self.torque_limit)
+        front = self._front
+        if observation.fresh:
+            front.advance(observation.time, _scalars(observation))
+        u = slip_pd_torque(
+            FLOAT_MATH,
+            self.proportional_gain,
+            self.derivative_gain,
+            self.torque_limit,
+            front.slip_rate,
+            front.slip_acceleration,
+        )
         diagnostics = {
-            "slip_rate": x.slip_rate,
-            "slip_acceleration": x.slip_acceleration,
-            "sensor_faults": float(x.faults),
+            "slip_rate": front.slip_rate,
+            "slip_acceleration": front.slip_acceleration,
+            "sensor_faults": float(front.faults),
         }
         return Command(np.array([u]), diagnostics)

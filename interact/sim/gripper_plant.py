@@ -28,10 +28,16 @@ Pinocchio's generalised gravity of the slip joint under the effective gravity
 
 Conventions: ``theta`` (rad) grows as the finger closes, ``x`` (m) is the slip of the
 object relative to the gripper, positive downwards when the gripper stands upright, and
-a positive torque closes. Integration: semi-implicit Euler at ``physics_step`` (50 us by
-default) for both bodies; the bristle state takes :meth:`NormalLoadLuGre.step`'s exact
+a positive torque closes. Integration: semi-implicit Euler at ``physics_step_s`` (50 us
+by default) for both bodies; the bristle state takes :meth:`NormalLoadLuGre.step`'s exact
 exponential step and the body its mean force over the step (stable for steps below
-``2 sqrt(Mobj / sigma0)`` = 3.5 ms for Table 2's values).
+``2 sqrt(Mobj / sigma0)`` = 3.5 ms for Table 2's values). :meth:`GripperPlant.advance`
+takes whole physics steps (:class:`~interact.sim.rig.RigPlant`).
+
+One physics step is :func:`gripper_physics_step`, written once for floats (this plant)
+and for arrays over a batch of trials (:mod:`interact.gripper.otoole_trials`): state
+:class:`GripperState`, coefficients :class:`GripperConstants`, with Pinocchio's numbers
+from :func:`model_constants` and :func:`slip_drive_force`.
 
 Observation signals (sampled by :class:`SlipSensors`, held between samples):
 ``"finger_angle"`` (rad, the encoder on the finger), ``"slip"`` (m) and, when the
@@ -41,39 +47,52 @@ effort is the motor torque ``[tau]`` (N m).
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from interact.errors import ConfigurationError, check_nonnegative, check_positive
-from interact.friction import NormalLoadLuGre
+from interact.errors import (
+    ConfigurationError,
+    check_nonnegative,
+    check_positive,
+    check_whole_steps,
+)
+from interact.friction import FLOAT_MATH, NormalLoadLuGre, normal_load_lugre_step
 from interact.robot import Robot, load_robot
-from interact.sim.base_motion import BaseAcceleration, ModelGravity
-from interact.sim.effort import checked_effort
+from interact.sim.base_motion import BaseAcceleration
+from interact.sim.rig import RigPlant, check_rig_model
 from interact.sim.sensors import quantise
-from interact.types import Command, Observation
 
 __all__ = [
     "FINGERTIP_FRAME",
     "FINGER_JOINT",
     "SLIP_JOINT",
+    "GripperConstants",
     "GripperParameters",
     "GripperPlant",
+    "GripperState",
+    "ModelConstants",
     "SlipSensors",
+    "gripper_physics_step",
+    "gripper_variant",
+    "model_constants",
     "otoole_gripper",
+    "slip_drive_force",
     "table2_friction",
 ]
 
 FINGER_JOINT = "finger_joint"
 SLIP_JOINT = "slip_joint"
 FINGERTIP_FRAME = "fingertip"
-# Tolerance (s) when comparing times that are sums of physics steps.
+# Tolerance (s) when comparing times (the due time of a delayed command, the release).
 _TIME_EPS = 1e-9
+# Tolerance (rad) of "the drive is on the closing flank of the backlash".
+_FLANK_EPS = 1e-12
 
 
 def table2_friction(mu_s: float = 0.8, mu_d: float = 0.6) -> NormalLoadLuGre:
@@ -102,6 +121,24 @@ def otoole_gripper(finger_inertia: float | None = None, object_mass: float | Non
     robot = load_robot("otoole_gripper")
     if finger_inertia is None and object_mass is None:
         return robot
+    return gripper_variant(robot, finger_inertia, object_mass)
+
+
+def gripper_variant(
+    robot: Robot, finger_inertia: float | None = None, object_mass: float | None = None
+) -> Robot:
+    """Return a copy of a gripper model with another finger inertia or object mass.
+
+    Args:
+        robot: A gripper model (:func:`otoole_gripper`); it is not changed.
+        finger_inertia: ``Je`` about the finger axis (kg m^2), > 0; the finger link's
+            rotational inertia is scaled to it. None keeps the model's.
+        object_mass: ``Mobj`` (kg), > 0; the object link's inertia is scaled to it.
+            None keeps the model's.
+
+    Raises:
+        ConfigurationError: A value that is not finite and > 0.
+    """
     model = robot.model.copy()
     if finger_inertia is not None:
         index = model.getJointId(FINGER_JOINT)
@@ -117,7 +154,7 @@ def otoole_gripper(finger_inertia: float | None = None, object_mass: float | Non
         model.inertias[index] = pin.Inertia(
             inertia.mass * scale, inertia.lever, inertia.inertia * scale
         )
-    name = f"otoole_gripper(J={finger_inertia}, M={object_mass})"
+    name = f"{robot.name}(J={finger_inertia}, M={object_mass})"
     return Robot(model, robot.urdf_path, name, robot.package_dirs)
 
 
@@ -221,25 +258,172 @@ class SlipSensors:
         return readings
 
 
-@dataclass
-class _State:
-    """The plant's true state (SI units)."""
-
-    drive_angle: float
-    drive_rate: float
-    finger_angle: float
-    finger_rate: float
-    slip: float = 0.0
-    slip_rate: float = 0.0
-    slip_acceleration: float = 0.0
-    bristle: float = 0.0
-    friction_force: float = 0.0
-    torque: float = 0.0
-    drive_force: float = 0.0
-    pending: deque[tuple[float, float]] = field(default_factory=deque)
+Values = Any
+"""A float (one gripper) or an array over the trials of a batch."""
 
 
-class GripperPlant:
+@dataclass(slots=True)
+class GripperState:
+    """The true state of the gripper (floats), or of a batch of trials (arrays, one per trial).
+
+    Attributes:
+        drive_angle: ``theta_m`` (rad), the drive side of the backlash.
+        drive_rate: ``thetadot_m`` (rad/s).
+        finger_angle: ``theta`` (rad), the finger side.
+        finger_rate: ``thetadot`` (rad/s), over the last step.
+        slip: ``x`` (m).
+        slip_rate: ``xdot`` (m/s).
+        slip_acceleration: ``xddot`` (m/s^2) of the last step.
+        bristle: LuGre's ``z`` (m).
+        friction_force: The mean friction over the last step (N).
+        torque: The motor torque acting (N m), after the delay and the saturation.
+        drive_force: ``Mobj (alpha g + xddot_g)`` (N), what drives the slip.
+    """
+
+    drive_angle: Values
+    drive_rate: Values
+    finger_angle: Values
+    finger_rate: Values
+    slip: Values = 0.0
+    slip_rate: Values = 0.0
+    slip_acceleration: Values = 0.0
+    bristle: Values = 0.0
+    friction_force: Values = 0.0
+    torque: Values = 0.0
+    drive_force: Values = 0.0
+
+
+class GripperConstants(NamedTuple):
+    """The coefficients of one physics step (floats, or arrays with one value per trial).
+
+    Attributes:
+        finger_inertia: ``Je`` (kg m^2), eq 1.
+        finger_damping: ``De`` (N m s/rad), eq 1.
+        transmission: ``n`` (m), eq 1.
+        stiffness: ``K`` (N/m), eq 2.
+        contact_radius: ``L`` (m), eq 2.
+        contact_angle: ``theta0`` (rad), eq 2.
+        half_gap: Half the backlash, ``b / 2`` (rad).
+        object_mass: ``Mobj`` (kg), eq 3.
+        friction: :attr:`NormalLoadLuGre.coefficients` of the object's friction, eq 3.
+        torque_limit: Motor saturation (N m).
+        output_delay: ``T_d`` (s), one value for every trial.
+        release_time: When the object is let go (s), one value for every trial.
+    """
+
+    finger_inertia: Values
+    finger_damping: Values
+    transmission: Values
+    stiffness: Values
+    contact_radius: Values
+    contact_angle: Values
+    half_gap: Values
+    object_mass: Values
+    friction: tuple[Values, ...]
+    torque_limit: Values
+    output_delay: float
+    release_time: float
+
+
+def gripper_physics_step(
+    xp: Any,
+    c: GripperConstants,
+    s: GripperState,
+    pending: deque[tuple[float, Values]],
+    t: float,
+    h: float,
+) -> None:
+    """Advance ``s`` in place by one physics step of ``h`` s from time ``t`` (seed 000).
+
+    The same operations for one gripper (floats, ``xp = FLOAT_MATH``) and for a batch of
+    trials (arrays, ``xp = numpy``). ``s.drive_force`` must hold the slip's drive force
+    at ``t``; ``pending`` holds the commanded torques ``(due time (s), torque (N m))``
+    in time order, and those due by ``t`` are taken from it.
+    """
+    # Table 2's output delay T_d: the newest command that is due acts, saturated.
+    while pending and pending[0][0] <= t + _TIME_EPS:
+        command = pending.popleft()[1]
+        s.torque = xp.minimum(xp.maximum(command, -c.torque_limit), c.torque_limit)
+    # Seed 000 eq 2: contact deflection dl = L (theta - theta0), normal load N = K max(dl, 0).
+    deflection = c.contact_radius * (s.finger_angle - c.contact_angle)
+    normal = c.stiffness * xp.maximum(deflection, 0.0)
+    # The contact torque n K dl of eq 1 reaches the drive only on the closing flank.
+    loaded = s.drive_angle - s.finger_angle >= c.half_gap - _FLANK_EPS
+    load = xp.where(loaded, c.transmission * normal, 0.0)
+    # Seed 000 eq 1: Je thetaddot_m = tau(t - T_d) - De thetadot_m - n K dl (semi-implicit Euler).
+    acceleration = (s.torque - c.finger_damping * s.drive_rate - load) / c.finger_inertia
+    s.drive_rate = s.drive_rate + h * acceleration
+    s.drive_angle = s.drive_angle + h * s.drive_rate
+    # Backlash: the play operator of Simulink's Backlash block, total width b.
+    finger = xp.minimum(
+        xp.maximum(s.finger_angle, s.drive_angle - c.half_gap), s.drive_angle + c.half_gap
+    )
+    s.finger_rate = (finger - s.finger_angle) / h
+    s.finger_angle = finger
+    if t + _TIME_EPS >= c.release_time:
+        # Seed 000 eq 3-4: Mobj xddot = Mobj (alpha g + xddot_g) - F_LuGre(z, xdot; N), the
+        # LuGre friction under the load N at the step's start (its sigma2 xdot is Ds xdot).
+        s.bristle, s.friction_force = normal_load_lugre_step(
+            xp, s.bristle, s.slip_rate, h, normal, *c.friction
+        )
+        s.slip_acceleration = (s.drive_force - s.friction_force) / c.object_mass
+        s.slip_rate = s.slip_rate + h * s.slip_acceleration
+        s.slip = s.slip + h * s.slip_rate
+    else:
+        s.friction_force = s.drive_force  # the held object: the hand takes the drive force
+
+
+class ModelConstants(NamedTuple):
+    """What the gripper takes from its Pinocchio model (:func:`model_constants`).
+
+    Attributes:
+        finger_inertia: ``Je``, the finger's diagonal entry of ``pin.crba`` (kg m^2).
+        object_mass: ``Mobj``, the slip joint's diagonal entry of ``pin.crba`` (kg).
+        finger_damping: ``De``, the finger joint's ``<dynamics damping>`` (N m s/rad).
+        effort_limit: The finger joint's ``<limit effort>`` (N m).
+        contact_radius: ``L``, the distance of the fingertip frame from the axis (m).
+    """
+
+    finger_inertia: float
+    object_mass: float
+    finger_damping: float
+    effort_limit: float
+    contact_radius: float
+
+
+def model_constants(model: pin.Model) -> ModelConstants:
+    """Return the gripper's Pinocchio-derived constants (a model with the gripper's joints).
+
+    Raises:
+        ConfigurationError: A zero inertia, mass or contact radius.
+    """
+    iv_finger = model.joints[model.getJointId(FINGER_JOINT)].idx_v
+    iv_slip = model.joints[model.getJointId(SLIP_JOINT)].idx_v
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    tip = model.frames[model.getFrameId(FINGERTIP_FRAME)]
+    return ModelConstants(
+        finger_inertia=check_positive("finger inertia Je", float(mass[iv_finger, iv_finger])),
+        object_mass=check_positive("object mass Mobj", float(mass[iv_slip, iv_slip])),
+        finger_damping=float(model.damping[iv_finger]),
+        effort_limit=float(model.effortLimit[iv_finger]),
+        contact_radius=check_positive(
+            "fingertip distance L", float(np.linalg.norm(tip.placement.translation))
+        ),
+    )
+
+
+def slip_drive_force(model: pin.Model, data: pin.Data) -> float:
+    """``Mobj (alpha g + xddot_g)`` of eq 3-4 (N) under ``model.gravity``.
+
+    The gripper frame is non-inertial: its bodies feel the effective gravity
+    ``R^T (g - a_base)`` held in the model's gravity; the force along the slip joint is
+    minus Pinocchio's generalised gravity term of that joint.
+    """
+    torques = pin.computeGeneralizedGravity(model, data, pin.neutral(model))
+    return -float(torques[model.joints[model.getJointId(SLIP_JOINT)].idx_v])
+
+
+class GripperPlant(RigPlant):
     """The gripper of seed 000 grasping one object: the Plant of :func:`interact.run`.
 
     Args:
@@ -247,7 +431,8 @@ class GripperPlant:
             the torque limit, ``L``, ``Mobj`` and the slip axis.
         friction: The object-finger friction under the normal load (:func:`table2_friction`).
         parameters: The 1-D parts of the model.
-        sensors: What the controller is told.
+        sensors: What the controller is told; a sample period must be a whole number of
+            physics steps.
         base_acceleration: The gripper's linear acceleration in the world (m/s^2, 3
             values): a constant or a function of time; :meth:`set_base_motion` changes it
             between control periods (e.g. from the arm carrying the gripper).
@@ -269,41 +454,68 @@ class GripperPlant:
     ):
         if not isinstance(friction, NormalLoadLuGre):
             raise ConfigurationError("friction", friction, "must be a NormalLoadLuGre")
+        check_rig_model(
+            robot, (FINGER_JOINT, SLIP_JOINT), (FINGERTIP_FRAME,), "otoole_gripper.urdf"
+        )
         self.robot = robot
         self.friction = friction
-        self.parameters = parameters if parameters is not None else GripperParameters()
+        self.parameters = p = parameters if parameters is not None else GripperParameters()
         self.sensors = sensors if sensors is not None else SlipSensors()
-        model = robot.model
-        for joint in (FINGER_JOINT, SLIP_JOINT):
-            if not model.existJointName(joint):
-                raise ConfigurationError(
-                    "robot", robot.name, f"needs a joint named {joint!r} (otoole_gripper.urdf)"
-                )
-        if not model.existFrame(FINGERTIP_FRAME):
-            raise ConfigurationError("robot", robot.name, f"needs a frame {FINGERTIP_FRAME!r}")
-        self._model = model.copy()
-        self._data = self._model.createData()
+        period = self.sensors.period_s
+        every = (
+            None
+            if period is None
+            else check_whole_steps("period_s", period, p.physics_step_s, "physics_step_s")
+        )
+        super().__init__(
+            robot.model.copy(), p.physics_step_s, "physics_step_s", every, "the gripper"
+        )
+        model = self._model
+        self._data = model.createData()
         finger = model.joints[model.getJointId(FINGER_JOINT)]
         slip = model.joints[model.getJointId(SLIP_JOINT)]
-        self._iq_finger, self._iv_finger = finger.idx_q, finger.idx_v
-        self._iq_slip, self._iv_slip = slip.idx_q, slip.idx_v
-        mass = robot.mass_matrix(robot.neutral())
-        self.finger_inertia = float(mass[self._iv_finger, self._iv_finger])
-        self.object_mass = float(mass[self._iv_slip, self._iv_slip])
-        self.finger_damping = float(model.damping[self._iv_finger])
-        limit = self.parameters.torque_limit_nm
-        self.torque_limit = float(model.effortLimit[self._iv_finger]) if limit is None else limit
-        tip = model.frames[model.getFrameId(FINGERTIP_FRAME)]
-        self.contact_radius = float(np.linalg.norm(tip.placement.translation))
-        check_positive("fingertip distance L", self.contact_radius)
-        check_positive("finger inertia Je", self.finger_inertia)
-        check_positive("object mass Mobj", self.object_mass)
+        self._iq_finger, self._iq_slip = finger.idx_q, slip.idx_q
+        constants = model_constants(model)
+        self.finger_inertia = constants.finger_inertia
+        self.object_mass = constants.object_mass
+        self.finger_damping = constants.finger_damping
+        self.contact_radius = constants.contact_radius
+        limit = p.torque_limit_nm
+        self.torque_limit = constants.effort_limit if limit is None else limit
+        self._constants = GripperConstants(
+            finger_inertia=self.finger_inertia,
+            finger_damping=self.finger_damping,
+            transmission=p.transmission_m,
+            stiffness=p.contact_stiffness_n_per_m,
+            contact_radius=self.contact_radius,
+            contact_angle=p.contact_angle_rad,
+            half_gap=0.5 * p.backlash_rad,
+            object_mass=self.object_mass,
+            friction=friction.coefficients,
+            torque_limit=self.torque_limit,
+            output_delay=p.output_delay_s,
+            release_time=p.release_time_s,
+        )
         self._tip_id = model.getFrameId(FINGERTIP_FRAME)
-        self._gravity = ModelGravity(self._model)
+        self._pending: deque[tuple[float, float]] = deque()
+        self._constant_drive: float | None = None
         self.set_base_motion(base_acceleration, base_rotation)
         self.reset()
 
-    # ------------------------------------------------------------- configuration
+    @property
+    def constants(self) -> GripperConstants:
+        """The coefficients of :func:`gripper_physics_step` for this gripper."""
+        return self._constants
+
+    @property
+    def effective_gravity(self) -> np.ndarray:
+        """``R^T (g - a)`` (m/s^2) in the gripper frame, as last applied (read-only)."""
+        return self._gravity.effective
+
+    @property
+    def base_motion_is_constant(self) -> bool:
+        """Whether the base's acceleration is a constant (not a function of time)."""
+        return self._gravity.is_constant
 
     def set_base_motion(
         self, acceleration: BaseAcceleration, rotation: ArrayLike | None = None
@@ -317,82 +529,12 @@ class GripperPlant:
         Raises:
             ConfigurationError: Wrong shapes, non-finite values, a non-rotation.
         """
-        self._gravity.set(acceleration, rotation)
-        self._constant_drive: float | None = (
-            self._slip_drive_force() if self._gravity.is_constant else None
+        super().set_base_motion(acceleration, rotation)
+        self._constant_drive = (
+            slip_drive_force(self._model, self._data) if self._gravity.is_constant else None
         )
-
-    def _slip_drive_force(self) -> float:
-        """``Mobj (alpha g + xddot_g)`` of eq 3-4 (N): Pinocchio's generalised gravity.
-
-        The gripper frame is non-inertial: its bodies feel the effective gravity
-        ``R^T (g - a_base)`` held in the model; the force along the slip joint is minus
-        its generalised gravity term.
-        """
-        q = pin.neutral(self._model)
-        torques = pin.computeGeneralizedGravity(self._model, self._data, q)
-        return -float(torques[self._iv_slip])
 
     # ------------------------------------------------------------- Plant protocol
-
-    def reset(self) -> None:
-        """Back to the held grasp at ``initial_contact_force_n``, time 0."""
-        p = self.parameters
-        finger = p.contact_angle_rad + p.initial_contact_force_n / (
-            p.contact_stiffness_n_per_m * self.contact_radius
-        )
-        self._time = 0.0
-        self._state = _State(
-            drive_angle=finger + 0.5 * p.backlash_rad,
-            drive_rate=0.0,
-            finger_angle=finger,
-            finger_rate=0.0,
-            drive_force=self._drive_force(0.0),
-        )
-        self._readings = self.sensors.read(0.0, self._truth_scalars())
-        self._fresh = set(self._readings)
-        self._next_sample = 0.0 if self.sensors.period_s is None else self.sensors.period_s
-
-    @property
-    def time(self) -> float:
-        """Plant time (s)."""
-        return self._time
-
-    def observe(self) -> Observation:
-        """Return the held sensor readings; ``fresh`` names those sampled since the last call."""
-        if self.sensors.period_s is None:
-            self._readings = self.sensors.read(self._time, self._truth_scalars())
-            self._fresh = set(self._readings)
-        observation = Observation(
-            time=self._time,
-            signals={name: np.array(value) for name, value in self._readings.items()},
-            fresh=frozenset(self._fresh),
-        )
-        self._fresh = set()
-        return observation
-
-    def apply(self, command: Command) -> None:
-        """Queue the motor torque ``[tau]`` (N m); it acts ``output_delay_s`` later.
-
-        Raises:
-            ControllerError: Wrong size or a non-finite torque.
-        """
-        torque = checked_effort(command, 1, "the gripper", flatten=True)
-        due = self._time + self.parameters.output_delay_s
-        self._state.pending.append((due, float(torque[0])))
-
-    def advance(self, duration: float) -> None:
-        """Integrate for ``duration`` s in equal steps no longer than ``physics_step_s``."""
-        check_positive("duration", duration)
-        steps = max(1, math.ceil(duration / self.parameters.physics_step_s - 1e-9))
-        h = duration / steps
-        period = self.sensors.period_s
-        for _ in range(steps):
-            self._step(h)
-            if period is not None and self._time >= self._next_sample - _TIME_EPS:
-                self._readings = self.sensors.read(self._time, self._truth_scalars())
-                self._fresh = set(self._readings)
-                self._next_sample += period
 
     def truth(self) -> dict[str, float | np.ndarray]:
         """Return the true signals for logs and metrics (never shown to a controller).
@@ -401,77 +543,69 @@ class GripperPlant:
         angles in rad, ``contact_point``/``contact_force`` in the gripper's x-z plane
         (the force of the finger on the object: normal along +x, friction along z).
         """
-        s = self._state
-        values: dict[str, float | np.ndarray] = dict(self._truth_scalars())
+        s, c = self._state, self._constants
+        normal = c.stiffness * max(c.contact_radius * (s.finger_angle - c.contact_angle), 0.0)
         q = np.zeros(self._model.nq)
         q[self._iq_finger], q[self._iq_slip] = s.finger_angle, s.slip
         pin.framesForwardKinematics(self._model, self._data, q)
         tip = self._data.oMf[self._tip_id].translation
-        normal = values["normal_force"]
-        values.update(
-            q=q,
-            drive_angle=s.drive_angle,
-            slip_acceleration=s.slip_acceleration,
-            bristle_deflection=s.bristle,
-            friction_force=s.friction_force,
-            slip_drive_force=s.drive_force,
-            applied_torque=s.torque,
-            saturated=float(abs(s.torque) >= self.torque_limit),
-            contact_point=np.array([tip[0], tip[2]]),
-            contact_force=np.array([float(normal), s.friction_force]),
-        )
-        return values
-
-    # ------------------------------------------------------------------ physics
-
-    def _truth_scalars(self) -> dict[str, float]:
-        s, p = self._state, self.parameters
-        deflection = self.contact_radius * (s.finger_angle - p.contact_angle_rad)
         return {
             "finger_angle": s.finger_angle,
             "finger_rate": s.finger_rate,
             "slip": s.slip,
             "slip_rate": s.slip_rate,
-            "normal_force": p.contact_stiffness_n_per_m * max(deflection, 0.0),
+            "normal_force": normal,
+            "q": q,
+            "drive_angle": s.drive_angle,
+            "slip_acceleration": s.slip_acceleration,
+            "bristle_deflection": s.bristle,
+            "friction_force": s.friction_force,
+            "slip_drive_force": s.drive_force,
+            "applied_torque": s.torque,
+            "saturated": float(abs(s.torque) >= self.torque_limit),
+            "contact_point": np.array([tip[0], tip[2]]),
+            "contact_force": np.array([normal, s.friction_force]),
         }
+
+    # ------------------------------------------------------------------ the rig
+
+    def _reset_state(self) -> None:
+        """Go back to the held grasp at ``initial_contact_force_n``, nothing commanded."""
+        p = self.parameters
+        finger = p.contact_angle_rad + p.initial_contact_force_n / (
+            p.contact_stiffness_n_per_m * self.contact_radius
+        )
+        self._pending.clear()
+        self._state = GripperState(
+            drive_angle=finger + 0.5 * p.backlash_rad,
+            drive_rate=0.0,
+            finger_angle=finger,
+            finger_rate=0.0,
+            drive_force=self._drive_force(0.0),
+        )
+
+    def _hold_torque(self, torque: float) -> None:
+        """Queue ``torque`` (N m): it acts ``output_delay_s`` from now, saturated."""
+        self._pending.append((self._time + self._constants.output_delay, torque))
 
     def _drive_force(self, t: float) -> float:
         if self._constant_drive is not None:
             return self._constant_drive
         self._gravity.refresh(t)
-        return self._slip_drive_force()
+        return slip_drive_force(self._model, self._data)
 
-    def _step(self, h: float) -> None:
-        s, p = self._state, self.parameters
-        t = self._time
-        # The output delay: the newest command that is due acts, saturated.
-        while s.pending and s.pending[0][0] <= t + _TIME_EPS:
-            s.torque = min(max(s.pending.popleft()[1], -self.torque_limit), self.torque_limit)
-        # Eq 2: contact deflection and normal load from the finger angle.
-        deflection = self.contact_radius * (s.finger_angle - p.contact_angle_rad)
-        normal = p.contact_stiffness_n_per_m * max(deflection, 0.0)
-        half_gap = 0.5 * p.backlash_rad
-        loaded = s.drive_angle - s.finger_angle >= half_gap - 1e-12
-        load = p.transmission_m * normal if loaded else 0.0
-        # Eq 1, semi-implicit Euler.
-        acceleration = (s.torque - self.finger_damping * s.drive_rate - load) / self.finger_inertia
-        s.drive_rate += h * acceleration
-        s.drive_angle += h * s.drive_rate
-        # The play operator (Simulink's Backlash block).
-        finger = min(max(s.finger_angle, s.drive_angle - half_gap), s.drive_angle + half_gap)
-        s.finger_rate = (finger - s.finger_angle) / h
-        s.finger_angle = finger
-        # Eq 3-4 with LuGre friction under the load N (the load at the step's start).
+    def _physics_step(self, t: float, h: float) -> None:
+        s = self._state
         s.drive_force = self._drive_force(t)
-        if t + _TIME_EPS >= p.release_time_s:
-            state, force = self.friction.step(
-                np.array([s.bristle]), s.slip_rate, h, normal_force=normal
-            )
-            s.bristle = float(state[0])
-            s.friction_force = float(force)
-            s.slip_acceleration = (s.drive_force - s.friction_force) / self.object_mass
-            s.slip_rate += h * s.slip_acceleration
-            s.slip += h * s.slip_rate
-        else:
-            s.friction_force = s.drive_force
-        self._time = t + h
+        gripper_physics_step(FLOAT_MATH, self._constants, s, self._pending, t, h)
+
+    def _read_sensors(self) -> dict[str, np.ndarray]:
+        s = self._state
+        truth = {
+            "finger_angle": s.finger_angle,
+            "finger_rate": s.finger_rate,
+            "slip": s.slip,
+            "slip_rate": s.slip_rate,
+        }
+        readings = self.sensors.read(self._time, truth)
+        return {name: np.array(value) for name, value in readings.items()}

@@ -1,0 +1,216 @@
+"""The base of the one-motor rigs: fixed physics steps, a checked torque, held sensor readings.
+
+The gripper of seed 000 (:class:`~interact.sim.gripper_plant.GripperPlant`), the grasp
+rig of seed 001 (:class:`~interact.sim.dubey_rig.DubeyRig`) and the MARS finger of seed
+002 (:class:`~interact.sim.underactuated_finger.UnderactuatedFinger`) each take one
+motor torque (N m) and follow the :class:`~interact.types.Plant` protocol through
+:class:`RigPlant`, which owns what they share:
+
+* Time advances in physics steps of a fixed length ``h``: after ``k`` steps it is
+  ``k h`` (s), not a sum of steps that drifts. :meth:`RigPlant.advance` takes a whole
+  number of steps (:func:`interact.errors.check_whole_steps`) and refuses any other
+  duration, as the arm's :class:`~interact.sim.arm.Simulator` and the haptic rig do:
+  splitting a duration into shorter steps would change the integrator with the control
+  period, rounding it would change the period.
+* :meth:`RigPlant.apply` checks the command (one finite torque, else
+  :class:`~interact.errors.ControllerError`) and hands it to the rig, which holds,
+  saturates or delays it.
+* Sensors sample and hold. A rig with a sample period of ``n`` physics steps reads them
+  at ``t = 0`` and after every ``n``-th step; one without reads them at each
+  :meth:`RigPlant.observe`. An observation holds the last readings and names in
+  ``fresh`` those read since the previous observation. Readings are read-only arrays,
+  shared by the observations until the next sample.
+* :meth:`RigPlant.set_base_motion` keeps the effective gravity of the rig's base in the
+  rig's own Pinocchio model (:class:`~interact.sim.base_motion.ModelGravity`).
+
+A rig implements ``_reset_state()``, ``_physics_step(t, h)`` (one step from time ``t``),
+``_read_sensors()`` and ``truth()``.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Iterable
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from interact.errors import ConfigurationError, check_positive, check_whole_steps
+from interact.robot import Robot
+from interact.sim.base_motion import BaseAcceleration, ModelGravity
+from interact.sim.effort import checked_effort
+from interact.types import Command, Observation
+
+__all__ = ["RigPlant", "check_rig_model"]
+
+_NOTHING_FRESH: frozenset[str] = frozenset()
+
+
+def check_rig_model(robot: Robot, joints: Iterable[str], frames: Iterable[str], urdf: str) -> None:
+    """Raise ConfigurationError naming ``robot`` if it lacks one of ``joints`` or ``frames``.
+
+    Args:
+        robot: The model a rig was given.
+        joints: Joint names the rig needs.
+        frames: Frame names the rig needs.
+        urdf: The shipped URDF that has them (for the message).
+    """
+    model = robot.model
+    for joint in joints:
+        if not model.existJointName(joint):
+            raise ConfigurationError("robot", robot.name, f"needs a joint named {joint!r} ({urdf})")
+    for frame in frames:
+        if not model.existFrame(frame):
+            raise ConfigurationError("robot", robot.name, f"needs a frame {frame!r} ({urdf})")
+
+
+class RigPlant(ABC):
+    """A rig driven by one motor torque: the :class:`~interact.types.Plant` of the grippers.
+
+    Args:
+        model: The rig's own Pinocchio model (a copy nobody else holds); its gravity is
+            the base's effective gravity.
+        physics_step_s: ``h`` (s), > 0.
+        step_name: The name of ``h`` among the rig's parameters (for messages).
+        sample_steps: Physics steps between sensor samples, or None to sample at each
+            observation.
+        label: How messages name the rig (``"the gripper"``).
+
+    Attributes:
+        torque_limit: Motor saturation (N m), set by the rig.
+    """
+
+    torque_limit: float
+
+    def __init__(
+        self,
+        model: pin.Model,
+        physics_step_s: float,
+        step_name: str,
+        sample_steps: int | None,
+        label: str,
+    ):
+        self._model = model
+        self._h = check_positive(step_name, physics_step_s)
+        self._step_name = step_name
+        self._sample_steps = sample_steps
+        self._label = label
+        self._gravity = ModelGravity(model)
+        self._last_duration = math.nan
+        self._last_steps = 0
+        self._time = 0.0
+        self._step_index = 0
+        self._torque = 0.0
+        self._readings: dict[str, np.ndarray] = {}
+        self._fresh = _NOTHING_FRESH
+
+    # ------------------------------------------------------------- configuration
+
+    def set_base_motion(
+        self, acceleration: BaseAcceleration, rotation: ArrayLike | None = None
+    ) -> None:
+        """Set the base's world linear acceleration (m/s^2) and, optionally, orientation.
+
+        Call it between control periods to feed the acceleration of whatever carries the
+        rig (a signal set each step); a function of time is evaluated at every physics
+        step.
+
+        Args:
+            acceleration: 3 values, or a function of time returning them.
+            rotation: The base frame's 3x3 rotation in the world; None keeps it.
+
+        Raises:
+            ConfigurationError: Wrong shapes, non-finite values, a non-rotation.
+        """
+        self._gravity.set(acceleration, rotation)
+
+    # ------------------------------------------------------------- Plant protocol
+
+    @property
+    def time(self) -> float:
+        """Plant time (s): the number of physics steps taken times ``h``."""
+        return self._time
+
+    def reset(self) -> None:
+        """Back to time 0 and the rig's initial state; sample the sensors if they are periodic."""
+        self._time = 0.0
+        self._step_index = 0
+        self._torque = 0.0
+        self._readings = {}
+        self._fresh = _NOTHING_FRESH
+        self._reset_state()
+        if self._sample_steps is not None:
+            self._sample()
+
+    def observe(self) -> Observation:
+        """Return the held sensor readings; ``fresh`` names those sampled since the last call."""
+        if self._sample_steps is None:
+            self._sample()
+        observation = Observation(self._time, dict(self._readings), self._fresh)
+        self._fresh = _NOTHING_FRESH
+        return observation
+
+    def apply(self, command: Command) -> None:
+        """Hand the motor torque ``[tau]`` (N m) to the rig.
+
+        Raises:
+            ControllerError: Wrong size or a non-finite torque.
+        """
+        effort = command.effort
+        if type(effort) is np.ndarray and effort.size == 1 and effort.dtype.kind == "f":
+            torque = float(effort.item())
+            if math.isfinite(torque):
+                self._hold_torque(torque)
+                return
+        self._hold_torque(float(checked_effort(command, 1, self._label, flatten=True)[0]))
+
+    def _hold_torque(self, torque: float) -> None:
+        """Hold ``torque`` (N m, finite) saturated at :attr:`torque_limit` (the default)."""
+        limit = self.torque_limit
+        self._torque = min(max(torque, -limit), limit)
+
+    def advance(self, duration: float) -> None:
+        """Integrate for ``duration`` s, a whole number of physics steps.
+
+        Raises:
+            ConfigurationError: ``duration`` is not a positive whole multiple of the
+                physics step.
+        """
+        if duration != self._last_duration:
+            self._last_steps = check_whole_steps("duration", duration, self._h, self._step_name)
+            self._last_duration = duration
+        h, every = self._h, self._sample_steps
+        for _ in range(self._last_steps):
+            self._physics_step(self._time, h)
+            self._step_index += 1
+            self._time = self._step_index * h
+            if every is not None and self._step_index % every == 0:
+                self._sample()
+
+    @abstractmethod
+    def truth(self) -> dict[str, float | np.ndarray]:
+        """Return the true signals for logs and metrics (never shown to a controller)."""
+
+    # ------------------------------------------------------------------ the rig
+
+    def _sample(self) -> None:
+        """Read the sensors now and hold the readings (read-only) until the next sample."""
+        readings = self._read_sensors()
+        for value in readings.values():
+            value.flags.writeable = False
+        self._readings = readings
+        self._fresh = frozenset(readings)
+
+    @abstractmethod
+    def _reset_state(self) -> None:
+        """Put the rig's state back to its start (time and torque are already reset)."""
+
+    @abstractmethod
+    def _physics_step(self, t: float, h: float) -> None:
+        """Advance the rig's state by one physics step of ``h`` s from time ``t``."""
+
+    @abstractmethod
+    def _read_sensors(self) -> dict[str, np.ndarray]:
+        """Return one sample of every sensor at the present time, as new arrays."""

@@ -138,15 +138,15 @@ FLOAT_MATH = FloatMath()
 """The :class:`FloatMath` namespace (pass ``numpy`` for arrays)."""
 
 
-def _relaxation_weights(xp: Any, x: Any) -> tuple[Any, Any]:
+def _relaxation_weights(xp: Any, x: Any, minus_x: Any) -> tuple[Any, Any]:
     """Weights of the exact solution of ``zdot = v - a z`` over a step, ``x = a dt >= 0``.
 
     Returns ``phi(x) = (1 - exp(-x)) / x`` and ``psi(x) = (x - 1 + exp(-x)) / x**2``
     (``phi(0) = 1``, ``psi(0) = 1/2``, both 0 at ``x = inf``) without cancellation:
     ``expm1`` for ``phi``, the Taylor series for ``psi`` below ``_SERIES_BELOW``; on
-    floats (``xp = FLOAT_MATH``) or arrays (``xp = numpy``).
+    floats (``xp = FLOAT_MATH``) or arrays (``xp = numpy``); ``minus_x`` is ``-x``.
     """
-    phi = xp.where(x > 0.0, -xp.expm1(-x) / xp.maximum(x, 1e-300), 1.0)
+    phi = xp.where(x > 0.0, -xp.expm1(minus_x) / xp.maximum(x, 1e-300), 1.0)
     psi = xp.where(
         x < _SERIES_BELOW,
         _psi_series(xp.minimum(x, _SERIES_BELOW)),
@@ -166,10 +166,11 @@ def _bristle_kernel(
     """
     rate = sigma0 * xp.abs(v) / g
     x = rate * dt
-    phi, psi = _relaxation_weights(xp, x)
+    minus_x = -x
+    phi, psi = _relaxation_weights(xp, x, minus_x)
     held = v * dt
     # z(t + dt) = z e^-x + v dt phi(x): no cancellation when x is large (z -> v / rate).
-    new_z = z * xp.exp(-x) + held * phi
+    new_z = z * xp.exp(minus_x) + held * phi
     mean_z = z * phi + held * psi
     mean_force = sigma0 * mean_z + sigma1 * phi * (v - rate * z) + sigma2 * v
     return new_z, mean_force
@@ -451,7 +452,7 @@ class Dahl:
         displacement = np.asarray(velocity, dtype=float) * _check_dt(dt)
         limit = self.fc * np.sign(displacement)
         k = self.sigma * np.abs(displacement) / self.fc
-        phi, _ = _relaxation_weights(np, k)
+        phi, _ = _relaxation_weights(np, k, -k)
         new_f = limit + (f - limit) * np.exp(-k)
         return new_f[np.newaxis], limit + (f - limit) * phi
 

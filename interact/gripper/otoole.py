@@ -283,7 +283,7 @@ class _Gate:
     range.
     """
 
-    __slots__ = ("bound", "max_rate", "max_rejected", "rejected", "value", "xp")
+    __slots__ = ("_no_rejections", "bound", "max_rate", "max_rejected", "rejected", "value", "xp")
 
     def __init__(
         self, xp: Any, value_range: float, max_rate: float, max_rejected: int, initial: Values
@@ -293,17 +293,30 @@ class _Gate:
         self.max_rate = max_rate
         self.max_rejected = max_rejected
         self.value = xp.where(xp.abs(initial) <= value_range, initial, 0.0)  # False for NaN
-        self.rejected: Values = 0.0 * self.value  # rejections in a row (a whole number)
+        self._no_rejections = 0.0 * self.value
+        self.rejected: Values = self._no_rejections  # rejections in a row (a whole number)
 
     def __call__(self, reading: Values, dt: float) -> Values:
-        """Offer ``reading``, taken ``dt`` > 0 s after the last; return whether accepted."""
+        """Offer ``reading``, taken ``dt`` > 0 s after the last; return the rejections (0, 1).
+
+        The range test ``|x| <= value_range`` is False for NaN and infinities.
+        """
         xp = self.xp
-        plausible = (reading >= -self.bound) & (reading <= self.bound)  # False for NaN
+        plausible = xp.abs(reading) <= self.bound
         steady = xp.abs(reading - self.value) <= self.max_rate * dt
+        if _every(plausible & steady):  # every sample good: the common case, cheaply
+            self.value = reading
+            self.rejected = self._no_rejections
+            return 0
         accept = plausible & (steady | (self.rejected >= self.max_rejected))
         self.value = xp.where(accept, reading, self.value)
-        self.rejected = xp.where(accept, 0, self.rejected + 1)
-        return accept
+        self.rejected = xp.where(accept, 0.0, self.rejected + 1.0)
+        return 1 - accept
+
+
+def _every(flags: Values) -> bool:
+    """Whether a flag (a bool) or every flag of an array is set."""
+    return flags if type(flags) is bool else bool(flags.all())
 
 
 class _Derivative:
@@ -324,6 +337,10 @@ class _Derivative:
         rate = (y - self._previous) / dt
         self._previous = y
         return y, self.xp.minimum(self.xp.maximum(rate, -self.limit), self.limit)
+
+    def smooth(self, x: Values) -> Values:
+        """Return the filtered value alone (for a signal whose rate is not used)."""
+        return self._filter(x) if self._filter is not None else x
 
 
 class Conditioner:
@@ -417,9 +434,13 @@ class Conditioner:
 
     def update(self, observation: Observation) -> SensedState:
         """Return the state after ``observation``; unchanged unless a sample is fresh."""
-        if observation.fresh:
-            self.advance(observation.time, _scalars(observation))
+        self.take(observation)
         return self.state
+
+    def take(self, observation: Observation) -> None:
+        """Take the fresh samples of ``observation``, if it has any and is new."""
+        if observation.fresh and observation.time > self.time:
+            self.advance(observation.time, _scalars(observation))
 
     def advance(self, time: float, readings: Mapping[str, Values]) -> None:
         """Take fresh samples ``readings`` (by signal name) taken at ``time`` (s).
@@ -433,14 +454,17 @@ class Conditioner:
         nan = math.nan
         faults = 0
         for name, gate in self._gate_list:
-            faults = faults + (1 - gate(readings.get(name, nan), dt))
-        slip, slip_rate = self._slip(self.gates["slip"].value, dt)
-        angle, finger_rate = self._angle(self.gates["finger_angle"].value, dt)
+            faults = faults + gate(readings.get(name, nan), dt)
+        gates = self.gates
         if self.sensed_rates:
-            slip_rate = self.gates["slip_rate"].value
-            finger_rate = self.gates["finger_rate"].value
+            slip = self._slip.smooth(gates["slip"].value)
+            angle = self._angle.smooth(gates["finger_angle"].value)
+            slip_rate, finger_rate = gates["slip_rate"].value, gates["finger_rate"].value
+        else:
+            slip, slip_rate = self._slip(gates["slip"].value, dt)
+            angle, finger_rate = self._angle(gates["finger_angle"].value, dt)
         self.slip_rate, self.slip_acceleration = self._slip_rate(slip_rate, dt)
-        self.finger_rate, _ = self._finger_rate(finger_rate, dt)
+        self.finger_rate = self._finger_rate.smooth(finger_rate)
         self.slip, self.finger_angle, self.faults = slip, angle, faults
 
 
@@ -748,8 +772,7 @@ class FuzzySlidingModeController:
     def step(self, t: float, observation: Observation) -> Command:
         """Return the motor torque (N m) for the period from ``t`` (resets if never reset)."""
         front = self._front if self._front is not None else self._start(observation)
-        if observation.fresh:
-            front.advance(observation.time, _scalars(observation))
+        front.take(observation)
         dt = max(t - self._time, 0.0)
         self._time = t
         rest = (
@@ -820,8 +843,7 @@ class SlipPDController:
         if self._front is None:
             self._front = self.conditioning.start(observation)
         front = self._front
-        if observation.fresh:
-            front.advance(observation.time, _scalars(observation))
+        front.take(observation)
         u = slip_pd_torque(
             FLOAT_MATH,
             self.proportional_gain,

@@ -141,6 +141,11 @@ class ModelGravity:
         return not self._varying
 
     @property
+    def motion(self) -> BaseMotion:
+        """The base motion whose gravity is kept (an immutable value)."""
+        return self._base
+
+    @property
     def effective(self) -> np.ndarray:
         """The effective gravity ``R^T (g - a)`` (m/s^2, base frame) last written (read-only)."""
         return self._effective

@@ -82,6 +82,7 @@ __all__ = [
     "gripper_variant",
     "model_constants",
     "otoole_gripper",
+    "scaled_model",
     "slip_drive_force",
     "table2_friction",
 ]
@@ -139,7 +140,19 @@ def gripper_variant(
     Raises:
         ConfigurationError: A value that is not finite and > 0.
     """
-    model = robot.model.copy()
+    model = scaled_model(robot.model, finger_inertia, object_mass)
+    name = f"{robot.name}(J={finger_inertia}, M={object_mass})"
+    return Robot(model, robot.urdf_path, name, robot.package_dirs)
+
+
+def scaled_model(
+    model: pin.Model, finger_inertia: float | None = None, object_mass: float | None = None
+) -> pin.Model:
+    """Return a copy of a gripper's Pinocchio model with its inertias scaled as asked.
+
+    The Pinocchio part of :func:`gripper_variant` (same arguments, same errors).
+    """
+    model = model.copy()
     if finger_inertia is not None:
         index = model.getJointId(FINGER_JOINT)
         inertia = model.inertias[index]
@@ -154,8 +167,7 @@ def gripper_variant(
         model.inertias[index] = pin.Inertia(
             inertia.mass * scale, inertia.lever, inertia.inertia * scale
         )
-    name = f"{robot.name}(J={finger_inertia}, M={object_mass})"
-    return Robot(model, robot.urdf_path, name, robot.package_dirs)
+    return model
 
 
 def _joint_axis(model: pin.Model, index: int) -> np.ndarray:
@@ -349,7 +361,7 @@ def gripper_physics_step(
     normal = c.stiffness * xp.maximum(deflection, 0.0)
     # The contact torque n K dl of eq 1 reaches the drive only on the closing flank.
     loaded = s.drive_angle - s.finger_angle >= c.half_gap - _FLANK_EPS
-    load = xp.where(loaded, c.transmission * normal, 0.0)
+    load = c.transmission * normal * loaded  # n K dl (>= 0) on the flank, else 0
     # Seed 000 eq 1: Je thetaddot_m = tau(t - T_d) - De thetadot_m - n K dl (semi-implicit Euler).
     acceleration = (s.torque - c.finger_damping * s.drive_rate - load) / c.finger_inertia
     s.drive_rate = s.drive_rate + h * acceleration
@@ -391,15 +403,20 @@ class ModelConstants(NamedTuple):
     contact_radius: float
 
 
-def model_constants(model: pin.Model) -> ModelConstants:
+def model_constants(model: pin.Model, data: pin.Data | None = None) -> ModelConstants:
     """Return the gripper's Pinocchio-derived constants (a model with the gripper's joints).
+
+    Args:
+        model: The gripper's model.
+        data: Its data, to work in (a new one if None).
 
     Raises:
         ConfigurationError: A zero inertia, mass or contact radius.
     """
     iv_finger = model.joints[model.getJointId(FINGER_JOINT)].idx_v
     iv_slip = model.joints[model.getJointId(SLIP_JOINT)].idx_v
-    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    data = data if data is not None else model.createData()
+    mass = pin.crba(model, data, pin.neutral(model))
     tip = model.frames[model.getFrameId(FINGERTIP_FRAME)]
     return ModelConstants(
         finger_inertia=check_positive("finger inertia Je", float(mass[iv_finger, iv_finger])),
@@ -475,7 +492,7 @@ class GripperPlant(RigPlant):
         finger = model.joints[model.getJointId(FINGER_JOINT)]
         slip = model.joints[model.getJointId(SLIP_JOINT)]
         self._iq_finger, self._iq_slip = finger.idx_q, slip.idx_q
-        constants = model_constants(model)
+        constants = model_constants(model, self._data)
         self.finger_inertia = constants.finger_inertia
         self.object_mass = constants.object_mass
         self.finger_damping = constants.finger_damping

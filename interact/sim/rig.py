@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike
 
 from interact.errors import ConfigurationError, check_positive, check_whole_steps
 from interact.robot import Robot
-from interact.sim.base_motion import BaseAcceleration, ModelGravity
+from interact.sim.base_motion import BaseAcceleration, BaseMotion, ModelGravity
 from interact.sim.effort import checked_effort
 from interact.types import Command, Observation
 
@@ -125,6 +125,16 @@ class RigPlant(ABC):
             ConfigurationError: Wrong shapes, non-finite values, a non-rotation.
         """
         self._gravity.set(acceleration, rotation)
+
+    @property
+    def model(self) -> pin.Model:
+        """The rig's own Pinocchio model, its gravity the base's effective gravity (read only)."""
+        return self._model
+
+    @property
+    def base_motion(self) -> BaseMotion:
+        """The base's acceleration and orientation (:meth:`set_base_motion`)."""
+        return self._gravity.motion
 
     # ------------------------------------------------------------- Plant protocol
 

@@ -88,12 +88,11 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from interact.errors import ConfigurationError, check_count, check_nonnegative, check_positive
-from interact.friction import Karnopp, NormalLoadLuGre
+from interact.friction import FLOAT_MATH, Karnopp, NormalLoadLuGre, normal_load_lugre_step
 from interact.robot import Robot, load_robot
-from interact.sim.base_motion import BaseAcceleration, ModelGravity
-from interact.sim.effort import checked_effort
+from interact.sim.base_motion import BaseAcceleration
+from interact.sim.rig import RigPlant, check_rig_model
 from interact.sim.sensors import quantise
-from interact.types import Command, Observation
 
 __all__ = [
     "FINGERTIP_FRAME",
@@ -391,7 +390,6 @@ class _State:
     slip_rate: float = 0.0
     pad_bristle: float = 0.0
     support_bristle: float = 0.0
-    torque: float = 0.0
     pad_force: float = 0.0
     support_force: float = 0.0
     pad_friction: float = 0.0
@@ -410,7 +408,7 @@ class _State:
     pes_buffer: np.ndarray = field(default_factory=lambda: np.zeros(1))
 
 
-class DubeyRig:
+class DubeyRig(RigPlant):
     """The rig of Fig. 3 with or without an object: the Plant of :func:`interact.run`.
 
     Args:
@@ -444,15 +442,9 @@ class DubeyRig:
         rng: np.random.Generator | None = None,
     ):
         robot = robot if robot is not None else load_robot("dubey_finger")
-        model = robot.model
-        for joint in (FINGER_JOINT, SLIP_JOINT):
-            if not model.existJointName(joint):
-                raise ConfigurationError(
-                    "robot", robot.name, f"needs a joint named {joint!r} (dubey_finger.urdf)"
-                )
-        for frame in (FINGERTIP_FRAME, SENSOR_FRAME):
-            if not model.existFrame(frame):
-                raise ConfigurationError("robot", robot.name, f"needs a frame {frame!r}")
+        check_rig_model(
+            robot, (FINGER_JOINT, SLIP_JOINT), (FINGERTIP_FRAME, SENSOR_FRAME), "dubey_finger.urdf"
+        )
         if grasped is not None and not isinstance(grasped, GraspedObject):
             raise ConfigurationError("grasped", grasped, "must be a GraspedObject or None")
         for item in perturbations:
@@ -464,23 +456,24 @@ class DubeyRig:
         self.sensors = sensors if sensors is not None else RigSensors()
         self.perturbations = tuple(perturbations)
         self._rng = rng if rng is not None else np.random.default_rng(0)
-        self._model = model.copy()
-        finger = self._model.joints[self._model.getJointId(FINGER_JOINT)]
-        slip = self._model.joints[self._model.getJointId(SLIP_JOINT)]
+        model = robot.model.copy()
+        finger = model.joints[model.getJointId(FINGER_JOINT)]
+        slip = model.joints[model.getJointId(SLIP_JOINT)]
         self._iq_f, self._iv_f = finger.idx_q, finger.idx_v
         self._iq_s, self._iv_s = slip.idx_q, slip.idx_v
         if grasped is not None:
-            index = self._model.getJointId(SLIP_JOINT)
-            inertia = self._model.inertias[index]
+            index = model.getJointId(SLIP_JOINT)
+            inertia = model.inertias[index]
             scale = grasped.mass_kg / inertia.mass
-            self._model.inertias[index] = pin.Inertia(
+            model.inertias[index] = pin.Inertia(
                 grasped.mass_kg, inertia.lever, inertia.inertia * scale
             )
+        p = self.parameters
+        super().__init__(model, p.physics_step_s, "physics_step_s", None, "the rig")
         self._data = self._model.createData()
         mass = pin.crba(self._model, self._data, pin.neutral(self._model))
         self.finger_inertia = check_positive("finger inertia", float(mass[self._iv_f, self._iv_f]))
         self.object_mass = float(mass[self._iv_s, self._iv_s])
-        p = self.parameters
         limit = p.torque_limit_nm
         self.torque_limit = float(self._model.effortLimit[self._iv_f]) if limit is None else limit
         coulomb = float(self._model.friction[self._iv_f])
@@ -496,25 +489,9 @@ class DubeyRig:
         self._lower = float(self._model.lowerPositionLimit[self._iq_f])
         self._upper = float(self._model.upperPositionLimit[self._iq_f])
         self._quantum = self.sensors.pes_range_n / 2**self.sensors.pes_bits
-        self._gravity = ModelGravity(self._model)
+        self._q = np.zeros(self._model.nq)
         self.set_base_motion(base_acceleration, base_rotation)
         self.reset()
-
-    # ------------------------------------------------------------- configuration
-
-    def set_base_motion(
-        self, acceleration: BaseAcceleration, rotation: ArrayLike | None = None
-    ) -> None:
-        """Set the rig's world linear acceleration (m/s^2) and, optionally, orientation.
-
-        Args:
-            acceleration: 3 values, or a function of time returning them.
-            rotation: The rig frame's 3x3 rotation in the world; None keeps it.
-
-        Raises:
-            ConfigurationError: Wrong shapes, non-finite values, a non-rotation.
-        """
-        self._gravity.set(acceleration, rotation)
 
     @property
     def face_x(self) -> float:
@@ -524,58 +501,6 @@ class DubeyRig:
         return self.sensor_face_x - self.grasped.thickness_m
 
     # ------------------------------------------------------------- Plant protocol
-
-    def reset(self) -> None:
-        """Back to time 0: finger open at rest, object held by the hand, sensors relaxed."""
-        self._time = 0.0
-        self._state = _State(
-            finger_angle=self.parameters.open_angle_rad,
-            pes_buffer=np.zeros(self.sensors.pes_window),
-        )
-        self._fsr_reading = 0.0
-
-    @property
-    def time(self) -> float:
-        """Plant time (s)."""
-        return self._time
-
-    def observe(self) -> Observation:
-        """Read the FSR and return it with the last PES samples; all are fresh."""
-        s, sensors = self._state, self.sensors
-        fsr = (
-            1.0 - sensors.fsr_creep_fraction
-        ) * s.fsr_fast + sensors.fsr_creep_fraction * s.fsr_creep
-        fsr += sensors.fsr_noise_n * float(self._rng.standard_normal())
-        self._fsr_reading = min(max(fsr, 0.0), sensors.fsr_range_n)
-        k = s.pes_count % sensors.pes_window
-        samples = np.concatenate([s.pes_buffer[k:], s.pes_buffer[:k]])
-        readings: dict[str, Any] = {"fsr_force": self._fsr_reading, "pes_samples": samples}
-        if sensors.corrupt is not None:
-            readings = dict(sensors.corrupt(self._time, readings))
-        signals = {
-            "fsr_force": np.array(float(readings["fsr_force"])),
-            "pes_samples": np.asarray(readings["pes_samples"], dtype=float),
-            "pes_sample_count": np.array(float(s.pes_count)),
-        }
-        return Observation(self._time, signals, frozenset(signals))
-
-    def apply(self, command: Command) -> None:
-        """Hold the motor torque ``[tau]`` (N m), saturated at the torque limit.
-
-        Raises:
-            ControllerError: Wrong size or a non-finite torque.
-        """
-        torque = checked_effort(command, 1, "the rig", limit=self.torque_limit, flatten=True)
-        self._state.torque = float(torque[0])
-
-    def advance(self, duration: float) -> None:
-        """Integrate for ``duration`` s in equal steps no longer than ``physics_step_s``."""
-        check_positive("duration", duration)
-        steps = max(1, math.ceil(duration / self.parameters.physics_step_s - 1e-9))
-        h = duration / steps
-        noise = self.sensors.pes_noise_n * self._rng.standard_normal(steps)
-        for k in range(steps):
-            self._step(h, float(noise[k]))
 
     def truth(self) -> dict[str, float | np.ndarray]:
         """Return the true signals for logs and metrics (never shown to a controller).
@@ -619,13 +544,40 @@ class DubeyRig:
             "pull_normal": s.pull_normal,
             "slip_amplitude": s.slip_amplitude,
             "fsr_reading": self._fsr_reading,
-            "applied_torque": s.torque,
-            "saturated": float(abs(s.torque) >= self.torque_limit),
+            "applied_torque": self._torque,
+            "saturated": float(abs(self._torque) >= self.torque_limit),
             "object_present": float(present),
             "dropped": float(s.dropped),
         }
 
-    # ------------------------------------------------------------------ physics
+    # ------------------------------------------------------------------ the rig
+
+    def _reset_state(self) -> None:
+        """Finger open at rest, object held by the hand, sensors relaxed."""
+        self._state = _State(
+            finger_angle=self.parameters.open_angle_rad,
+            pes_buffer=np.zeros(self.sensors.pes_window),
+        )
+        self._fsr_reading = 0.0
+
+    def _read_sensors(self) -> dict[str, np.ndarray]:
+        """Read the FSR (with its noise) and take the last PES samples, oldest first."""
+        s, sensors = self._state, self.sensors
+        fsr = (
+            1.0 - sensors.fsr_creep_fraction
+        ) * s.fsr_fast + sensors.fsr_creep_fraction * s.fsr_creep
+        fsr += sensors.fsr_noise_n * float(self._rng.standard_normal())
+        self._fsr_reading = min(max(fsr, 0.0), sensors.fsr_range_n)
+        k = s.pes_count % sensors.pes_window
+        samples = np.concatenate([s.pes_buffer[k:], s.pes_buffer[:k]])
+        readings: dict[str, Any] = {"fsr_force": self._fsr_reading, "pes_samples": samples}
+        if sensors.corrupt is not None:
+            readings = dict(sensors.corrupt(self._time, readings))
+        return {
+            "fsr_force": np.array(float(readings["fsr_force"])),
+            "pes_samples": np.array(readings["pes_samples"], dtype=float),
+            "pes_sample_count": np.array(float(s.pes_count)),
+        }
 
     def _pull(self, t: float) -> tuple[float, float]:
         tangential = normal = 0.0
@@ -643,12 +595,12 @@ class DubeyRig:
         u = (t - p.release_time_s) / p.release_duration_s
         return 0.0 if u >= 1.0 else 0.5 * (1.0 + math.cos(math.pi * max(u, 0.0)))
 
-    def _step(self, h: float, noise: float) -> None:
+    def _physics_step(self, t: float, h: float) -> None:
         s, p = self._state, self.parameters
-        t = self._time
+        noise = self.sensors.pes_noise_n * float(self._rng.standard_normal())
         self._gravity.refresh(t)
         model, data = self._model, self._data
-        q = np.zeros(model.nq)
+        q = self._q
         q[self._iq_f], q[self._iq_s] = s.finger_angle, s.slip
         jacobian = pin.computeFrameJacobian(model, data, q, self._tip_id, _LWA)[:, self._iv_f]
         tip_x = float(data.oMf[self._tip_id].translation[0])
@@ -670,14 +622,22 @@ class DubeyRig:
             support = max(pad + s.pull_normal + mass_normal, 0.0)
             slip_speed = s.slip_rate
             if t >= p.release_time_s:
-                pad_state, pad_mean = self.grasped.pad_friction.step(
-                    np.array([s.pad_bristle]), slip_speed + tip_rate_z, h, normal_force=pad
+                s.pad_bristle, pad_friction = normal_load_lugre_step(
+                    FLOAT_MATH,
+                    s.pad_bristle,
+                    slip_speed + tip_rate_z,
+                    h,
+                    pad,
+                    *self.grasped.pad_friction.coefficients,
                 )
-                support_state, support_mean = self.grasped.support_friction.step(
-                    np.array([s.support_bristle]), slip_speed, h, normal_force=support
+                s.support_bristle, support_friction = normal_load_lugre_step(
+                    FLOAT_MATH,
+                    s.support_bristle,
+                    slip_speed,
+                    h,
+                    support,
+                    *self.grasped.support_friction.coefficients,
                 )
-                s.pad_bristle, s.support_bristle = float(pad_state[0]), float(support_state[0])
-                pad_friction, support_friction = float(pad_mean), float(support_mean)
                 s.hand = s.gravity_load * self._hand_share(t)
                 acceleration = (
                     s.gravity_load - s.hand + s.pull_tangential - pad_friction - support_friction
@@ -697,7 +657,7 @@ class DubeyRig:
         # Finger: motor, return spring, gearhead friction, the pad's push and drag.
         spring = p.spring_preload_nm + p.spring_stiffness_nm_per_rad * s.finger_angle
         contact = -float(jacobian[0]) * pad - float(jacobian[2]) * pad_friction
-        applied = s.torque - spring + contact - float(gravity[self._iv_f])
+        applied = self._torque - spring + contact - float(gravity[self._iv_f])
         _, friction = self.drive_friction.step(
             self._no_state, s.finger_rate, h, applied_force=applied
         )
@@ -726,4 +686,3 @@ class DubeyRig:
         s.pes_count += 1
         s.fsr_fast += (pad - s.fsr_fast) * -math.expm1(-h / sensors.fsr_fast_s)
         s.fsr_creep += (pad - s.fsr_creep) * -math.expm1(-h / sensors.fsr_creep_s)
-        self._time = t + h

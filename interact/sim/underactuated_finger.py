@@ -72,11 +72,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from interact.errors import ConfigurationError, check_nonnegative, check_positive, check_whole_steps
+from interact.errors import ConfigurationError, check_nonnegative, check_positive
 from interact.friction import NormalLoadLuGre
 from interact.robot import Robot
-from interact.sim.base_motion import BaseAcceleration, ModelGravity
-from interact.sim.effort import checked_effort
+from interact.sim.base_motion import BaseAcceleration
 from interact.sim.fsr import (
     DISTAL_AMPLIFIER,
     DISTAL_CURVE,
@@ -85,8 +84,8 @@ from interact.sim.fsr import (
     TactileSkin,
     Taxel,
 )
+from interact.sim.rig import RigPlant
 from interact.sim.sensors import quantise
-from interact.types import Command, Observation
 
 __all__ = [
     "HORIZONTAL_FINGER",
@@ -403,7 +402,7 @@ class _Contact(NamedTuple):
 _NO_CONTACT = _Contact(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-class UnderactuatedFinger:
+class UnderactuatedFinger(RigPlant):
     """The MARS finger holding an object: the Plant of :func:`interact.run`.
 
     Args:
@@ -463,7 +462,10 @@ class UnderactuatedFinger:
                 f"must divide the sensor period {self.sensors.period_s} s",
             )
         self._steps_per_sample = int(round(steps))
-        self._model = model.copy()
+        super().__init__(
+            model.copy(), physics_step_s, "physics_step_s", self._steps_per_sample, "the finger"
+        )
+        self.torque_limit = self.transmission.torque_limit_nm
         self._data = self._model.createData()
         self._lower = self._model.lowerPositionLimit.tolist()
         self._upper = self._model.upperPositionLimit.tolist()
@@ -480,32 +482,11 @@ class UnderactuatedFinger:
         for _ in range(self._model.njoints):
             self._fext.append(pin.Force.Zero())
         self._zero_force = pin.Force.Zero()
-        self._gravity = ModelGravity(self._model)
         self.set_base_motion(base_acceleration, base_rotation)
         self._q0 = np.zeros(3) if q0 is None else robot.check_configuration(np.asarray(q0), "q0")
-        self._readings: dict[str, np.ndarray] = {}
-        self._fresh: set[str] = set()
         self.reset()
 
     # ------------------------------------------------------------- configuration
-
-    def set_base_motion(
-        self, acceleration: BaseAcceleration, rotation: ArrayLike | None = None
-    ) -> None:
-        """Set the base's world linear acceleration (m/s^2) and, optionally, orientation.
-
-        Call it between control periods to feed the acceleration of whatever carries
-        the finger (a signal set each step); a function of time is evaluated at every
-        physics step.
-
-        Args:
-            acceleration: 3 values, or a function of time returning them.
-            rotation: The base frame's 3x3 rotation in the world; None keeps it.
-
-        Raises:
-            ConfigurationError: Wrong shapes, non-finite values, a non-rotation.
-        """
-        self._gravity.set(acceleration, rotation)
 
     @property
     def effective_gravity(self) -> np.ndarray:
@@ -513,57 +494,6 @@ class UnderactuatedFinger:
         return self._gravity.effective.copy()
 
     # ------------------------------------------------------------- Plant protocol
-
-    def reset(self) -> None:
-        """Back to ``q0`` at rest, the object unslipped, time 0; sample every sensor."""
-        self._time = 0.0
-        self._step_index = 0
-        self._q = self._q0.copy()
-        self._v = np.zeros(3)
-        self._torque = 0.0
-        self._drive_friction = 0.0
-        self._slip = 0.0
-        self._slip_rate = 0.0
-        self._bristle = self.grasped.friction.initial_state()
-        self._axial_friction = 0.0
-        self._axial_load = 0.0
-        self._rng = np.random.default_rng(self.sensors.seed)
-        self._board = self.sensors.skin.draw_board(self._rng)
-        self._gravity.refresh(0.0)
-        self._kinematics(self._q, self._v)
-        self._contacts = self._contacts_now()
-        self._sample()
-
-    @property
-    def time(self) -> float:
-        """Plant time (s)."""
-        return self._time
-
-    def observe(self) -> Observation:
-        """Return the held sensor readings; ``fresh`` names those sampled since the last call."""
-        observation = Observation(
-            time=self._time,
-            signals={name: value.copy() for name, value in self._readings.items()},
-            fresh=frozenset(self._fresh),
-        )
-        self._fresh = set()
-        return observation
-
-    def apply(self, command: Command) -> None:
-        """Hold the motor torque ``[Ta]`` (N m), saturated at the motor's limit.
-
-        Raises:
-            ControllerError: Wrong size or a non-finite torque.
-        """
-        limit = self.transmission.torque_limit_nm
-        torque = checked_effort(command, 1, "the finger", limit=limit, flatten=True)
-        self._torque = float(torque[0])
-
-    def advance(self, duration: float) -> None:
-        """Integrate for ``duration`` s (a whole number of physics steps)."""
-        steps = check_whole_steps("duration", duration, self.physics_step, "physics_step_s")
-        for _ in range(steps):
-            self._physics_step()
 
     def truth(self) -> dict[str, float | np.ndarray]:
         """Return the true signals for logs and metrics (never shown to a controller).
@@ -615,18 +545,36 @@ class UnderactuatedFinger:
         """Return the object's section in the finger's plane (for drawing)."""
         return self.grasped.shape.outline()
 
+    # ------------------------------------------------------------------ the rig
+
+    def _reset_state(self) -> None:
+        """Back to ``q0`` at rest, the object unslipped, the sensors' draws from their seed."""
+        self._q = self._q0.copy()
+        self._v = np.zeros(3)
+        self._drive_friction = 0.0
+        self._slip = 0.0
+        self._slip_rate = 0.0
+        self._bristle = self.grasped.friction.initial_state()
+        self._axial_friction = 0.0
+        self._axial_load = 0.0
+        self._rng = np.random.default_rng(self.sensors.seed)
+        self._board = self.sensors.skin.draw_board(self._rng)
+        self._gravity.refresh(0.0)
+        self._kinematics(self._q, self._v)
+        self._contacts = self._contacts_now(0.0)
+
     # ------------------------------------------------------------------ physics
 
-    def _recession(self) -> float:
-        """How far the object's surface under the finger has receded (m)."""
+    def _recession(self, t: float) -> float:
+        """How far the object's surface under the finger has receded at ``t`` (m)."""
         g = self.grasped
         recession = self._slip * math.tan(g.taper_rad)
         if g.deformation is not None:
-            recession += float(g.deformation(self._time))
+            recession += float(g.deformation(t))
         return recession
 
-    def _contacts_now(self) -> list[_Contact]:
-        """Contacts of the three phalanges from the kinematics in ``self._data``.
+    def _contacts_now(self, t: float) -> list[_Contact]:
+        """Contacts of the three phalanges at ``t`` from the kinematics in ``self._data``.
 
         Each phalanx is the capsule about the segment from its joint to the next (the
         fingertip for the distal one). The normal rate of the penalty law is that of
@@ -634,7 +582,7 @@ class UnderactuatedFinger:
         point ``p`` at ``qdot_k (p_z - o_kz, -(p_x - o_kx))`` (rotation about +y).
         """
         g, w = self.grasped, self.phalanx_radius
-        recession = self._recession()
+        recession = self._recession(t)
         frames = self._frames
         origins = [(f[0][3], f[2][3]) for f in frames]
         distal = frames[2]
@@ -675,19 +623,21 @@ class UnderactuatedFinger:
         self._frames = [oMi[j].homogeneous.tolist() for j in (1, 2, 3)]
         self._v_list = v.tolist()
 
-    def _physics_step(self) -> None:
-        """One semi-implicit Euler step of the finger (see the module docstring).
+    def _physics_step(self, t: float, h: float) -> None:
+        """One semi-implicit Euler step of the finger from ``t`` (see the module docstring).
 
         The 3-vector arithmetic around Pinocchio's calls is plain Python on floats:
-        for three joints NumPy's per-call cost would dominate the step.
+        for three joints NumPy's per-call cost would dominate the step. At the end of
+        each sensor period the object slides (over the whole period) and the contacts
+        are refreshed for the sample.
         """
-        h, tr = self.physics_step, self.transmission
+        tr = self.transmission
         model, data = self._model, self._data
-        self._gravity.refresh(self._time)
+        self._gravity.refresh(t)
         q, v = self._q, self._v
         t0, t1, t2 = self._t_list
         self._kinematics(q, v)
-        self._contacts = contacts = self._contacts_now()
+        self._contacts = contacts = self._contacts_now(t)
         for joint, c in enumerate(contacts, start=1):
             if c.force > 0.0:
                 # The contact force in the joint's frame: R^T f, and its moment about the
@@ -735,13 +685,12 @@ class UnderactuatedFinger:
         v_next = [f - h * friction * x for f, x in zip(free, u, strict=True)]
         self._v = np.array(v_next)
         self._q = np.array([a + h * b for a, b in zip(ql, v_next, strict=True)])
-        self._step_index += 1
-        self._time = self._step_index * h
-        if self._step_index % self._steps_per_sample == 0:
-            self._slide_object(self.sensors.period_s, contacts)
+        end = self._step_index + 1
+        if end % self._steps_per_sample == 0:
+            t_end = end * h
+            self._slide_object(self.sensors.period_s, contacts, t_end)
             self._kinematics(self._q, self._v)
-            self._contacts = self._contacts_now()
-            self._sample()
+            self._contacts = self._contacts_now(t_end)
 
     def _passive_torques(self) -> list[float]:
         """Springs (joints 2, 3) and end stops (beyond a joint limit only), N m."""
@@ -757,14 +706,14 @@ class UnderactuatedFinger:
                 )
         return torques
 
-    def _slide_object(self, h: float, contacts: list[_Contact]) -> None:
-        """Advance the object's axial slip by ``h``: LuGre under ``sum N_i + |sum N_i n_i|``."""
+    def _slide_object(self, h: float, contacts: list[_Contact], t: float) -> None:
+        """Slide the object for ``h`` up to ``t``: LuGre under ``sum N_i + |sum N_i n_i|``."""
         g = self.grasped
         fx = sum(c.force * c.nx for c in contacts)
         fz = sum(c.force * c.nz for c in contacts)
         normal_load = sum(c.force for c in contacts) + math.hypot(fx, fz)
         self._axial_load = g.mass_kg * float(self._gravity.effective[1])
-        if self._time < g.release_time_s:
+        if t < g.release_time_s:
             self._axial_friction = self._axial_load
             return
         state, friction = g.friction.step(
@@ -777,7 +726,7 @@ class UnderactuatedFinger:
 
     # ----------------------------------------------------------------- sensors
 
-    def _sample(self) -> None:
+    def _read_sensors(self) -> dict[str, np.ndarray]:
         """Sample every sensor from the present contacts and joints."""
         s = self.sensors
         contacts = self._contacts
@@ -796,8 +745,7 @@ class UnderactuatedFinger:
         if s.corrupt is not None:
             corrupted = s.corrupt(self._time, dict(readings))
             readings = {
-                name: np.asarray(corrupted.get(name, value), dtype=float).reshape(value.shape)
+                name: np.array(corrupted.get(name, value), dtype=float).reshape(value.shape)
                 for name, value in readings.items()
             }
-        self._readings = readings
-        self._fresh = set(readings)
+        return readings

@@ -1,96 +1,183 @@
-"""Gripper trials of seed 000 simulated per second, with ratios to a baseline of the same run.
+"""Gripper trials of seed 000: the scalar parts, the scalar trial and batched trials.
 
-Run: ``python benchmarks/bench_gripper.py [--trials N]``. One trial is one catch of the
-otoole2010 experiment: 0.5 s of simulated time, the object released at 10 ms, the
-controller at 10 kHz (the rig variant at 1 kHz), physics at 50 us, every signal logged
-by :func:`interact.run`. The baseline is one scalar ``NormalLoadLuGre.step`` (the
-friction the plant steps twice per control period); the breakdown separates the plant,
-the controller and the loop's logging. The fuzzy engine is benchmarked on its own
-elsewhere.
+Run: ``python benchmarks/bench_gripper.py [--quick] [--trials N]``. One trial is one
+catch of the otoole2010 experiment: 0.5 s simulated, the object released at 10 ms, the
+controller at 10 kHz (the rig variant at 1 kHz), physics at 50 us. Every time is a
+median over repeats, printed with its ratio to baselines timed in the same run: one
+``pin.rnea`` of the SMART3-S2 (the house unit: ~0.6 us on the reference 2-core VM) and
+one scalar ``NormalLoadLuGre.step`` (the friction the plant steps twice a period).
+
+1. The scalar parts, replayed on a recorded trial (fsmc_nominal): the plant's period
+   (observe, apply, advance over 2 physics steps), its ``truth()``, the FSMC's and the
+   PD's step, and the Takagi-Sugeno surface (``S11``, the fuzzy engine) inside the FSMC.
+2. The scalar trial through :func:`interact.run` (the loop logs every signal).
+3. ``N`` batched trials (:class:`interact.gripper.otoole_trials.GripperTrials`) with
+   random object masses, friction coefficients and gains, FSMC and PD, from
+   construction to metrics: trials/s and the ratio to the scalar trial of this run.
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 import timeit
+from collections.abc import Callable
 
 import numpy as np
-from interact.experiments.otoole2010 import CASES, RELEASE_S, build
+import pinocchio as pin
+from interact.experiments.otoole2010 import CASES, build
 
-from interact.friction import NormalLoadLuGre
+from interact.gripper.otoole import FuzzySlidingModeController
+from interact.gripper.otoole_trials import GripperTrials
 from interact.loop import run
-from interact.sim.gripper_plant import (
-    GripperParameters,
-    GripperPlant,
-    otoole_gripper,
-    table2_friction,
-)
-from interact.types import Command
+from interact.robot import load_robot
+from interact.sim.gripper_plant import GripperPlant, table2_friction
+from interact.types import Command, Controller, Observation
 
 TRIAL_S = 0.5
+PERIOD_S = 1e-4
 
 
-def per_call_us(fn, number: int = 20000) -> float:
-    return min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e6
+def per_call_us(fn: Callable[[], object], number: int, repeat: int) -> float:
+    """Median over ``repeat`` runs of the time of one call (us)."""
+    return statistics.median(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
 
 
-def trials_per_second(case: str, trials: int) -> tuple[float, float]:
-    """Best-of wall time of one trial (s) and the trials per second it gives."""
-    best = float("inf")
-    for _ in range(trials):
-        plant, controller, period = build(CASES[case])
-        started = time.perf_counter()
-        run(plant, controller, TRIAL_S, period)
-        best = min(best, time.perf_counter() - started)
-    return best, 1.0 / best
+class _Recorder:
+    """A controller wrapper that keeps what the inner controller saw and said."""
+
+    def __init__(self, inner: Controller):
+        self.inner = inner
+        self.seen: list[tuple[float, Observation]] = []
+        self.said: list[Command] = []
+
+    def reset(self, observation: Observation) -> None:
+        self.first = observation
+        self.inner.reset(observation)
+
+    def step(self, t: float, observation: Observation) -> Command:
+        command = self.inner.step(t, observation)
+        self.seen.append((t, observation))
+        self.said.append(command)
+        return command
+
+
+def scalar_parts(repeat: int, rnea: float) -> None:
+    plant, controller, _ = build(CASES["fsmc_nominal"])
+    recorder = _Recorder(controller)
+    run(plant, recorder, TRIAL_S, PERIOD_S)
+    periods = len(recorder.said)
+
+    def plant_trial() -> None:
+        plant.reset()
+        for command in recorder.said:
+            plant.observe()
+            plant.apply(command)
+            plant.advance(PERIOD_S)
+
+    def controller_trial(make: Callable[[], Controller]) -> Callable[[], None]:
+        law = make()
+
+        def replay() -> None:
+            law.reset(recorder.first)
+            for t, observation in recorder.seen:
+                law.step(t, observation)
+
+        return replay
+
+    _, pd, _ = build(CASES["pd_nominal"])
+    fsmc = build(CASES["fsmc_nominal"])[1]
+    assert isinstance(fsmc, FuzzySlidingModeController)  # noqa: S101 (the case's controller)
+    surface = fsmc.surface
+    inputs = [(float(o["slip"]), float(o["slip_rate"])) for _, o in recorder.seen]
+
+    def surface_trial() -> None:
+        for slip, slip_rate in inputs:
+            surface.slip_rate_gain(slip, slip_rate)
+
+    rows = [
+        ("plant period (observe, apply, 2 physics steps)", plant_trial),
+        ("plant truth()", lambda: [plant.truth() for _ in range(periods)]),
+        ("FSMC step (front end, eq 8, S11, eq 11-13)", controller_trial(lambda: fsmc)),
+        ("  of which S11, the fuzzy engine (eq 15)", surface_trial),
+        ("PD step", controller_trial(lambda: pd)),
+    ]
+    print(f"\nscalar parts, per 0.1 ms control period (median of {repeat}):")
+    for label, fn in rows:
+        us = per_call_us(fn, 1, repeat) / periods
+        print(f"  {label:48s} {us:7.2f} us  {us / rnea:6.1f} rnea")
+
+
+def scalar_trials(repeat: int, rnea: float) -> float:
+    print(f"\nscalar trial through interact.run, {TRIAL_S} s simulated (median of {repeat}):")
+    walls = {}
+    for case in ("fsmc_nominal", "pd_nominal", "fsmc_heavy", "rig_w10"):
+        times = []
+        for _ in range(repeat):
+            plant, controller, period = build(CASES[case])
+            started = time.perf_counter()
+            run(plant, controller, TRIAL_S, period)
+            times.append(time.perf_counter() - started)
+        wall = walls[case] = statistics.median(times)
+        print(
+            f"  {case:>14}: {1.0 / wall:6.2f} trials/s ({wall * 1e3:6.0f} ms, "
+            f"{TRIAL_S / wall:5.2f} x real time, {wall * 1e6 / rnea:9.0f} rnea)"
+        )
+    return walls["fsmc_nominal"]
+
+
+def batch(n: int, repeat: int, rnea: float, scalar_wall: float) -> None:
+    print(f"\n{n} batched trials, construction to metrics (median of {repeat}):")
+    for case in ("fsmc_nominal", "pd_nominal"):
+        times = []
+        for seed in range(repeat):
+            rng = np.random.default_rng(seed)
+            plant, controller, period = build(CASES[case])
+            mu_d = rng.uniform(0.3, 0.7, n)
+            gain = "switching_gain" if case.startswith("fsmc") else "proportional_gain"
+            base = 50.0 if case.startswith("fsmc") else 0.7
+            started = time.perf_counter()
+            trials = GripperTrials(
+                GripperPlant(plant.robot, table2_friction(), plant.parameters, plant.sensors),
+                controller,
+                object_mass_kg=rng.uniform(0.2, 1.0, n),
+                mu_d=mu_d,
+                mu_s=mu_d + rng.uniform(0.05, 0.3, n),
+                gains={gain: base * rng.uniform(0.6, 1.4, n)},
+            )
+            results = trials.run(TRIAL_S, period)
+            times.append(time.perf_counter() - started)
+        wall = statistics.median(times)
+        rate = n / wall
+        print(
+            f"  {case:>14}: {rate:7.1f} trials/s ({wall:5.2f} s, {wall * 1e6 / n / rnea:7.0f} "
+            f"rnea a trial, {scalar_wall * rate:5.1f} x the scalar fsmc trial); "
+            f"dropped {results.metrics['dropped'].mean():.0%}, median slip "
+            f"{np.median(results.metrics['slip_mm']):.1f} mm"
+        )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=3)
-    trials = parser.parse_args().trials
+    parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    parser.add_argument("--trials", type=int, default=1000, help="N of the batch")
+    args = parser.parse_args()
+    repeat = 3 if args.quick else 9
 
-    friction: NormalLoadLuGre = table2_friction()
+    arm = load_robot("smart3s2")
+    model, data = arm.model, arm.model.createData()
+    q, v = pin.neutral(model), np.zeros(model.nv)
+    rnea = per_call_us(lambda: pin.rnea(model, data, q, v, v), 20000, repeat)
+    friction = table2_friction()
     state = friction.initial_state()
-    baseline = per_call_us(lambda: friction.step(state, 0.01, 5e-5, normal_force=2.0))
-    print(f"baseline NormalLoadLuGre.step (scalar): {baseline:.2f} us")
+    lugre = per_call_us(lambda: friction.step(state, 0.01, 5e-5, normal_force=2.0), 20000, repeat)
+    print(f"baseline pin.rnea (SMART3-S2): {rnea:.2f} us")
+    print(f"baseline NormalLoadLuGre.step (scalar): {lugre:.2f} us = {lugre / rnea:.1f} rnea")
 
-    plant = GripperPlant(otoole_gripper(), friction, GripperParameters(release_time_s=RELEASE_S))
-    command = Command(np.array([0.0]))
-
-    def plant_period() -> None:
-        plant.observe()
-        plant.apply(command)
-        plant.advance(1e-4)
-
-    plant_us = per_call_us(plant_period, number=5000)
-    _, controller, _ = build(CASES["fsmc_nominal"])
-    observation = plant.observe()
-    controller.reset(observation)
-    clock = [0.0]
-
-    def controller_period() -> None:
-        clock[0] += 1e-4
-        controller.step(clock[0], observation)
-
-    controller_us = per_call_us(controller_period, number=5000)
-    print(f"plant, one 0.1 ms period (2 physics steps): {plant_us:7.1f} us "
-          f"({plant_us / baseline:5.1f} x baseline)")
-    print(f"FSMC, one step (front end, eq 8, fuzzy S11, law): {controller_us:7.1f} us "
-          f"({controller_us / baseline:5.1f} x baseline)")
-
-    print(f"\none trial = {TRIAL_S} s simulated, best of {trials}:")
-    walls = {}
-    for case in ("fsmc_nominal", "pd_nominal", "fsmc_heavy", "rig_w10"):
-        wall, rate = trials_per_second(case, trials)
-        walls[case] = wall
-        print(f"{case:>14}: {rate:6.2f} trials/s  ({wall * 1e3:6.0f} ms, "
-              f"{TRIAL_S / wall:5.2f} x real time, {wall * 1e6 / baseline:8.0f} x baseline)")
-    step_us = walls["fsmc_nominal"] * 1e6 / (TRIAL_S / 1e-4)
-    logging_us = step_us - plant_us - controller_us
-    print(f"\nFSMC trial, per 0.1 ms step: {step_us:.1f} us, of which the loop and its logging "
-          f"(obs, cmd, ctrl, truth) {logging_us:.1f} us ({logging_us / baseline:.1f} x baseline)")
+    scalar_parts(repeat, rnea)
+    scalar_wall = scalar_trials(3 if args.quick else 5, rnea)
+    batch(args.trials, 1 if args.quick else 3, rnea, scalar_wall)
 
 
 if __name__ == "__main__":

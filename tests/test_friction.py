@@ -16,12 +16,14 @@ from scipy.integrate import solve_ivp
 
 from interact.errors import ConfigurationError
 from interact.friction import (
+    FLOAT_MATH,
     CoulombViscous,
     Dahl,
     FrictionModel,
     Karnopp,
     LuGre,
     NormalLoadLuGre,
+    normal_load_lugre_step,
     simulate_block,
 )
 
@@ -358,6 +360,26 @@ def test_normal_load_lugre_is_lugre_with_coulomb_and_static_levels_scaled_by_loa
     np.testing.assert_allclose(grasp_force, fixed_force, rtol=1e-14)
     np.testing.assert_allclose(GRASP.force(z, v, normal_force=load), fixed.force(z, v))
     np.testing.assert_allclose(GRASP.derivative(z, v, normal_force=load), fixed.derivative(z, v))
+
+
+def test_the_unchecked_step_on_floats_and_on_arrays_is_the_models_step():
+    rng = np.random.default_rng(7)
+    z = rng.uniform(-3e-5, 3e-5, 400)
+    v = np.concatenate([rng.uniform(-0.2, 0.2, 300), rng.uniform(-1e-6, 1e-6, 99), [0.0]])
+    load = np.concatenate([rng.uniform(0.0, 20.0, 390), np.full(10, -1.0)])  # lost contact
+    mu_c = rng.uniform(0.2, 0.6, 400)
+    mu_s = mu_c + rng.uniform(0.0, 0.3, 400)
+    coefficients = (1e5, 1e2, 1.0, mu_c, mu_s, 1e-3)
+    arrays = normal_load_lugre_step(np, z, v, 5e-5, load, *coefficients)
+    for k in range(0, 400, 7):
+        model = NormalLoadLuGre(1e5, 1e2, 1.0, mu_c=mu_c[k], mu_s=mu_s[k], vs=1e-3)
+        floats = normal_load_lugre_step(FLOAT_MATH, z[k], v[k], 5e-5, load[k], *model.coefficients)
+        checked = model.step(np.array([z[k]]), v[k], 5e-5, normal_force=load[k])
+        assert isinstance(floats[0], float) and isinstance(floats[1], float)
+        for one, other in zip(floats, (arrays[0][k], arrays[1][k]), strict=True):
+            assert one == pytest.approx(other, rel=1e-14, abs=1e-300)
+        assert checked[0][0] == pytest.approx(floats[0], rel=1e-14, abs=1e-300)
+        assert checked[1] == pytest.approx(floats[1], rel=1e-14, abs=1e-300)
 
 
 def test_normal_load_lugre_accepts_and_ignores_the_applied_force_as_lugre_does():

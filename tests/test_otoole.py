@@ -7,8 +7,11 @@ import pytest
 from helpers import plant_with
 
 from interact import ConfigurationError, Controller, run
+from interact.estimation.sample_gate import ScalarGate
+from interact.friction import FLOAT_MATH
 from interact.gripper.otoole import (
     TABLE1_RULES,
+    Conditioner,
     FuzzySlidingModeController,
     FuzzySlidingSurface,
     NominalGrasp,
@@ -16,6 +19,8 @@ from interact.gripper.otoole import (
     SignalConditioning,
     SlipPDController,
     linear_control_gains,
+    sliding_mode_torque,
+    slip_pd_torque,
 )
 from interact.sim.gripper_plant import SlipSensors
 from interact.types import Observation
@@ -121,8 +126,13 @@ def test_nan_and_spikes_never_give_a_nan_or_unbounded_command(make):
     controller = make()
     controller.reset(observation(0.0))
     faults = [
-        {"slip": np.nan}, {"slip_rate": np.inf}, {"finger_angle": np.nan},
-        {"slip": 1e9}, {"slip_rate": -1e9}, {"finger_rate": 1e12}, {"slip": 0.3},
+        {"slip": np.nan},
+        {"slip_rate": np.inf},
+        {"finger_angle": np.nan},
+        {"slip": 1e9},
+        {"slip_rate": -1e9},
+        {"finger_rate": 1e12},
+        {"slip": 0.3},
         {"slip_rate": 4.0},
     ]
     t = 0.0
@@ -148,6 +158,44 @@ def test_a_persistent_step_is_accepted_after_max_rejected_samples():
     for k in range(1, 7):
         values.append(front.update(observation(k * 1e-4, slip=0.2)).slip)
     assert values[:3] == [0.0, 0.0, 0.0] and values[3:] == [0.2, 0.2, 0.2]
+
+
+def test_the_front_ends_gates_are_scalar_gates_on_floats_and_on_arrays():
+    rng = np.random.default_rng(3)
+    config = SignalConditioning(max_rejected=3)
+    readings = np.cumsum(rng.uniform(-2e-4, 4e-4, (300, 4)), axis=0)
+    readings[rng.random((300, 4)) < 0.08] = np.nan  # dropouts
+    readings[rng.random((300, 4)) < 0.05] = 0.3  # spikes no slip rate can make
+    readings[150:160, 1] = 0.45  # a real step: held off max_rejected times, then taken
+    one = [Conditioner(config, {"slip": 0.0}, 0.0) for _ in range(4)]
+    batch = Conditioner(config, {"slip": np.zeros(4)}, 0.0, np)
+    gates = [ScalarGate((-0.5, 0.5), 5.0, 3, 0.0) for _ in range(4)]
+    rejected, stepped = 0, []
+    for k, row in enumerate(readings, start=1):
+        t = k * 1e-4
+        batch.advance(t, {"slip": row})
+        for j in range(4):
+            one[j].advance(t, {"slip": float(row[j])})
+            rejected += not gates[j](float(row[j]), 1e-4)
+            assert one[j].slip == gates[j].value == batch.slip[j]
+        stepped.append(batch.slip[1] == 0.45)
+    assert rejected > 50
+    assert not any(stepped[149:152]) and all(stepped[153:160])  # taken after 3 rejections
+
+
+def test_the_laws_on_arrays_are_the_laws_on_each_trials_floats():
+    rng = np.random.default_rng(5)
+    x = rng.uniform(-0.3, 0.3, (5, 50))
+    gains = FuzzySlidingModeController(switching_gain=40.0, boundary_layer=0.5).gains
+    arrays = sliding_mode_torque(np, gains, *x)
+    kd = rng.uniform(0.0, 0.1, 50)
+    pd = slip_pd_torque(np, 0.7, kd, 1.0, x[0], 30.0 * x[1])
+    for k in range(50):
+        floats = sliding_mode_torque(FLOAT_MATH, gains, *x[:, k])
+        for one, many in zip(floats, arrays, strict=True):
+            assert one == many[k]
+        assert slip_pd_torque(FLOAT_MATH, 0.7, kd[k], 1.0, x[0, k], 30.0 * x[1, k]) == pd[k]
+    assert np.all(np.abs(arrays[-1]) <= gains.torque_limit) and np.abs(pd).max() <= 1.0
 
 
 def test_rig_front_end_filters_then_differentiates():
@@ -191,9 +239,14 @@ def test_through_the_loop_a_faulty_slip_sensor_does_not_stop_the_catch():
 
 @pytest.mark.parametrize(
     "kwargs, name",
-    [({"boundary_layer": 0.0}, "boundary_layer"), ({"switching_gain": -1.0}, "switching_gain"),
-     ({"rate_gain": 0.0}, "rate_gain"), ({"torque_limit": 0.0}, "torque_limit"),
-     ({"linear_gains": (1.0, 2.0)}, "linear_gains"), ({"observer_pole": 0.0}, "pole")],
+    [
+        ({"boundary_layer": 0.0}, "boundary_layer"),
+        ({"switching_gain": -1.0}, "switching_gain"),
+        ({"rate_gain": 0.0}, "rate_gain"),
+        ({"torque_limit": 0.0}, "torque_limit"),
+        ({"linear_gains": (1.0, 2.0)}, "linear_gains"),
+        ({"observer_pole": 0.0}, "pole"),
+    ],
 )
 def test_fsmc_rejects_bad_parameters_by_name(kwargs, name):
     with pytest.raises(ConfigurationError, match=name):

@@ -17,6 +17,7 @@ from interact.gripper.otoole import (
     RestPositionObserver,
     SlipPDController,
 )
+from interact.gripper.otoole_trials import GripperTrials, TrialResults
 
 __all__ = [
     "DahlCompensation",
@@ -25,10 +26,12 @@ __all__ = [
     "FuzzyForceController",
     "FuzzyGraspController",
     "FuzzySlidingModeController",
+    "GripperTrials",
     "MomentumObserverCompensation",
     "PIDForceController",
     "RestPositionObserver",
     "SlipPDController",
     "SlipReflexController",
     "StickSlipCompensation",
+    "TrialResults",
 ]

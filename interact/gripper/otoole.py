@@ -14,7 +14,13 @@ The parts, each a small object, composed into two controllers that follow the
   schedules the slip-rate gain ``S11`` of the sliding surface from slip and slip rate.
 * :func:`linear_control_gains`: the linear part ``u_L`` of eq 11 from the model of eq 9.
 * :class:`FuzzySlidingModeController` (eq 11-13 with Table 3's gains) and
-  :class:`SlipPDController` (Table 3's PD).
+  :class:`SlipPDController` (Table 3's PD), whose laws are the functions
+  :func:`sliding_mode_torque` and :func:`slip_pd_torque`.
+
+The front end (:class:`Conditioner`, the running state of a :class:`SignalConditioning`),
+the observer, the surface and the two law functions work on floats (one controller) and
+on arrays with one entry per trial (``xp = numpy``): the batched trials of
+:mod:`interact.gripper.otoole_trials` run the same code over N trials at once.
 
 Conventions, those of :mod:`interact.sim.gripper_plant`: the finger angle ``theta``
 (rad) grows as the finger closes, the slip ``x`` (m) is positive along gravity, a

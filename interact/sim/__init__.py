@@ -2,7 +2,8 @@
 
 ``Simulator`` is the SMART3-S2 (or any fixed-base arm) touching obstacles in its plane;
 the gripper and finger rigs of seeds 000-003 have their own plants. Every plant follows
-the :class:`~interact.types.Plant` protocol, so :func:`interact.run` drives them all.
+the :class:`~interact.types.Plant` protocol, so :func:`interact.run` drives them all; the
+three one-motor rigs share :class:`RigPlant`.
 """
 
 from interact.sim.arm import Simulator
@@ -13,6 +14,7 @@ from interact.sim.gripper_plant import GripperPlant
 from interact.sim.haptic import HapticRig
 from interact.sim.joint_friction import CoulombFrictionSolver
 from interact.sim.obstacles import Disk, Environment, HalfPlane, Obstacle, Polygon, SurfacePoint
+from interact.sim.rig import RigPlant
 from interact.sim.sensors import Encoders, ForceTorqueSensor
 from interact.sim.underactuated_finger import UnderactuatedFinger
 
@@ -31,6 +33,7 @@ __all__ = [
     "Obstacle",
     "PenaltyContact",
     "Polygon",
+    "RigPlant",
     "Simulator",
     "SurfacePoint",
     "UnderactuatedFinger",

@@ -263,7 +263,8 @@ class RigParameters:
             our choice for a 50 mm bar on a 30 mm tall sensor).
         torque_limit_nm: Motor saturation (N m); None takes the URDF's effort limit.
         physics_step_s: Integration step (s), also the PES sample period (0.5 ms: a
-            2 kHz acquisition; the paper's card ran at 100 kHz).
+            2 kHz acquisition; the paper's card ran at 100 kHz). The rig advances in
+            whole steps: a control period must be a multiple of it.
     """
 
     pad_stiffness_n_per_m: float = 3000.0

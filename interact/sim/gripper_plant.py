@@ -199,7 +199,8 @@ class GripperParameters:
             0.5 N).
         release_time_s: When the object is let go (s); before it the object is held.
         torque_limit_nm: Motor saturation (N m); ``None`` takes the URDF's effort limit.
-        physics_step_s: Integration step (s).
+        physics_step_s: Integration step (s); the plant advances in whole steps, so a
+            control period (and a sensor period) must be a multiple of it.
     """
 
     contact_stiffness_n_per_m: float = 5000.0
@@ -564,8 +565,8 @@ class GripperPlant(RigPlant):
         normal = c.stiffness * max(c.contact_radius * (s.finger_angle - c.contact_angle), 0.0)
         q = np.zeros(self._model.nq)
         q[self._iq_finger], q[self._iq_slip] = s.finger_angle, s.slip
-        pin.framesForwardKinematics(self._model, self._data, q)
-        tip = self._data.oMf[self._tip_id].translation
+        pin.forwardKinematics(self._model, self._data, q)
+        tip = pin.updateFramePlacement(self._model, self._data, self._tip_id).translation
         return {
             "finger_angle": s.finger_angle,
             "finger_rate": s.finger_rate,
@@ -580,7 +581,7 @@ class GripperPlant(RigPlant):
             "slip_drive_force": s.drive_force,
             "applied_torque": s.torque,
             "saturated": float(abs(s.torque) >= self.torque_limit),
-            "contact_point": np.array([tip[0], tip[2]]),
+            "contact_point": tip[::2].copy(),
             "contact_force": np.array([normal, s.friction_force]),
         }
 

@@ -11,7 +11,9 @@ one scalar ``NormalLoadLuGre.step`` (the friction the plant steps twice a period
    (observe, apply, advance over 2 physics steps), its ``truth()``, the FSMC's and the
    PD's step, and the Takagi-Sugeno surface (``S11``, the fuzzy engine) inside the FSMC.
 2. The scalar trial through :func:`interact.run` (the loop logs every signal).
-3. ``N`` batched trials (:class:`interact.gripper.otoole_trials.GripperTrials`) with
+3. The batch's period for ``N`` trials itemised on the pieces it runs (the physics step,
+   the front end, the surface and the law on arrays).
+4. ``N`` batched trials (:class:`interact.gripper.otoole_trials.GripperTrials`) with
    random object masses, friction coefficients and gains, FSMC and PD, from
    construction to metrics: trials/s and the ratio to the scalar trial of this run.
 """
@@ -22,17 +24,28 @@ import argparse
 import statistics
 import time
 import timeit
+from collections import deque
 from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
 from interact.experiments.otoole2010 import CASES, build
 
-from interact.gripper.otoole import FuzzySlidingModeController
+from interact.gripper.otoole import (
+    Conditioner,
+    FuzzySlidingModeController,
+    RestPositionObserver,
+    sliding_mode_torque,
+)
 from interact.gripper.otoole_trials import GripperTrials
 from interact.loop import run
 from interact.robot import load_robot
-from interact.sim.gripper_plant import GripperPlant, table2_friction
+from interact.sim.gripper_plant import (
+    GripperPlant,
+    GripperState,
+    gripper_physics_step,
+    table2_friction,
+)
 from interact.types import Command, Controller, Observation
 
 TRIAL_S = 0.5
@@ -127,6 +140,64 @@ def scalar_trials(repeat: int, rnea: float) -> float:
     return walls["fsmc_nominal"]
 
 
+def batch_parts(n: int, repeat: int, rnea: float) -> None:
+    """The batch's period itemised, on the public pieces it is made of (N trials)."""
+    rng = np.random.default_rng(1)
+    plant, controller, _ = build(CASES["fsmc_nominal"])
+    assert isinstance(controller, FuzzySlidingModeController)  # noqa: S101 (the case's)
+    c = plant.constants._replace(object_mass=rng.uniform(0.2, 1.0, n))
+    finger = np.full(n, plant.truth()["finger_angle"]) + rng.uniform(0.0, 1e-3, n)
+    state = GripperState(
+        drive_angle=finger + 6e-4,
+        drive_rate=rng.uniform(-0.1, 0.1, n),
+        finger_angle=finger,
+        finger_rate=np.zeros(n),
+        slip=rng.uniform(0.0, 5e-3, n),
+        slip_rate=rng.uniform(-1e-3, 0.1, n),
+        drive_force=c.object_mass * 9.81,
+    )
+    pending: deque[tuple[float, object]] = deque()
+    readings = {
+        "slip": state.slip,
+        "finger_angle": state.finger_angle,
+        "slip_rate": state.slip_rate,
+        "finger_rate": state.finger_rate,
+    }
+    front = Conditioner(controller.conditioning, readings, 0.0, np)
+    clock = [0.0]
+
+    def front_end() -> None:
+        clock[0] += PERIOD_S
+        front.advance(clock[0], readings)
+
+    observer = RestPositionObserver(controller.nominal)
+    observer.reset(state.finger_angle)
+    gains = controller.gains
+
+    def law() -> None:
+        rest = observer.update(state.slip_rate, state.slip_rate, state.finger_angle, PERIOD_S)
+        sliding_mode_torque(
+            np, gains, state.slip_rate, state.finger_angle, state.finger_rate, rest, -10.0
+        )
+
+    rows = [
+        (
+            "2 physics steps (eq 1-4, backlash, delay, LuGre)",
+            lambda: [gripper_physics_step(np, c, state, pending, 1.0, 5e-5) for _ in range(2)],
+        ),
+        ("front end (4 gates, Euler rate)", front_end),
+        (
+            "S11 on arrays (the fuzzy engine)",
+            lambda: controller.surface.slip_rate_gain(state.slip, state.slip_rate),
+        ),
+        ("eq 8 observer and eq 11-13 law", law),
+    ]
+    print(f"\nbatch parts, per control period for {n} trials (median of {repeat}):")
+    for label, fn in rows:
+        us = per_call_us(fn, 200, repeat)
+        print(f"  {label:48s} {us:7.1f} us  {us / rnea:6.1f} rnea")
+
+
 def batch(n: int, repeat: int, rnea: float, scalar_wall: float) -> None:
     print(f"\n{n} batched trials, construction to metrics (median of {repeat}):")
     for case in ("fsmc_nominal", "pd_nominal"):
@@ -177,6 +248,7 @@ def main() -> None:
 
     scalar_parts(repeat, rnea)
     scalar_wall = scalar_trials(3 if args.quick else 5, rnea)
+    batch_parts(args.trials, repeat, rnea)
     batch(args.trials, 1 if args.quick else 3, rnea, scalar_wall)
 
 

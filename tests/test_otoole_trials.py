@@ -113,6 +113,13 @@ def test_chatter_is_the_experiments_measure_per_column():
         assert chatter_urad(time, angles[:, k], 0.01) == pytest.approx(one, rel=1e-12)
 
 
+def test_chatter_of_a_series_too_short_for_the_filter_is_nan_not_an_error():
+    time = np.arange(15) * 1e-4
+    assert np.isnan(chatter_urad(time, np.zeros(15), 0.0))
+    assert np.all(np.isnan(chatter_urad(time, np.zeros((15, 2)), 0.0)))
+    assert np.isnan(chatter_urad(np.arange(100) * 1e-4, np.zeros(100), 1.0))  # no window
+
+
 def test_dropped_means_the_final_grip_cannot_hold_the_object():
     # A PD with no gain never closes: the 0.5 N grasp cannot hold 0.3 kg (it needs 3.7 N).
     _, results, _ = batch_of(
@@ -165,3 +172,5 @@ def test_bad_batches_are_refused_with_the_input_named():
     trials = GripperTrials(plant, fsmc, n_trials=2)
     with pytest.raises(ConfigurationError, match="control_period"):
         trials.run(0.01, 1.5 * GripperParameters().physics_step_s)
+    with pytest.raises(ConfigurationError, match="duration"):
+        trials.run(1e-4, 1e-4)

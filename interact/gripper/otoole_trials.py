@@ -121,6 +121,7 @@ instant."""
 
 CHATTER_CUTOFF_HZ = 50.0
 CHATTER_WINDOW_S = 0.4
+_CHATTER_PADDING = 15  # sosfiltfilt's default padding for a 4th-order filter (2 sections)
 SETTLED_SLIP_RATE_M_PER_S = 1e-3
 """The band of ``slip_settling_s``: the slip rate within +-1 mm/s."""
 
@@ -143,13 +144,17 @@ def chatter_urad(time: FloatArray, finger_angle: FloatArray, start: float) -> An
     A 4th-order Butterworth high-pass at 50 Hz applied forwards and backwards (zero
     phase) at the series' sample rate, then the RMS over the 0.4 s from ``start`` (s):
     the ``otoole2010`` experiment's measure. ``finger_angle`` is one series (rad) or
-    one column per trial (a float or an array over the trials is returned).
+    one column per trial (a float or an array over the trials is returned). NaN when
+    the series is too short for the filter's padding (15 samples) or misses the window.
     """
     rate = 1.0 / float(np.median(np.diff(time)))
     sos = butter(4, CHATTER_CUTOFF_HZ, btype="highpass", fs=rate, output="sos")
-    high = sosfiltfilt(sos, finger_angle, axis=0)
     window = (time >= start) & (time < start + CHATTER_WINDOW_S)
-    rms = 1e6 * np.sqrt(np.mean(high[window] ** 2, axis=0))
+    if len(time) <= _CHATTER_PADDING or not window.any():
+        rms = np.full(np.shape(finger_angle)[1:], np.nan)  # too short to measure
+    else:
+        high = sosfiltfilt(sos, finger_angle, axis=0)
+        rms = 1e6 * np.sqrt(np.mean(high[window] ** 2, axis=0))
     return float(rms) if np.ndim(rms) == 0 else rms
 
 
@@ -383,7 +388,8 @@ class GripperTrials:
             keep_series: Also return the time series of :data:`SERIES`.
 
         Raises:
-            ConfigurationError: A duration or a period out of range.
+            ConfigurationError: A duration or a period out of range (a period that is not
+                a whole number of physics steps, a duration under two periods).
         """
         started = wallclock.perf_counter()
         check_positive("duration", duration)
@@ -393,6 +399,10 @@ class GripperTrials:
         h = p.physics_step_s
         substeps = check_whole_steps("control_period", control_period, h, "physics_step_s")
         periods = int(round(duration / control_period))
+        if periods < 2:
+            raise ConfigurationError(
+                "duration", duration, f"must cover two control periods ({control_period} s) or more"
+            )
         n = self.n_trials
         c = self._constants
         every = design.sensors.period_s

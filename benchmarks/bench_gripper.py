@@ -5,7 +5,9 @@ catch of the otoole2010 experiment: 0.5 s simulated, the object released at 10 m
 controller at 10 kHz (the rig variant at 1 kHz), physics at 50 us. Every time is a
 median over repeats, printed with its ratio to baselines timed in the same run: one
 ``pin.rnea`` of the SMART3-S2 (the house unit: ~0.6 us on the reference 2-core VM) and
-one scalar ``NormalLoadLuGre.step`` (the friction the plant steps twice a period).
+one scalar ``NormalLoadLuGre.step`` (the friction the plant steps twice a period). The
+machine is shared and its speed drifts: each repeat is paired with an rnea timed just
+before it, and a ratio is the median of the pairs' ratios.
 
 1. The scalar parts, replayed on a recorded trial (fsmc_nominal): the plant's period
    (observe, apply, advance over 2 physics steps), its ``truth()``, the FSMC's and the
@@ -50,11 +52,42 @@ from interact.types import Command, Controller, Observation
 
 TRIAL_S = 0.5
 PERIOD_S = 1e-4
+REFERENCE_RNEA_S = 0.6e-6  # one rnea on the reference 2-core VM (the issue's)
 
 
-def per_call_us(fn: Callable[[], object], number: int, repeat: int) -> float:
-    """Median over ``repeat`` runs of the time of one call (us)."""
-    return statistics.median(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
+class Baseline:
+    """One ``pin.rnea`` of the SMART3-S2, timed right before each measurement.
+
+    The machine is shared: its speed drifts within a run. Each repeat of a measurement
+    is paired with a baseline timed just before it, and the ratio is the median of the
+    pairs' ratios.
+    """
+
+    def __init__(self) -> None:
+        arm = load_robot("smart3s2")
+        model, data = arm.model, arm.model.createData()
+        q, v = pin.neutral(model), np.zeros(model.nv)
+        self._call = lambda: pin.rnea(model, data, q, v, v)
+        self.samples: list[float] = []
+
+    def now_us(self) -> float:
+        """One rnea (us), the median of three runs of 10^4 calls (now)."""
+        us = statistics.median(timeit.repeat(self._call, number=10000, repeat=3)) / 10000 * 1e6
+        self.samples.append(us)
+        return us
+
+    def measure(self, fn: Callable[[], object], number: int, repeat: int) -> tuple[float, float]:
+        """Median time of one call of ``fn`` (us) and its median ratio to rnea."""
+        times, ratios = [], []
+        for _ in range(repeat):
+            unit = self.now_us()
+            started = time.perf_counter()
+            for _ in range(number):
+                fn()
+            us = (time.perf_counter() - started) / number * 1e6
+            times.append(us)
+            ratios.append(us / unit)
+        return statistics.median(times), statistics.median(ratios)
 
 
 class _Recorder:
@@ -76,7 +109,7 @@ class _Recorder:
         return command
 
 
-def scalar_parts(repeat: int, rnea: float) -> None:
+def scalar_parts(repeat: int, base: Baseline) -> None:
     plant, controller, _ = build(CASES["fsmc_nominal"])
     recorder = _Recorder(controller)
     run(plant, recorder, TRIAL_S, PERIOD_S)
@@ -118,29 +151,34 @@ def scalar_parts(repeat: int, rnea: float) -> None:
     ]
     print(f"\nscalar parts, per 0.1 ms control period (median of {repeat}):")
     for label, fn in rows:
-        us = per_call_us(fn, 1, repeat) / periods
-        print(f"  {label:48s} {us:7.2f} us  {us / rnea:6.1f} rnea")
+        us, ratio = base.measure(fn, 1, repeat)
+        print(f"  {label:48s} {us / periods:7.2f} us  {ratio / periods:6.1f} rnea")
 
 
-def scalar_trials(repeat: int, rnea: float) -> float:
+def scalar_trials(repeat: int, base: Baseline) -> tuple[float, float]:
     print(f"\nscalar trial through interact.run, {TRIAL_S} s simulated (median of {repeat}):")
-    walls = {}
+    result = (0.0, 0.0)
     for case in ("fsmc_nominal", "pd_nominal", "fsmc_heavy", "rig_w10"):
-        times = []
+        times, ratios = [], []
         for _ in range(repeat):
             plant, controller, period = build(CASES[case])
+            unit = base.now_us()
             started = time.perf_counter()
             run(plant, controller, TRIAL_S, period)
             times.append(time.perf_counter() - started)
-        wall = walls[case] = statistics.median(times)
+            ratios.append(times[-1] * 1e6 / unit)
+        wall, ratio = statistics.median(times), statistics.median(ratios)
         print(
             f"  {case:>14}: {1.0 / wall:6.2f} trials/s ({wall * 1e3:6.0f} ms, "
-            f"{TRIAL_S / wall:5.2f} x real time, {wall * 1e6 / rnea:9.0f} rnea)"
+            f"{TRIAL_S / wall:5.2f} x real time, {ratio:9.0f} rnea, "
+            f"{ratio / round(TRIAL_S / period):6.1f} rnea a control period)"
         )
-    return walls["fsmc_nominal"]
+        if case == "fsmc_nominal":
+            result = (wall, ratio)
+    return result
 
 
-def batch_parts(n: int, repeat: int, rnea: float) -> None:
+def batch_parts(n: int, repeat: int, base: Baseline) -> None:
     """The batch's period itemised, on the public pieces it is made of (N trials)."""
     rng = np.random.default_rng(1)
     plant, controller, _ = build(CASES["fsmc_nominal"])
@@ -194,20 +232,21 @@ def batch_parts(n: int, repeat: int, rnea: float) -> None:
     ]
     print(f"\nbatch parts, per control period for {n} trials (median of {repeat}):")
     for label, fn in rows:
-        us = per_call_us(fn, 200, repeat)
-        print(f"  {label:48s} {us:7.1f} us  {us / rnea:6.1f} rnea")
+        us, ratio = base.measure(fn, 100, repeat)
+        print(f"  {label:48s} {us:7.1f} us  {ratio:6.1f} rnea")
 
 
-def batch(n: int, repeat: int, rnea: float, scalar_wall: float) -> None:
+def batch(n: int, repeat: int, base: Baseline, scalar: tuple[float, float]) -> None:
     print(f"\n{n} batched trials, construction to metrics (median of {repeat}):")
     for case in ("fsmc_nominal", "pd_nominal"):
-        times = []
+        times, ratios = [], []
         for seed in range(repeat):
             rng = np.random.default_rng(seed)
             plant, controller, period = build(CASES[case])
             mu_d = rng.uniform(0.3, 0.7, n)
             gain = "switching_gain" if case.startswith("fsmc") else "proportional_gain"
-            base = 50.0 if case.startswith("fsmc") else 0.7
+            nominal = 50.0 if case.startswith("fsmc") else 0.7
+            unit = base.now_us()
             started = time.perf_counter()
             trials = GripperTrials(
                 GripperPlant(plant.robot, table2_friction(), plant.parameters, plant.sensors),
@@ -215,17 +254,19 @@ def batch(n: int, repeat: int, rnea: float, scalar_wall: float) -> None:
                 object_mass_kg=rng.uniform(0.2, 1.0, n),
                 mu_d=mu_d,
                 mu_s=mu_d + rng.uniform(0.05, 0.3, n),
-                gains={gain: base * rng.uniform(0.6, 1.4, n)},
+                gains={gain: nominal * rng.uniform(0.6, 1.4, n)},
             )
             results = trials.run(TRIAL_S, period)
             times.append(time.perf_counter() - started)
-        wall = statistics.median(times)
+            ratios.append(times[-1] * 1e6 / n / unit)
+        wall, ratio = statistics.median(times), statistics.median(ratios)
         rate = n / wall
         print(
-            f"  {case:>14}: {rate:7.1f} trials/s ({wall:5.2f} s, {wall * 1e6 / n / rnea:7.0f} "
-            f"rnea a trial, {scalar_wall * rate:5.1f} x the scalar fsmc trial); "
-            f"dropped {results.metrics['dropped'].mean():.0%}, median slip "
-            f"{np.median(results.metrics['slip_mm']):.1f} mm"
+            f"  {case:>14}: {rate:7.1f} trials/s ({wall:5.2f} s, {ratio:6.0f} rnea a trial: "
+            f"{scalar[1] / ratio:5.1f} x the scalar fsmc trial, "
+            f"{1.0 / (REFERENCE_RNEA_S * ratio):6.0f} trials/s at 0.6 us an rnea); "
+            f"dropped {results.metrics['dropped'].mean():.0%}, "
+            f"median slip {np.median(results.metrics['slip_mm']):.1f} mm"
         )
 
 
@@ -236,20 +277,22 @@ def main() -> None:
     args = parser.parse_args()
     repeat = 3 if args.quick else 9
 
-    arm = load_robot("smart3s2")
-    model, data = arm.model, arm.model.createData()
-    q, v = pin.neutral(model), np.zeros(model.nv)
-    rnea = per_call_us(lambda: pin.rnea(model, data, q, v, v), 20000, repeat)
+    base = Baseline()
     friction = table2_friction()
     state = friction.initial_state()
-    lugre = per_call_us(lambda: friction.step(state, 0.01, 5e-5, normal_force=2.0), 20000, repeat)
-    print(f"baseline pin.rnea (SMART3-S2): {rnea:.2f} us")
-    print(f"baseline NormalLoadLuGre.step (scalar): {lugre:.2f} us = {lugre / rnea:.1f} rnea")
+    lugre, lugre_ratio = base.measure(
+        lambda: friction.step(state, 0.01, 5e-5, normal_force=2.0), 2000, repeat
+    )
+    print(f"baseline pin.rnea (SMART3-S2): {statistics.median(base.samples):.2f} us")
+    print(f"baseline NormalLoadLuGre.step (scalar): {lugre:.2f} us = {lugre_ratio:.1f} rnea")
 
-    scalar_parts(repeat, rnea)
-    scalar_wall = scalar_trials(3 if args.quick else 5, rnea)
-    batch_parts(args.trials, repeat, rnea)
-    batch(args.trials, 1 if args.quick else 3, rnea, scalar_wall)
+    scalar_parts(repeat, base)
+    scalar = scalar_trials(3 if args.quick else 5, base)
+    batch_parts(args.trials, repeat, base)
+    batch(args.trials, 1 if args.quick else 3, base, scalar)
+    rnea = base.samples
+    spread = f"{min(rnea):.2f}-{max(rnea):.2f}"
+    print(f"\nrnea over the run: median {statistics.median(rnea):.2f} us, {spread} us")
 
 
 if __name__ == "__main__":

@@ -659,13 +659,13 @@ def sliding_mode_torque(
         variable (rad/s), the linear and switching parts and the clipped torque (N m).
     """
     g = gains
-    # Eq 10: e = [xdot, theta - theta_d, thetadot]; the surface s = S e with S11 from eq 15.
+    # Seed 000 eq 10: e = [xdot, theta - theta_d, thetadot]; s = S e, S11 from eq 15.
     error = finger_angle - rest_position
     s = slip_rate_gain * slip_rate + g.position_gain * error + g.rate_gain * finger_rate
-    # Eq 11: u_L = -(S B)^-1 (S A - W S) e, Table 3's gains.
+    # Seed 000 eq 11: u_L = -(S B)^-1 (S A - W S) e, with Table 3's gains.
     k_x, k_theta, k_dtheta = g.linear_gains
     u_linear = k_x * slip_rate + k_theta * error + k_dtheta * finger_rate
-    # Eq 12-13: u_N = -rho sat(s / w), sat the unit saturation.
+    # Seed 000 eq 12-13: u_N = -rho sat(s / w), sat the unit saturation.
     u_switching = -g.switching_gain * xp.minimum(xp.maximum(s / g.boundary_layer, -1.0), 1.0)
     u = xp.minimum(xp.maximum(u_linear + u_switching, -g.torque_limit), g.torque_limit)
     return error, s, u_linear, u_switching, u
@@ -683,6 +683,7 @@ def slip_pd_torque(
 
     On floats (``xp = FLOAT_MATH``) or arrays over a batch of trials (``xp = numpy``).
     """
+    # Seed 000 Table 3: the PD on the slip rate and acceleration, signs for our conventions.
     u = proportional_gain * slip_rate + derivative_gain * slip_acceleration
     return xp.minimum(xp.maximum(u, -torque_limit), torque_limit)
 

@@ -40,6 +40,7 @@ injector (``SlipSensors.corrupt``); run those trials one by one with :func:`inte
 
 Example::
 
+    import numpy as np
     from interact.gripper.otoole import FuzzySlidingModeController
     from interact.gripper.otoole_trials import GripperTrials
     from interact.sim.gripper_plant import (
@@ -48,12 +49,14 @@ Example::
     plant = GripperPlant(otoole_gripper(), table2_friction(),
                          GripperParameters(release_time_s=0.01))
     rng = np.random.default_rng(0)
+    mu_d = rng.uniform(0.3, 0.6, 1000)
     trials = GripperTrials(plant, FuzzySlidingModeController(),
                            object_mass_kg=rng.uniform(0.2, 1.0, 1000),
-                           mu_d=rng.uniform(0.3, 0.6, 1000), mu_s=0.8,
+                           mu_d=mu_d, mu_s=mu_d + 0.2,
                            gains={"switching_gain": rng.uniform(30, 60, 1000)})
     results = trials.run(duration=0.5, control_period=1e-4)
-    results.metrics["slip_mm"]            # (1000,) mm
+    results.metrics["slip_mm"]            # (1000,) mm, one per trial
+    plant_7, controller_7 = trials.trial(7)  # trial 7 alone, for interact.run
 """
 
 from __future__ import annotations

@@ -353,14 +353,15 @@ def gripper_physics_step(
     at ``t``; ``pending`` holds the commanded torques ``(due time (s), torque (N m))``
     in time order, and those due by ``t`` are taken from it.
     """
-    # Table 2's output delay T_d: the newest command that is due acts, saturated.
+    # Seed 000 Table 2's output delay T_d: the newest command that is due acts, saturated.
     while pending and pending[0][0] <= t + _TIME_EPS:
         command = pending.popleft()[1]
         s.torque = xp.minimum(xp.maximum(command, -c.torque_limit), c.torque_limit)
     # Seed 000 eq 2: contact deflection dl = L (theta - theta0), normal load N = K max(dl, 0).
     deflection = c.contact_radius * (s.finger_angle - c.contact_angle)
     normal = c.stiffness * xp.maximum(deflection, 0.0)
-    # The contact torque n K dl of eq 1 reaches the drive only on the closing flank.
+    # Backlash (seed 000 Table 2): the contact torque n K dl of eq 1 reaches the drive only
+    # on the closing flank.
     loaded = s.drive_angle - s.finger_angle >= c.half_gap - _FLANK_EPS
     load = c.transmission * normal * loaded  # n K dl (>= 0) on the flank, else 0
     # Seed 000 eq 1: Je thetaddot_m = tau(t - T_d) - De thetadot_m - n K dl (semi-implicit Euler).

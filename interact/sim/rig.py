@@ -18,8 +18,8 @@ motor torque (N m) and follow the :class:`~interact.types.Plant` protocol throug
 * Sensors sample and hold. A rig with a sample period of ``n`` physics steps reads them
   at ``t = 0`` and after every ``n``-th step; one without reads them at each
   :meth:`RigPlant.observe`. An observation holds the last readings and names in
-  ``fresh`` those read since the previous observation. Readings are read-only arrays,
-  shared by the observations until the next sample.
+  ``fresh`` those read since the previous observation. Held readings are read-only
+  arrays, shared by the observations until the next sample.
 * :meth:`RigPlant.set_base_motion` keeps the effective gravity of the rig's base in the
   rig's own Pinocchio model (:class:`~interact.sim.base_motion.ModelGravity`).
 
@@ -206,10 +206,16 @@ class RigPlant(ABC):
     # ------------------------------------------------------------------ the rig
 
     def _sample(self) -> None:
-        """Read the sensors now and hold the readings (read-only) until the next sample."""
+        """Read the sensors now and hold the readings until the next sample.
+
+        Held readings (a sample period) are shared by the observations until the next
+        sample, so they are made read-only; readings taken at each observation belong to
+        that observation alone.
+        """
         readings = self._read_sensors()
-        for value in readings.values():
-            value.flags.writeable = False
+        if self._sample_steps is not None:
+            for value in readings.values():
+                value.setflags(write=False)
         self._readings = readings
         self._fresh = frozenset(readings)
 

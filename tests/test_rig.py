@@ -51,7 +51,7 @@ def test_each_rig_is_a_plant_on_the_one_base(rig):
 
 
 def test_advance_takes_whole_physics_steps_and_refuses_any_other_duration(rig):
-    h = rig._h
+    h = rig.physics_step_s
     with pytest.raises(ConfigurationError, match="duration.*whole multiple of physics_step_s"):
         rig.advance(1.5 * h)
     with pytest.raises(ConfigurationError, match="duration"):
@@ -61,7 +61,7 @@ def test_advance_takes_whole_physics_steps_and_refuses_any_other_duration(rig):
 
 
 def test_time_is_the_step_count_times_the_step_without_drift(rig):
-    h = rig._h
+    h = rig.physics_step_s
     period = 2 * h
     for _ in range(500):
         rig.apply(Command(np.array([0.0])))

@@ -526,16 +526,6 @@ class GripperPlant(RigPlant):
         """The coefficients of :func:`gripper_physics_step` for this gripper."""
         return self._constants
 
-    @property
-    def effective_gravity(self) -> np.ndarray:
-        """``R^T (g - a)`` (m/s^2) in the gripper frame, as last applied (read-only)."""
-        return self._gravity.effective
-
-    @property
-    def base_motion_is_constant(self) -> bool:
-        """Whether the base's acceleration is a constant (not a function of time)."""
-        return self._gravity.is_constant
-
     def set_base_motion(
         self, acceleration: BaseAcceleration, rotation: ArrayLike | None = None
     ) -> None:

@@ -127,6 +127,11 @@ class RigPlant(ABC):
         self._gravity.set(acceleration, rotation)
 
     @property
+    def physics_step_s(self) -> float:
+        """``h`` (s): :meth:`advance` takes whole numbers of it."""
+        return self._h
+
+    @property
     def model(self) -> pin.Model:
         """The rig's own Pinocchio model, its gravity the base's effective gravity (read only)."""
         return self._model

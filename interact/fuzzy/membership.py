@@ -114,6 +114,19 @@ class _PiecewiseLinear(MembershipFunction):
         return np.interp(np.asarray(x, dtype=float), xs, ys, left=0.0, right=0.0)
 
 
+def _trapezoid(x: ArrayLike, a: float, b: float, c: float, d: float) -> FloatArray:
+    """Evaluate a trapezoid on arrays by the same arithmetic as ``at``, entry by entry.
+
+    So an array and a scalar evaluation agree to the last bit (a batch of trials and
+    the scalar trial it stands for stay identical).
+    """
+    x = np.asarray(x, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rising = np.where(x > a, (x - a) / (b - a), 0.0)
+        falling = np.where(x < d, (d - x) / (d - c), 0.0)
+    return np.where(x < b, rising, np.where(x > c, falling, 1.0))
+
+
 @dataclass(frozen=True)
 class Triangular(_PiecewiseLinear):
     """Triangle ``trimf [a b c]``: 0 at ``a``, 1 at ``b``, 0 at ``c``.
@@ -142,6 +155,10 @@ class Triangular(_PiecewiseLinear):
     def params(self) -> tuple[float, ...]:
         """``(a, b, c)``."""
         return (self.a, self.b, self.c)
+
+    def __call__(self, x: ArrayLike) -> FloatArray:
+        """Membership degree of ``x`` (any shape), by the closed form of :meth:`at`."""
+        return _trapezoid(x, self.a, self.b, self.b, self.c)
 
     def at(self, x: float) -> float:
         """Membership degree of one number, by the closed form."""
@@ -191,6 +208,10 @@ class Trapezoidal(_PiecewiseLinear):
     def params(self) -> tuple[float, ...]:
         """``(a, b, c, d)``."""
         return (self.a, self.b, self.c, self.d)
+
+    def __call__(self, x: ArrayLike) -> FloatArray:
+        """Membership degree of ``x`` (any shape), by the closed form of :meth:`at`."""
+        return _trapezoid(x, self.a, self.b, self.c, self.d)
 
     def at(self, x: float) -> float:
         """Membership degree of one number, by the closed form."""

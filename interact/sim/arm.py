@@ -21,10 +21,11 @@ Two step lengths are documented (``physics_dt``):
   ``tests/test_fast_mode.py`` bounds its departure from the reference on the README's
   closed loop (tip path, contact force, replanner events).
 
-Symplectic Euler keeps the energy of the frictionless arm bounded (no drift). The step
-is lean: inputs are checked at the API (construction, :meth:`Simulator.reset`,
-:meth:`Simulator.apply`), the contact geometry runs on floats, and one forward
-kinematics pass per step serves the contact, the next step and the truth.
+Symplectic Euler keeps the energy of the frictionless arm bounded (no drift). The
+steps run compiled (:mod:`interact.sim.arm_kernel`, whose dynamics tests hold to
+Pinocchio's ``rnea``/``crba``/``aba``): inputs are checked at the API (construction,
+:meth:`Simulator.reset`, :meth:`Simulator.apply`), and one call advances the plant to
+the next sensor sample.
 
 Sensors: joint encoders (quantised, 1 kHz by default) and the wrist force/torque
 sensor (2 ms), each sample-and-held. The force sensor reads the wrench the tool
@@ -40,7 +41,6 @@ Command effort: joint torques (N m), saturated at the model's effort limits.
 from __future__ import annotations
 
 import math
-from operator import mul
 
 import numpy as np
 import pinocchio as pin
@@ -48,7 +48,8 @@ import pinocchio as pin
 from interact.errors import ModelError, check_positive, check_whole_steps
 from interact.robot import Robot
 from interact.signals import SignalLayout, SignalRecord
-from interact.sim.contact import ContactTuple, PenaltyContact
+from interact.sim.arm_kernel import ArmKernel
+from interact.sim.contact import PenaltyContact
 from interact.sim.effort import checked_effort
 from interact.sim.joint_friction import CoulombFrictionSolver
 from interact.sim.obstacles import Environment
@@ -154,7 +155,6 @@ class Simulator:
     ):
         self.robot = robot
         self.model = robot.model
-        self.data = robot.make_data()
         self.environment = environment or Environment()
         self.physics_dt = check_positive("physics_dt", physics_dt)
         self.contact_law = contact or PenaltyContact()
@@ -177,26 +177,34 @@ class Simulator:
             robot.coulomb_friction if coulomb_friction else np.zeros(robot.nv)
         )
         self.saturate = saturate
-        self._has_coulomb = bool(np.any(self.coulomb.coulomb > 0.0))
-        self._coulomb_limits = self.coulomb.coulomb.tolist()
         self.torque_limits = robot.torque_limits
         self.joint_stops = joint_stops
         self.stop_stiffness = check_positive("stop_stiffness", stop_stiffness)
         self.stop_damping = check_positive("stop_damping", stop_damping)
         self._lower, self._upper = robot.position_limits
-        self._limits = list(zip(self._lower.tolist(), self._upper.tolist(), strict=True))
-        self._vector_space = self.model.nq == self.model.nv and all(
-            joint.shortname() in _VECTOR_JOINTS for joint in self.model.joints[1:]
-        )
         self._pitch_offset = _pitch_offset(robot, contact_frame)
-        self._fext = pin.StdVec_Force()
-        for _ in range(self.model.njoints):
-            self._fext.append(pin.Force.Zero())
-        self._zero_force = pin.Force.Zero()
-        self._world_wrench_force = pin.Force.Zero()
-        self._world_wrench_vector = self._world_wrench_force.vector  # a view: written in place
-        self._gravity_world = self.model.gravity.linear.copy()
-        self._zero3 = np.zeros(3)
+        law = self.contact_law
+        self._kernel = ArmKernel(
+            self.model,
+            self.contact_id,
+            self.sensor_id,
+            self.tool_inertia,
+            self.environment,
+            (
+                law.stiffness,
+                law.damping,
+                law.wheel_radius,
+                law.friction_coefficient,
+                law.slip_velocity,
+            ),
+            self.viscous,
+            self.coulomb.coulomb,
+            (self._lower, self._upper),
+            self.physics_dt,
+            (self.stop_stiffness, self.stop_damping) if joint_stops else None,
+            self.coulomb.tolerance,
+            self.coulomb.max_sweeps,
+        )
         nv = robot.nv
         self._observation_layout = SignalLayout([("q", nv), ("dq", nv), ("wrench", 3)])
         self._truth_layout = SignalLayout(
@@ -236,21 +244,21 @@ class Simulator:
 
     def reset(self, q0: np.ndarray, v0: np.ndarray | None = None) -> Observation:
         """Put the arm at ``(q0, v0)``, time 0, and take a first sample of every sensor."""
-        self._q = self.robot.check_configuration(q0, "q0").copy()
-        self._v = np.zeros(self.robot.nv) if v0 is None else self.robot.check_velocity(v0, "v0")
-        self._v = self._v.copy()
+        self._q = np.array(self.robot.check_configuration(q0, "q0"), dtype=float)
+        v = np.zeros(self.robot.nv) if v0 is None else self.robot.check_velocity(v0, "v0")
+        self._v = np.array(v, dtype=float)
         self._time = 0.0
         self._step_index = 0
         self._applied_torque = np.zeros(self.robot.nv)
-        self.coulomb.reset()
-        self._update_contact()
+        self._kernel.reset(self._q, self._v)
         q_meas, dq_meas = self.encoders.reset(self._q, self._v)
         self._q_meas, self._dq_meas = q_meas.tolist(), dq_meas.tolist()
         self._steps_per_encoder = self._steps_per(self.encoders.period, "encoders.period")
         self._steps_per_force = self._steps_per(self.force_sensor.period, "force_sensor.period")
         # The first force sample sees the arm as held at t = 0 (brakes on): zero
         # joint acceleration, whatever torque will be applied afterwards.
-        self._sample_true_wrenches(self._q, self._v, np.zeros(self.robot.nv))
+        self._kernel.sample_wrenches(self._q, self._v, np.zeros(self.robot.nv))
+        self._true_wrenches = self._kernel.wrenches.tolist()
         self._sample_wrench()
         self._fresh = {"q", "dq", "wrench"}
         return self.observe()
@@ -291,8 +299,7 @@ class Simulator:
         if duration != last:
             steps = check_whole_steps("duration", duration, self.physics_dt, "physics_dt")
             self._advance_steps = (duration, steps)
-        for _ in range(steps):
-            self._physics_step()
+        self._run_steps(steps)
 
     def truth(self) -> SignalRecord:
         """Return the true state for logs and metrics: joints, tip, contact, wrenches.
@@ -304,17 +311,15 @@ class Simulator:
         ``penetration`` (m), ``in_contact`` (0 or 1), ``tool_wrench`` and
         ``contact_wrench`` (the true sensor-frame parts of the last force sample).
         """
-        contact = self._contact
-        x, z = self._contact_center
+        fx, fz, px, pz, nx, nz, depth, x, z = self._kernel.contact.tolist()
+        q = self._q.tolist()
         values = (
-            self._q.tolist()
+            q
             + self._v.tolist()
-            + [x, z, sum(self._q.tolist()) + self._pitch_offset]
+            + [x, z, sum(q) + self._pitch_offset]
             + self._applied_torque.tolist()
-            + list(contact[:6])
-            + [contact[6], float(contact[6] > 0.0)]
-            + self._true_tool_wrench
-            + self._true_contact_wrench
+            + [fx, fz, px, pz, nx, nz, depth, float(depth > 0.0)]
+            + self._true_wrenches
         )
         return SignalRecord(self._truth_layout, np.array(values))
 
@@ -322,141 +327,43 @@ class Simulator:
         """Kinetic + gravitational potential + contact and end-stop spring energy (J)."""
         kinetic = self.robot.kinetic_energy(self._q, self._v)
         potential = self.robot.potential_energy(self._q)
-        spring = 0.5 * self.contact_law.stiffness * self._contact[6] ** 2
+        spring = 0.5 * self.contact_law.stiffness * float(self._kernel.contact[6]) ** 2
         if self.joint_stops:
-            beyond = self._beyond_limits()
-            spring += 0.5 * self.stop_stiffness * sum(b * b for b in beyond)
+            beyond = np.minimum(self._q - self._lower, 0.0) + np.maximum(self._q - self._upper, 0.0)
+            spring += 0.5 * self.stop_stiffness * float(beyond @ beyond)
         return kinetic + potential + spring
 
     # --------------------------------------------------------------- physics
 
-    def _update_contact(self) -> None:
-        """Kinematics at the current state, and the contact there (world x-z floats)."""
-        model, data, cid = self.model, self.data, self.contact_id
-        pin.forwardKinematics(model, data, self._q, self._v)
-        pin.updateFramePlacement(model, data, cid)
-        x, _, z = data.oMf[cid].translation.tolist()
-        vx, _, vz = pin.getFrameVelocity(model, data, cid, _LWA).linear.tolist()
-        self._contact_center = (x, z)
-        self._contact = self.contact_law.evaluate_xy(self.environment, x, z, vx, vz)
-
-    def _beyond_limits(self) -> list[float]:
-        """How far each joint is past its lower (< 0) or upper (> 0) stop (rad)."""
-        return [
-            (angle - low if angle < low else 0.0) + (angle - high if angle > high else 0.0)
-            for angle, (low, high) in zip(self._q.tolist(), self._limits, strict=True)
-        ]
-
-    def _stop_torque(self) -> np.ndarray | None:
-        """Return the end stops' spring-damper torque (N m), None while no joint is past one."""
-        beyond = self._beyond_limits()
-        if not any(beyond):
-            return None
-        k, c = self.stop_stiffness, self.stop_damping
-        return np.array(
-            [
-                -(k * b + c * rate) if b != 0.0 else 0.0
-                for b, rate in zip(beyond, self._v.tolist(), strict=True)
-            ]
-        )
+    def _run_steps(self, steps: int) -> None:
+        """Advance ``steps`` physics steps, stopping at each sensor sample to take it."""
+        per_encoder, per_force = self._steps_per_encoder, self._steps_per_force
+        while steps > 0:
+            index = self._step_index
+            to_encoder = per_encoder - index % per_encoder
+            to_force = per_force - index % per_force
+            chunk = min(steps, to_encoder, to_force)
+            sample_force = chunk == to_force
+            self._kernel.advance(self._q, self._v, self._applied_torque, chunk, sample_force)
+            self._step_index = index = index + chunk
+            self._time = index * self.physics_dt
+            steps -= chunk
+            if chunk == to_encoder:
+                self._q_meas, self._dq_meas = self.encoders.sample_values(self._q.tolist())
+                self._fresh.update(("q", "dq"))
+            if sample_force:
+                self._true_wrenches = self._kernel.wrenches.tolist()
+                self._sample_wrench()
+                self._fresh.add("wrench")
 
     def _physics_step(self) -> None:
-        model, data, dt = self.model, self.data, self.physics_dt
-        q, v = self._q, self._v
-        joint = self.contact_joint
-        # 1. The contact at (q, v), from the kinematics the last step ended with.
-        self._fext[joint] = (
-            data.oMi[joint].actInv(self._world_wrench(self._contact))
-            if self._contact[6] > 0.0
-            else self._zero_force
-        )
-        tau = self._applied_torque - self.viscous * v
-        if self.joint_stops:
-            stops = self._stop_torque()
-            if stops is not None:
-                tau = tau + stops
-        # 2. Forward dynamics and the free velocity.
-        v_free = v + dt * pin.aba(model, data, q, v, tau, self._fext)
-        # 3. Coulomb friction with sticking.
-        v_next = self._with_coulomb(v_free) if self._has_coulomb else v_free
-        self._step_index += 1
-        sample_force = self._step_index % self._steps_per_force == 0
-        if sample_force:
-            self._sample_true_wrenches(q, v, (v_next - v) / dt)
-        # 4. Integrate, then the kinematics and contact at the new state.
-        self._q = q + dt * v_next if self._vector_space else pin.integrate(model, q, v_next * dt)
-        self._v = v_next
-        self._time = self._step_index * dt
-        self._update_contact()
-        if self._step_index % self._steps_per_encoder == 0:
-            self._q_meas, self._dq_meas = self.encoders.sample_values(self._q.tolist())
-            self._fresh.update(("q", "dq"))
-        if sample_force:
-            self._sample_wrench()
-            self._fresh.add("wrench")
-
-    def _with_coulomb(self, v_free: np.ndarray) -> np.ndarray:
-        """``v+ = v_free - W f`` with the Coulomb impulse ``f`` of the box LCP (W = dt B^-1)."""
-        dt = self.physics_dt
-        inverse = pin.computeMinverse(self.model, self.data, self._q).tolist()
-        free = v_free.tolist()
-        # Fast path: if every joint keeps sliding the way it was going, f = Fs sign(v)
-        # solves the LCP (its solution is unique), so no iteration is needed.
-        guess = [
-            limit if velocity > 0.0 else (-limit if velocity < 0.0 else 0.0)
-            for limit, velocity in zip(self._coulomb_limits, free, strict=True)
-        ]
-        after = [
-            velocity - dt * sum(map(mul, row, guess))
-            for velocity, row in zip(free, inverse, strict=True)
-        ]
-        if all(map(_same_sign, free, after)):
-            return np.array(after)
-        delassus = [[dt * entry for entry in row] for row in inverse]
-        force = self.coulomb.solve_values(free, delassus)
-        return np.array(
-            [
-                velocity - dt * sum(map(mul, row, force))
-                for velocity, row in zip(free, inverse, strict=True)
-            ]
-        )
-
-    def _sample_true_wrenches(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
-        """Compute the true planar ``(f_x, f_y, tau_z)`` in the sensor frame: tool and contact.
-
-        The tool's load is ``Y (g - a) - v x* Y v`` (Pinocchio's spatial algebra, sensor
-        frame), with ``Y`` its inertia, ``g`` the gravity and ``v``, ``a`` the sensor
-        frame's spatial velocity and acceleration (LOCAL).
-        """
-        model, data, sid, inertia = self.model, self.data, self.sensor_id, self.tool_inertia
-        pin.forwardKinematics(model, data, q, v, a)
-        placement = pin.updateFramePlacement(model, data, sid)
-        velocity = pin.getFrameVelocity(model, data, sid, _LOCAL)
-        gravity = pin.Motion(placement.rotation.T @ self._gravity_world, self._zero3)
-        acceleration = pin.getFrameAcceleration(model, data, sid, _LOCAL)
-        tool = (inertia * (gravity - acceleration) - velocity.cross(inertia * velocity)).vector
-        self._true_tool_wrench = [float(tool[0]), float(tool[1]), float(tool[5])]
-        self._true_contact_wrench = [0.0, 0.0, 0.0]
-        if self._contact[6] > 0.0:
-            local = placement.actInv(self._world_wrench(self._contact)).vector.tolist()
-            self._true_contact_wrench = [local[0], local[1], local[5]]
-
-    def _world_wrench(self, contact: ContactTuple) -> pin.Force:
-        """Write the contact force as a wrench about the world origin, world axes (one object)."""
-        fx, fz, px, pz = contact[0], contact[1], contact[2], contact[3]
-        # torque = point x force with both in the x-z plane: only its y part is nonzero.
-        vector = self._world_wrench_vector
-        vector[0], vector[2], vector[4] = fx, fz, pz * fx - px * fz
-        return self._world_wrench_force
+        """One physics step (with the sensor samples due at its end)."""
+        self._run_steps(1)
 
     def _sample_wrench(self) -> None:
-        tool, contact = self._true_tool_wrench, self._true_contact_wrench
-        true_wrench = [tool[0] + contact[0], tool[1] + contact[1], tool[2] + contact[2]]
+        w = self._true_wrenches
+        true_wrench = [w[0] + w[3], w[1] + w[4], w[2] + w[5]]
         self._wrench_meas = self.force_sensor.sample_values(self._time, true_wrench)
-
-
-def _same_sign(a: float, b: float) -> bool:
-    return a * b > 0.0
 
 
 def _pitch_offset(robot: Robot, frame: str) -> float:

@@ -1,0 +1,1111 @@
+"""The arm plant's physics step, compiled: rigid-body dynamics of a serial chain, contact, friction.
+
+:class:`~interact.sim.arm.Simulator` steps the true arm here: one call advances many
+physics steps in compiled code (numba), so a step costs a few ``pin.rnea`` calls
+instead of fifty of Python glue around them. Pinocchio stays the model and the
+reference: :class:`ChainModel` reads every parameter from the ``pinocchio.Model`` (joint
+placements, axes, inertias, gravity, frames), and ``tests/test_arm_kernel.py`` holds the
+kernel's inverse dynamics, mass matrix, forward dynamics and frame kinematics to
+``pin.rnea``, ``pin.crba``, ``pin.aba`` and Pinocchio's frame quantities on random
+states, to 1e-10.
+
+The algorithms are Featherstone's (Rigid Body Dynamics Algorithms, 2008) in Pinocchio's
+conventions: spatial vectors ``[linear; angular]`` in each joint's local frame, a joint's
+placement ``liMi = jointPlacement * M_joint(q)``; recursive Newton-Euler (RNEA) for
+``tau = M(q) qddot + b(q, qdot) - J^T f_ext``; the composite-rigid-body algorithm (CRBA)
+for ``M(q)``; forward dynamics ``qddot = M^-1 (tau - b)`` by Cholesky. Joints: revolute
+and prismatic about any axis (one configuration and one velocity each), in a tree.
+
+One physics step (the integrator of :mod:`interact.sim.arm`, semi-implicit Euler):
+
+1. the contact force on the tip wheel at the current state (penalty law, exact 2-D
+   geometry of the obstacles), applied as an external force on the wheel's joint;
+2. ``a = M^-1 (tau - Fv v + tau_stops - b)``, ``v_free = v + dt a``;
+3. the Coulomb joint friction impulse from the box LCP ``v+ = v_free - dt M^-1 f``,
+   ``|f_i| <= Fs_i``, ``f_i = Fs_i sign(v+_i)`` where ``v+_i != 0`` (fast path when every
+   joint keeps sliding, else projected Gauss-Seidel);
+4. ``q+ = q + dt v+``, then the kinematics and the contact at ``(q+, v+)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from interact.errors import ConfigurationError, ModelError
+
+__all__ = ["ArmKernel", "ChainModel", "ObstacleArrays", "chain_aba", "chain_crba", "chain_rnea"]
+
+_REVOLUTE, _PRISMATIC = 0, 1
+_HALF_PLANE, _DISK, _POLYGON = 0, 1, 2
+_SCALAR_EDGES = 16  # obstacles.py searches polygons this small edge by edge (same here)
+
+
+@dataclass(frozen=True)
+class ChainModel:
+    """A Pinocchio model's tree of one-DoF joints as arrays, for the compiled kernel.
+
+    Attributes:
+        parent: ``(n,)`` parent joint index (``-1``: the base); joint ``i`` is
+            Pinocchio's joint ``i + 1``.
+        kind: ``(n,)`` 0 revolute, 1 prismatic.
+        axis: ``(n, 3)`` unit axis in the joint's frame.
+        placement_rotation: ``(n, 3, 3)`` ``jointPlacement`` rotations.
+        placement_translation: ``(n, 3)`` ``jointPlacement`` translations (m).
+        mass: ``(n,)`` body masses (kg).
+        com: ``(n, 3)`` centres of mass in the joint frames (m).
+        inertia: ``(n, 3, 3)`` rotational inertias about the centres of mass (kg m^2).
+        gravity: ``(3,)`` gravity in the world (m/s^2).
+    """
+
+    parent: np.ndarray
+    kind: np.ndarray
+    axis: np.ndarray
+    placement_rotation: np.ndarray
+    placement_translation: np.ndarray
+    mass: np.ndarray
+    com: np.ndarray
+    inertia: np.ndarray
+    gravity: np.ndarray
+
+    @property
+    def nv(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return len(self.parent)
+
+    @classmethod
+    def from_pinocchio(cls, model: pin.Model) -> ChainModel:
+        """Read the chain from a Pinocchio model.
+
+        Raises:
+            ModelError: A joint that is not revolute or prismatic with one DoF.
+        """
+        n = model.njoints - 1
+        kind = np.zeros(n, dtype=np.int64)
+        axis = np.zeros((n, 3))
+        data = model.createData()
+        for i, joint in enumerate(model.joints[1:]):
+            if joint.nq != 1 or joint.nv != 1:
+                raise ModelError(
+                    f"joint {model.names[i + 1]!r} ({joint.shortname()}) has nq={joint.nq}, "
+                    f"nv={joint.nv}: the arm simulator handles one-DoF revolute and prismatic "
+                    "joints",
+                    joint.shortname(),
+                )
+            # The joint's motion subspace S at unit rate, from Pinocchio itself.
+            v = np.zeros(model.nv)
+            v[joint.idx_v] = 1.0
+            pin.forwardKinematics(model, data, pin.neutral(model), v)
+            subspace = data.v[i + 1].vector  # the joints upstream are at rest
+            linear, angular = subspace[:3], subspace[3:]
+            if np.linalg.norm(angular) > 0.5 and np.linalg.norm(linear) < 1e-12:
+                kind[i], axis[i] = _REVOLUTE, angular / np.linalg.norm(angular)
+            elif np.linalg.norm(linear) > 0.5 and np.linalg.norm(angular) < 1e-12:
+                kind[i], axis[i] = _PRISMATIC, linear / np.linalg.norm(linear)
+            else:
+                raise ModelError(
+                    f"joint {model.names[i + 1]!r} ({joint.shortname()}) is neither revolute "
+                    "nor prismatic: the arm simulator cannot step it",
+                    joint.shortname(),
+                )
+        inertias = [model.inertias[i] for i in range(1, model.njoints)]
+        placements = [model.jointPlacements[i] for i in range(1, model.njoints)]
+        return cls(
+            parent=np.array(
+                [model.parents[i] - 1 for i in range(1, model.njoints)], dtype=np.int64
+            ),
+            kind=kind,
+            axis=axis,
+            placement_rotation=np.array([p.rotation for p in placements]).reshape(n, 3, 3),
+            placement_translation=np.array([p.translation for p in placements]).reshape(n, 3),
+            mass=np.array([inertia.mass for inertia in inertias], dtype=float),
+            com=np.array([inertia.lever for inertia in inertias]).reshape(n, 3),
+            inertia=np.array([inertia.inertia for inertia in inertias]).reshape(n, 3, 3),
+            gravity=np.asarray(model.gravity.linear, dtype=float).copy(),
+        )
+
+    def arrays(self) -> tuple:
+        """Return the arrays in the order the compiled functions take them."""
+        return (
+            self.parent,
+            self.kind,
+            self.axis,
+            self.placement_rotation,
+            self.placement_translation,
+            self.mass,
+            self.com,
+            self.inertia,
+            self.gravity,
+        )
+
+
+@dataclass(frozen=True)
+class ObstacleArrays:
+    """The shipped obstacles (:mod:`interact.sim.obstacles`) as arrays for the kernel.
+
+    Attributes:
+        kind: ``(m,)`` 0 half-plane, 1 disk, 2 polygon.
+        parameters: ``(m, 4)`` half-plane ``(px, py, nx, ny)``, disk ``(cx, cy, r, 0)``,
+            polygon ``(first vertex, vertex count, winding sign, 0)``.
+        boxes: ``(m, 4)`` polygon bounding boxes ``(low x, low y, high x, high y)``.
+        vertices: ``(K, 2)`` every polygon's vertices, one after another.
+        edges: ``(K, 2)`` the edge from each vertex to the next.
+        lengths2: ``(K,)`` squared edge lengths.
+    """
+
+    kind: np.ndarray
+    parameters: np.ndarray
+    boxes: np.ndarray
+    vertices: np.ndarray
+    edges: np.ndarray
+    lengths2: np.ndarray
+
+    @classmethod
+    def from_environment(cls, environment) -> ObstacleArrays:  # noqa: ANN001 - Environment
+        """Encode an :class:`~interact.sim.obstacles.Environment`.
+
+        Raises:
+            ConfigurationError: An obstacle of another type than HalfPlane, Disk, Polygon.
+        """
+        from interact.sim.obstacles import Disk, HalfPlane, Polygon
+
+        kinds, parameters, boxes = [], [], []
+        vertices, edges, lengths2 = [], [], []
+        count = 0
+        for obstacle in environment.obstacles:
+            box = (0.0, 0.0, 0.0, 0.0)
+            if isinstance(obstacle, HalfPlane):
+                kinds.append(_HALF_PLANE)
+                parameters.append((*obstacle.point.tolist(), *obstacle.normal.tolist()))
+            elif isinstance(obstacle, Disk):
+                kinds.append(_DISK)
+                parameters.append((*obstacle.center.tolist(), float(obstacle.radius), 0.0))
+            elif isinstance(obstacle, Polygon):
+                kinds.append(_POLYGON)
+                k = len(obstacle.vertices)
+                winding = 1.0 if obstacle._signed_area() >= 0.0 else -1.0
+                parameters.append((float(count), float(k), winding, 0.0))
+                low, high = obstacle.vertices.min(axis=0), obstacle.vertices.max(axis=0)
+                box = (float(low[0]), float(low[1]), float(high[0]), float(high[1]))
+                vertices.append(obstacle.vertices)
+                edges.append(np.roll(obstacle.vertices, -1, axis=0) - obstacle.vertices)
+                lengths2.append(np.einsum("ij,ij->i", edges[-1], edges[-1]))
+                count += k
+            else:
+                raise ConfigurationError(
+                    "environment",
+                    type(obstacle).__name__,
+                    "the arm simulator steps HalfPlane, Disk and Polygon obstacles",
+                )
+            boxes.append(box)
+        return cls(
+            kind=np.array(kinds, dtype=np.int64),
+            parameters=np.array(parameters, dtype=float).reshape(len(kinds), 4),
+            boxes=np.array(boxes, dtype=float).reshape(len(kinds), 4),
+            vertices=np.concatenate(vertices) if vertices else np.zeros((0, 2)),
+            edges=np.concatenate(edges) if edges else np.zeros((0, 2)),
+            lengths2=np.concatenate(lengths2) if lengths2 else np.zeros(0),
+        )
+
+    def arrays(self) -> tuple:
+        """Return the arrays in the order the compiled functions take them."""
+        return (self.kind, self.parameters, self.boxes, self.vertices, self.edges, self.lengths2)
+
+
+# ------------------------------------------------------------------ spatial algebra
+#
+# Every helper works on scalars and on slices of preallocated arrays: nothing is
+# allocated inside a physics step (an allocation costs more than the arithmetic here).
+
+_jit = numba.njit(cache=True, fastmath=False, nogil=True)
+
+
+@_jit
+def _joint_placement(kind, axis, rotation0, translation0, q, rotation, translation):
+    """Write ``liMi = jointPlacement * M_joint(q)`` into (rotation, translation)."""
+    if kind == _REVOLUTE:
+        # Rodrigues: R(q) = I + sin q [a]x + (1 - cos q) [a]x^2
+        x, y, z = axis[0], axis[1], axis[2]
+        s, c = np.sin(q), np.cos(q)
+        t = 1.0 - c
+        j00, j01, j02 = c + t * x * x, t * x * y - s * z, t * x * z + s * y
+        j10, j11, j12 = t * x * y + s * z, c + t * y * y, t * y * z - s * x
+        j20, j21, j22 = t * x * z - s * y, t * y * z + s * x, c + t * z * z
+        for r in range(3):
+            a0, a1, a2 = rotation0[r, 0], rotation0[r, 1], rotation0[r, 2]
+            rotation[r, 0] = a0 * j00 + a1 * j10 + a2 * j20
+            rotation[r, 1] = a0 * j01 + a1 * j11 + a2 * j21
+            rotation[r, 2] = a0 * j02 + a1 * j12 + a2 * j22
+            translation[r] = translation0[r]
+    else:
+        for r in range(3):
+            for k in range(3):
+                rotation[r, k] = rotation0[r, k]
+            translation[r] = translation0[r] + q * (
+                rotation0[r, 0] * axis[0] + rotation0[r, 1] * axis[1] + rotation0[r, 2] * axis[2]
+            )
+
+
+@_jit
+def _motion_act_inverse(rotation, translation, motion, out):
+    """Write ``out = M^-1 . motion`` (parent frame to child frame), spatial [lin; ang]."""
+    wx, wy, wz = motion[3], motion[4], motion[5]
+    px, py, pz = translation[0], translation[1], translation[2]
+    lx = motion[0] - (py * wz - pz * wy)
+    ly = motion[1] - (pz * wx - px * wz)
+    lz = motion[2] - (px * wy - py * wx)
+    for r in range(3):
+        c0, c1, c2 = rotation[0, r], rotation[1, r], rotation[2, r]
+        out[r] = c0 * lx + c1 * ly + c2 * lz
+        out[3 + r] = c0 * wx + c1 * wy + c2 * wz
+
+
+@_jit
+def _force_act_add(rotation, translation, force, out):
+    """Add ``M . force`` (child frame to parent frame) to ``out``, spatial [f; n]."""
+    fx = rotation[0, 0] * force[0] + rotation[0, 1] * force[1] + rotation[0, 2] * force[2]
+    fy = rotation[1, 0] * force[0] + rotation[1, 1] * force[1] + rotation[1, 2] * force[2]
+    fz = rotation[2, 0] * force[0] + rotation[2, 1] * force[1] + rotation[2, 2] * force[2]
+    px, py, pz = translation[0], translation[1], translation[2]
+    out[0] += fx
+    out[1] += fy
+    out[2] += fz
+    out[3] += (
+        rotation[0, 0] * force[3] + rotation[0, 1] * force[4] + rotation[0, 2] * force[5]
+    ) + (py * fz - pz * fy)
+    out[4] += (
+        rotation[1, 0] * force[3] + rotation[1, 1] * force[4] + rotation[1, 2] * force[5]
+    ) + (pz * fx - px * fz)
+    out[5] += (
+        rotation[2, 0] * force[3] + rotation[2, 1] * force[4] + rotation[2, 2] * force[5]
+    ) + (px * fy - py * fx)
+
+
+@_jit
+def _inertia_times(mass, com, inertia, motion, out):
+    """Write ``out = Y . motion`` for ``Y = (m, c, I_c)``: ``(m (v - c x w), I_c w + c x h)``."""
+    cx, cy, cz = com[0], com[1], com[2]
+    wx, wy, wz = motion[3], motion[4], motion[5]
+    hx = mass * (motion[0] - (cy * wz - cz * wy))
+    hy = mass * (motion[1] - (cz * wx - cx * wz))
+    hz = mass * (motion[2] - (cx * wy - cy * wx))
+    out[0], out[1], out[2] = hx, hy, hz
+    out[3] = (inertia[0, 0] * wx + inertia[0, 1] * wy + inertia[0, 2] * wz) + (cy * hz - cz * hy)
+    out[4] = (inertia[1, 0] * wx + inertia[1, 1] * wy + inertia[1, 2] * wz) + (cz * hx - cx * hz)
+    out[5] = (inertia[2, 0] * wx + inertia[2, 1] * wy + inertia[2, 2] * wz) + (cx * hy - cy * hx)
+
+
+@_jit
+def _add_motion_cross_force(v, f, scale, out):
+    """Add ``scale (v x* f)`` to ``out``: ``v x* f = (w x f, w x n + v x f)``."""
+    vx, vy, vz, wx, wy, wz = v[0], v[1], v[2], v[3], v[4], v[5]
+    fx, fy, fz, nx, ny, nz = f[0], f[1], f[2], f[3], f[4], f[5]
+    out[0] += scale * (wy * fz - wz * fy)
+    out[1] += scale * (wz * fx - wx * fz)
+    out[2] += scale * (wx * fy - wy * fx)
+    out[3] += scale * ((wy * nz - wz * ny) + (vy * fz - vz * fy))
+    out[4] += scale * ((wz * nx - wx * nz) + (vz * fx - vx * fz))
+    out[5] += scale * ((wx * ny - wy * nx) + (vx * fy - vy * fx))
+
+
+# ------------------------------------------------------------------ the algorithms
+
+
+@_jit
+def _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel):
+    """Write the placements ``liMi``, ``oMi`` and local spatial velocities of every joint."""
+    n = len(parent)
+    for i in range(n):
+        _joint_placement(kind[i], axis[i], rot0[i], trans0[i], q[i], li_rot[i], li_trans[i])
+        p = parent[i]
+        if p < 0:
+            for r in range(3):
+                for k in range(3):
+                    o_rot[i, r, k] = li_rot[i, r, k]
+                o_trans[i, r] = li_trans[i, r]
+            for r in range(6):
+                vel[i, r] = 0.0
+        else:
+            for r in range(3):
+                b0, b1, b2 = o_rot[p, r, 0], o_rot[p, r, 1], o_rot[p, r, 2]
+                for k in range(3):
+                    o_rot[i, r, k] = (
+                        b0 * li_rot[i, 0, k] + b1 * li_rot[i, 1, k] + b2 * li_rot[i, 2, k]
+                    )
+                o_trans[i, r] = o_trans[p, r] + (
+                    b0 * li_trans[i, 0] + b1 * li_trans[i, 1] + b2 * li_trans[i, 2]
+                )
+            _motion_act_inverse(li_rot[i], li_trans[i], vel[p], vel[i])
+        offset = 3 if kind[i] == _REVOLUTE else 0
+        for r in range(3):
+            vel[i, offset + r] += axis[i, r] * v[i]
+
+
+@_jit
+def _accelerations(parent, kind, axis, li_rot, li_trans, v, a, vel, gravity, acc):
+    """Write the local spatial accelerations; the base accelerates at ``-gravity``."""
+    n = len(parent)
+    for i in range(n):
+        p = parent[i]
+        if p < 0:
+            # M^-1 of the base's (-g, 0): the rotation's transpose of -g
+            for r in range(3):
+                acc[i, r] = -(
+                    li_rot[i, 0, r] * gravity[0]
+                    + li_rot[i, 1, r] * gravity[1]
+                    + li_rot[i, 2, r] * gravity[2]
+                )
+                acc[i, 3 + r] = 0.0
+        else:
+            _motion_act_inverse(li_rot[i], li_trans[i], acc[p], acc[i])
+        # + S qddot + v x (S qdot), v x m = (w x m_lin + v_lin x m_ang, w x m_ang)
+        ax, ay, az = axis[i, 0] * v[i], axis[i, 1] * v[i], axis[i, 2] * v[i]
+        vx, vy, vz, wx, wy, wz = vel[i, 0], vel[i, 1], vel[i, 2], vel[i, 3], vel[i, 4], vel[i, 5]
+        if kind[i] == _REVOLUTE:
+            acc[i, 0] += vy * az - vz * ay
+            acc[i, 1] += vz * ax - vx * az
+            acc[i, 2] += vx * ay - vy * ax
+            acc[i, 3] += axis[i, 0] * a[i] + (wy * az - wz * ay)
+            acc[i, 4] += axis[i, 1] * a[i] + (wz * ax - wx * az)
+            acc[i, 5] += axis[i, 2] * a[i] + (wx * ay - wy * ax)
+        else:
+            acc[i, 0] += axis[i, 0] * a[i] + (wy * az - wz * ay)
+            acc[i, 1] += axis[i, 1] * a[i] + (wz * ax - wx * az)
+            acc[i, 2] += axis[i, 2] * a[i] + (wx * ay - wy * ax)
+
+
+@_jit
+def _rnea_backward(
+    parent, kind, axis, li_rot, li_trans, mass, com, inertia, vel, acc, fext, forces, scratch, tau
+):
+    """Compute ``f_i = Y a + v x* Y v - f_ext`` and ``tau = S^T f`` up the tree."""
+    n = len(parent)
+    for i in range(n):
+        _inertia_times(mass[i], com[i], inertia[i], acc[i], forces[i])
+        _inertia_times(mass[i], com[i], inertia[i], vel[i], scratch)
+        _add_motion_cross_force(vel[i], scratch, 1.0, forces[i])
+        for r in range(6):
+            forces[i, r] -= fext[i, r]
+    for i in range(n - 1, -1, -1):
+        offset = 3 if kind[i] == _REVOLUTE else 0
+        tau[i] = (
+            axis[i, 0] * forces[i, offset]
+            + axis[i, 1] * forces[i, offset + 1]
+            + axis[i, 2] * forces[i, offset + 2]
+        )
+        p = parent[i]
+        if p >= 0:
+            _force_act_add(li_rot[i], li_trans[i], forces[i], forces[p])
+
+
+@_jit
+def _spatial_inertia(mass, com, inertia, out):
+    """Write the 6x6 matrix of ``Y = (m, c, I_c)`` acting on [lin; ang]."""
+    cx, cy, cz = com[0], com[1], com[2]
+    # [c]x
+    s00, s01, s02 = 0.0, -cz, cy
+    s10, s11, s12 = cz, 0.0, -cx
+    s20, s21, s22 = -cy, cx, 0.0
+    skew = ((s00, s01, s02), (s10, s11, s12), (s20, s21, s22))
+    for r in range(3):
+        for k in range(3):
+            out[r, k] = mass if r == k else 0.0
+            out[r, 3 + k] = -mass * skew[r][k]
+            out[3 + r, k] = mass * skew[r][k]
+            out[3 + r, 3 + k] = inertia[r, k] - mass * (
+                skew[r][0] * skew[0][k] + skew[r][1] * skew[1][k] + skew[r][2] * skew[2][k]
+            )
+
+
+@_jit
+def _inverse_motion_matrix(rotation, translation, out):
+    """Write the 6x6 of ``M^-1 .`` on motions: ``[[R^T, -R^T [p]x], [0, R^T]]``."""
+    px, py, pz = translation[0], translation[1], translation[2]
+    skew = ((0.0, -pz, py), (pz, 0.0, -px), (-py, px, 0.0))
+    for r in range(3):
+        for k in range(3):
+            out[r, k] = rotation[k, r]
+            out[3 + r, 3 + k] = rotation[k, r]
+            out[3 + r, k] = 0.0
+            out[r, 3 + k] = -(
+                rotation[0, r] * skew[0][k]
+                + rotation[1, r] * skew[1][k]
+                + rotation[2, r] * skew[2][k]
+            )
+
+
+@_jit
+def _crba(
+    parent, kind, axis, li_rot, li_trans, mass, com, inertia, composite, x, force, moved, out
+):
+    """Write the joint-space inertia matrix ``M(q)`` (composite rigid bodies), full."""
+    n = len(parent)
+    for i in range(n):
+        _spatial_inertia(mass[i], com[i], inertia[i], composite[i])
+    for i in range(n - 1, -1, -1):
+        p = parent[i]
+        if p >= 0:
+            _inverse_motion_matrix(li_rot[i], li_trans[i], x)
+            # Y_parent += X^T Y_i X (X: parent motions -> child motions)
+            for r in range(6):
+                for k in range(6):
+                    total = 0.0
+                    for s in range(6):
+                        yx = 0.0
+                        for t in range(6):
+                            yx += composite[i, s, t] * x[t, k]
+                        total += x[s, r] * yx
+                    composite[p, r, k] += total
+    for i in range(n):
+        offset = 3 if kind[i] == _REVOLUTE else 0
+        for r in range(6):
+            force[r] = (
+                composite[i, r, offset] * axis[i, 0]
+                + composite[i, r, offset + 1] * axis[i, 1]
+                + composite[i, r, offset + 2] * axis[i, 2]
+            )
+        j = i
+        while True:
+            offset_j = 3 if kind[j] == _REVOLUTE else 0
+            value = (
+                axis[j, 0] * force[offset_j]
+                + axis[j, 1] * force[offset_j + 1]
+                + axis[j, 2] * force[offset_j + 2]
+            )
+            out[i, j] = value
+            out[j, i] = value
+            p = parent[j]
+            if p < 0:
+                break
+            for r in range(6):
+                moved[r] = 0.0
+            _force_act_add(li_rot[j], li_trans[j], force, moved)
+            for r in range(6):
+                force[r] = moved[r]
+            j = p
+
+
+@_jit
+def _cholesky_inverse(matrix, lower, inverse_lower, out):
+    """Write ``out = matrix^-1`` for a symmetric positive-definite ``matrix`` (Cholesky)."""
+    n = matrix.shape[0]
+    for i in range(n):
+        for j in range(i + 1):
+            total = matrix[i, j]
+            for k in range(j):
+                total -= lower[i, k] * lower[j, k]
+            if i == j:
+                lower[i, i] = np.sqrt(total)
+            else:
+                lower[i, j] = total / lower[j, j]
+    for i in range(n):
+        inverse_lower[i, i] = 1.0 / lower[i, i]
+        for j in range(i):
+            total = 0.0
+            for k in range(j, i):
+                total -= lower[i, k] * inverse_lower[k, j]
+            inverse_lower[i, j] = total / lower[i, i]
+    for i in range(n):
+        for j in range(n):
+            total = 0.0
+            for k in range(max(i, j), n):
+                total += inverse_lower[k, i] * inverse_lower[k, j]
+            out[i, j] = total
+
+
+class _Scratch(NamedTuple):
+    """Preallocated arrays for the algorithms (one set per kernel)."""
+
+    forces: np.ndarray
+    six: np.ndarray
+    composite: np.ndarray
+    transform: np.ndarray
+    force: np.ndarray
+    moved: np.ndarray
+    lower: np.ndarray
+    inverse_lower: np.ndarray
+    sensor: np.ndarray
+    placement: np.ndarray
+    zero3: np.ndarray
+
+
+def _scratch(n: int) -> _Scratch:
+    return _Scratch(
+        forces=np.zeros((n, 6)),
+        six=np.zeros(6),
+        composite=np.zeros((n, 6, 6)),
+        transform=np.zeros((6, 6)),
+        force=np.zeros(6),
+        moved=np.zeros(6),
+        lower=np.zeros((n, n)),
+        inverse_lower=np.zeros((n, n)),
+        sensor=np.zeros((6, 6)),
+        placement=np.zeros((4, 3)),
+        zero3=np.zeros(3),
+    )
+
+
+# ------------------------------------------------------------------ testable entry points
+
+
+def _work(n: int) -> tuple[np.ndarray, ...]:
+    return (
+        np.empty((n, 3, 3)),
+        np.empty((n, 3)),
+        np.empty((n, 3, 3)),
+        np.empty((n, 3)),
+        np.empty((n, 6)),
+        np.empty((n, 6)),
+    )
+
+
+def chain_rnea(
+    chain: ChainModel, q: np.ndarray, v: np.ndarray, a: np.ndarray, fext: np.ndarray | None = None
+) -> np.ndarray:
+    """``tau = M(q) a + b(q, v) - sum J_i^T f_ext,i`` (as ``pin.rnea``; f_ext local, [f; n])."""
+    parent, kind, axis, rot0, trans0, mass, com, inertia, gravity = chain.arrays()
+    n = chain.nv
+    li_rot, li_trans, o_rot, o_trans, vel, acc = _work(n)
+    _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel)
+    _accelerations(parent, kind, axis, li_rot, li_trans, v, a, vel, gravity, acc)
+    tau = np.empty(n)
+    forces = np.zeros((n, 6)) if fext is None else np.asarray(fext, dtype=float)
+    scratch = _scratch(n)
+    _rnea_backward(
+        parent,
+        kind,
+        axis,
+        li_rot,
+        li_trans,
+        mass,
+        com,
+        inertia,
+        vel,
+        acc,
+        forces,
+        scratch.forces,
+        scratch.six,
+        tau,
+    )
+    return tau
+
+
+def chain_crba(chain: ChainModel, q: np.ndarray) -> np.ndarray:
+    """``M(q)``, full and symmetric (as ``pin.crba`` with its lower triangle filled)."""
+    parent, kind, axis, rot0, trans0, mass, com, inertia, _ = chain.arrays()
+    n = chain.nv
+    li_rot, li_trans, o_rot, o_trans, vel, _ = _work(n)
+    _kinematics(
+        parent, kind, axis, rot0, trans0, q, np.zeros(n), li_rot, li_trans, o_rot, o_trans, vel
+    )
+    out = np.empty((n, n))
+    s = _scratch(n)
+    _crba(
+        parent,
+        kind,
+        axis,
+        li_rot,
+        li_trans,
+        mass,
+        com,
+        inertia,
+        s.composite,
+        s.transform,
+        s.force,
+        s.moved,
+        out,
+    )
+    return out
+
+
+def chain_aba(
+    chain: ChainModel, q: np.ndarray, v: np.ndarray, tau: np.ndarray, fext: np.ndarray | None = None
+) -> np.ndarray:
+    """Forward dynamics ``qddot = M^-1 (tau - b(q, v) + J^T f_ext)`` (as ``pin.aba``)."""
+    n = chain.nv
+    bias = chain_rnea(chain, q, v, np.zeros(n), fext)
+    inverse = np.empty((n, n))
+    s = _scratch(n)
+    _cholesky_inverse(chain_crba(chain, q), s.lower, s.inverse_lower, inverse)
+    return inverse @ (np.asarray(tau, dtype=float) - bias)
+
+
+# ------------------------------------------------------------------ contact geometry
+
+
+@_jit
+def _polygon_closest(x, y, first, count, winding, vertices, edges, lengths2):
+    """Signed distance, closest point and outward normal of a polygon (obstacles.py)."""
+    best = np.inf
+    best_k = first
+    best_px = 0.0
+    best_py = 0.0
+    crossings = 0
+    for k in range(first, first + count):
+        ax, ay = vertices[k, 0], vertices[k, 1]
+        ex, ey = edges[k, 0], edges[k, 1]
+        t = ((x - ax) * ex + (y - ay) * ey) / lengths2[k]
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        px, py = ax + t * ex, ay + t * ey
+        dx, dy = x - px, y - py
+        d2 = dx * dx + dy * dy
+        if d2 < best:
+            best, best_k, best_px, best_py = d2, k, px, py
+        if (ay > y) != (ay + ey > y):
+            if x < ax + (y - ay) * ex / ey:
+                crossings += 1
+    inside = crossings % 2 == 1
+    distance = np.sqrt(best)
+    if distance > 1e-12:
+        nx, ny = (x - best_px) / distance, (y - best_py) / distance
+        if inside:
+            nx, ny = -nx, -ny
+    else:
+        root = np.sqrt(lengths2[best_k])
+        nx, ny = edges[best_k, 1] / root, -edges[best_k, 0] / root
+        if winding < 0.0:
+            nx, ny = -nx, -ny
+    return (-distance if inside else distance), best_px, best_py, nx, ny
+
+
+@_jit
+def _closest(x, y, within, kinds, parameters, boxes, vertices, edges, lengths2):
+    """Return the nearest boundary point: (found, distance, px, py, nx, ny)."""
+    found = False
+    best = (np.inf, 0.0, 0.0, 0.0, 1.0)
+    for i in range(len(kinds)):
+        kind = kinds[i]
+        a, b, c, d = parameters[i, 0], parameters[i, 1], parameters[i, 2], parameters[i, 3]
+        if kind == _HALF_PLANE:
+            distance = c * (x - a) + d * (y - b)
+            candidate = (distance, x - distance * c, y - distance * d, c, d)
+        elif kind == _DISK:
+            ox, oy = x - a, y - b
+            norm = np.hypot(ox, oy)
+            if norm > 1e-12:
+                nx, ny = ox / norm, oy / norm
+            else:
+                nx, ny = 0.0, 1.0
+            candidate = (norm - c, a + c * nx, b + c * ny, nx, ny)
+        else:
+            gap_x = max(boxes[i, 0] - x, x - boxes[i, 2], 0.0)
+            gap_y = max(boxes[i, 1] - y, y - boxes[i, 3], 0.0)
+            if gap_x * gap_x + gap_y * gap_y > within * within:
+                continue
+            candidate = _polygon_closest(x, y, int(a), int(b), c, vertices, edges, lengths2)
+        if not found or candidate[0] < best[0]:
+            best = candidate
+            found = True
+    return found, best[0], best[1], best[2], best[3], best[4]
+
+
+@_jit
+def _contact(x, y, vx, vy, law, kinds, parameters, boxes, vertices, edges, lengths2, out):
+    """Penalty contact of the wheel (contact.py) into ``out = (fx, fy, px, py, nx, ny, depth)``."""
+    stiffness, damping, radius, friction, slip_velocity = law[0], law[1], law[2], law[3], law[4]
+    found, distance, _, _, nx, ny = _closest(
+        x, y, radius, kinds, parameters, boxes, vertices, edges, lengths2
+    )
+    if not found or distance >= radius:
+        out[0], out[1], out[2], out[3], out[4], out[5], out[6] = 0.0, 0.0, x, y, 0.0, 1.0, 0.0
+        return
+    penetration = radius - distance
+    rate = -(nx * vx + ny * vy)
+    normal_force = max(0.0, stiffness * penetration + damping * rate)
+    fx, fy = normal_force * nx, normal_force * ny
+    if friction > 0.0 and normal_force > 0.0:
+        tx, ty = -ny, nx
+        tangential = friction * normal_force * np.tanh((tx * vx + ty * vy) / slip_velocity)
+        fx, fy = fx - tangential * tx, fy - tangential * ty
+    out[0], out[1], out[2], out[3] = fx, fy, x - radius * nx, y - radius * ny
+    out[4], out[5], out[6] = nx, ny, penetration
+
+
+# ------------------------------------------------------------------ the physics step
+
+
+@_jit
+def _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact):
+    """Find the wheel centre at the current kinematics and its contact (world x-z)."""
+    joint = int(frames[0, 0])
+    tx, ty, tz = frames[4, 0], frames[4, 1], frames[4, 2]  # the frame on its joint
+    wx, wy, wz = vel[joint, 3], vel[joint, 4], vel[joint, 5]
+    # point velocity in the joint frame: v + w x t
+    ux = vel[joint, 0] + (wy * tz - wz * ty)
+    uy = vel[joint, 1] + (wz * tx - wx * tz)
+    uz = vel[joint, 2] + (wx * ty - wy * tx)
+    x = (
+        o_trans[joint, 0]
+        + o_rot[joint, 0, 0] * tx
+        + o_rot[joint, 0, 1] * ty
+        + o_rot[joint, 0, 2] * tz
+    )
+    z = (
+        o_trans[joint, 2]
+        + o_rot[joint, 2, 0] * tx
+        + o_rot[joint, 2, 1] * ty
+        + o_rot[joint, 2, 2] * tz
+    )
+    vx = o_rot[joint, 0, 0] * ux + o_rot[joint, 0, 1] * uy + o_rot[joint, 0, 2] * uz
+    vz = o_rot[joint, 2, 0] * ux + o_rot[joint, 2, 1] * uy + o_rot[joint, 2, 2] * uz
+    kinds, parameters, boxes, vertices, edges, lengths2 = obstacles
+    _contact(x, z, vx, vz, law, kinds, parameters, boxes, vertices, edges, lengths2, contact)
+    contact[7], contact[8] = x, z
+
+
+@_jit
+def _world_wrench_in(rotation, translation, contact, out):
+    """Write the contact force as a wrench about a placement's origin, in its axes."""
+    fx, fz, px, pz = contact[0], contact[1], contact[2], contact[3]
+    ty = pz * fx - px * fz  # (point x force) about the world origin: only its y part
+    ox, oy, oz = translation[0], translation[1], translation[2]
+    # moment about the placement's origin: n - o x f, with f = (fx, 0, fz)
+    mx = -(oy * fz)
+    my = ty - (oz * fx - ox * fz)
+    mz = oy * fx
+    for r in range(3):
+        c0, c1, c2 = rotation[0, r], rotation[1, r], rotation[2, r]
+        out[r] = c0 * fx + c2 * fz
+        out[3 + r] = c0 * mx + c1 * my + c2 * mz
+
+
+@_jit
+def _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, out):
+    """Write the true ``(f_x, f_y, tau_z)`` of the tool's load and the contact (sensor).
+
+    The tool: ``Y (g - a) - v x* Y v`` at the sensor frame (LOCAL), ``Y`` its inertia.
+    """
+    parent, kind, axis, gravity = chain[0], chain[1], chain[2], chain[8]
+    li_rot, li_trans, o_rot, o_trans, vel, acc = work
+    _accelerations(parent, kind, axis, li_rot, li_trans, v, a, vel, scratch.zero3, acc)
+    joint = int(frames[5, 0])
+    rotation = frames[6:9, 0:3]
+    translation = frames[9, 0:3]
+    sensor = scratch.sensor
+    velocity, acceleration, momentum = sensor[0], sensor[1], sensor[2]
+    _motion_act_inverse(rotation, translation, vel[joint], velocity)
+    _motion_act_inverse(rotation, translation, acc[joint], acceleration)
+    placement_rot, placement_trans = scratch.placement[0:3], scratch.placement[3]
+    for r in range(3):
+        b0, b1, b2 = o_rot[joint, r, 0], o_rot[joint, r, 1], o_rot[joint, r, 2]
+        for k in range(3):
+            placement_rot[r, k] = b0 * rotation[0, k] + b1 * rotation[1, k] + b2 * rotation[2, k]
+        placement_trans[r] = o_trans[joint, r] + (
+            b0 * translation[0] + b1 * translation[1] + b2 * translation[2]
+        )
+    relative = sensor[3]
+    for r in range(3):
+        relative[r] = (
+            placement_rot[0, r] * gravity[0]
+            + placement_rot[1, r] * gravity[1]
+            + placement_rot[2, r] * gravity[2]
+        ) - acceleration[r]
+        relative[3 + r] = -acceleration[3 + r]
+    mass, com, inertia = tool[0, 0], tool[1, 0:3], tool[2:5, 0:3]
+    load = sensor[4]
+    _inertia_times(mass, com, inertia, relative, load)
+    _inertia_times(mass, com, inertia, velocity, momentum)
+    _add_motion_cross_force(velocity, momentum, -1.0, load)
+    out[0], out[1], out[2] = load[0], load[1], load[5]
+    out[3], out[4], out[5] = 0.0, 0.0, 0.0
+    if contact[6] > 0.0:
+        local = sensor[5]
+        _world_wrench_in(placement_rot, placement_trans, contact, local)
+        out[3], out[4], out[5] = local[0], local[1], local[5]
+
+
+@_jit
+def _advance(
+    steps,
+    sample_last,
+    chain,
+    obstacles,
+    frames,
+    tool,
+    law,
+    joints,
+    scalars,
+    q,
+    v,
+    warm,
+    applied,
+    contact,
+    wrenches,
+    work,
+    scratch,
+    vectors,
+    matrices,
+):
+    """Advance ``(q, v)`` in place by ``steps`` physics steps (the module docstring's four).
+
+    ``work`` holds the kinematics at the current ``(q, v)`` on entry and on exit;
+    ``contact`` the contact there ``(fx, fy, px, py, nx, ny, depth, x, y)``. With
+    ``sample_last`` the last step also writes the true sensor wrenches (tool, contact).
+    """
+    parent, kind, axis, rot0, trans0, mass, com, inertia, gravity = chain
+    li_rot, li_trans, o_rot, o_trans, vel, acc = work
+    viscous, coulomb, lower, upper = joints[0], joints[1], joints[2], joints[3]
+    dt, stop_k, stop_c, tolerance = scalars[0], scalars[1], scalars[2], scalars[3]
+    max_sweeps, use_stops = int(scalars[4]), scalars[5] > 0.0
+    n = len(parent)
+    contact_joint = int(frames[0, 0])
+    tau, bias, free, after, guess, zero = (
+        vectors[0],
+        vectors[1],
+        vectors[2],
+        vectors[3],
+        vectors[4],
+        vectors[5],
+    )
+    fext, mass_matrix, inverse = matrices
+    for step in range(steps):
+        # 1. the contact at (q, v) on the wheel's joint, local frame
+        for r in range(6):
+            fext[contact_joint, r] = 0.0
+        if contact[6] > 0.0:
+            _world_wrench_in(
+                o_rot[contact_joint], o_trans[contact_joint], contact, fext[contact_joint]
+            )
+        for i in range(n):
+            tau[i] = applied[i] - viscous[i] * v[i]
+            if use_stops:
+                beyond = 0.0
+                if q[i] < lower[i]:
+                    beyond += q[i] - lower[i]
+                if q[i] > upper[i]:
+                    beyond += q[i] - upper[i]
+                if beyond != 0.0:
+                    tau[i] += -(stop_k * beyond + stop_c * v[i])
+        # 2. forward dynamics: qddot = M^-1 (tau - b), b from RNEA at zero acceleration
+        _accelerations(parent, kind, axis, li_rot, li_trans, v, zero, vel, gravity, acc)
+        _rnea_backward(
+            parent,
+            kind,
+            axis,
+            li_rot,
+            li_trans,
+            mass,
+            com,
+            inertia,
+            vel,
+            acc,
+            fext,
+            scratch.forces,
+            scratch.six,
+            bias,
+        )
+        _crba(
+            parent,
+            kind,
+            axis,
+            li_rot,
+            li_trans,
+            mass,
+            com,
+            inertia,
+            scratch.composite,
+            scratch.transform,
+            scratch.force,
+            scratch.moved,
+            mass_matrix,
+        )
+        _cholesky_inverse(mass_matrix, scratch.lower, scratch.inverse_lower, inverse)
+        for i in range(n):
+            total = 0.0
+            for k in range(n):
+                total += inverse[i, k] * (tau[k] - bias[k])
+            free[i] = v[i] + dt * total
+        # 3. Coulomb friction with sticking (fast path: every joint keeps sliding)
+        any_friction = False
+        for i in range(n):
+            if coulomb[i] > 0.0:
+                any_friction = True
+            guess[i] = coulomb[i] if free[i] > 0.0 else (-coulomb[i] if free[i] < 0.0 else 0.0)
+        if any_friction:
+            sliding = True
+            for i in range(n):
+                total = 0.0
+                for k in range(n):
+                    total += inverse[i, k] * guess[k]
+                after[i] = free[i] - dt * total
+                if free[i] * after[i] <= 0.0:
+                    sliding = False
+            if not sliding:
+                # projected Gauss-Seidel on W = dt M^-1, warm-started (joint_friction.py)
+                for _ in range(max_sweeps):
+                    largest = 0.0
+                    for i in range(n):
+                        limit = coulomb[i]
+                        if limit == 0.0:
+                            continue
+                        total = 0.0
+                        for k in range(n):
+                            total += dt * inverse[i, k] * warm[k]
+                        step_i = warm[i] + (free[i] - total) / (dt * inverse[i, i])
+                        updated = min(limit, max(-limit, step_i))
+                        change = abs(updated - warm[i])
+                        if change > largest:
+                            largest = change
+                        warm[i] = updated
+                    if largest <= tolerance:
+                        break
+                for i in range(n):
+                    total = 0.0
+                    for k in range(n):
+                        total += inverse[i, k] * warm[k]
+                    after[i] = free[i] - dt * total
+        else:
+            for i in range(n):
+                after[i] = free[i]
+        if sample_last and step == steps - 1:
+            for i in range(n):
+                guess[i] = (after[i] - v[i]) / dt
+            _sensor_wrenches(chain, frames, tool, work, scratch, v, guess, contact, wrenches)
+        # 4. integrate, then the kinematics and the contact at the new state
+        for i in range(n):
+            v[i] = after[i]
+            q[i] += dt * after[i]
+        _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel)
+        _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact)
+
+
+@_jit
+def _settle(chain, obstacles, frames, law, q, v, contact, work):
+    """Compute the kinematics and the contact at ``(q, v)`` (after a reset)."""
+    parent, kind, axis, rot0, trans0 = chain[0], chain[1], chain[2], chain[3], chain[4]
+    li_rot, li_trans, o_rot, o_trans, vel, _ = work
+    _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel)
+    _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact)
+
+
+@_jit
+def _wrenches_now(chain, frames, tool, work, scratch, v, a, contact, wrenches):
+    """Compute the true sensor wrenches now, with joint acceleration ``a``."""
+    _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, wrenches)
+
+
+class ArmKernel:
+    """The compiled physics of one arm plant: its parameters, state and workspace.
+
+    Args:
+        model: The true Pinocchio model.
+        contact_frame: The wheel-centre frame's index.
+        sensor_frame: The force sensor frame's index.
+        tool_inertia: The tool's inertia in the sensor frame (beyond the sensor).
+        environment: The obstacles.
+        law: The penalty law ``(k, c, r, mu, v_eps)``.
+        viscous: ``Fv`` per joint (N m s/rad).
+        coulomb: ``Fs`` per joint (N m).
+        limits: The joint stops' ``(lower, upper)`` (rad or m).
+        dt: The physics step (s).
+        stops: ``(stiffness, damping)`` of the end stops, or None for none.
+        tolerance: Projected Gauss-Seidel tolerance (N m).
+        max_sweeps: Projected Gauss-Seidel sweeps at most.
+
+    Attributes:
+        contact: ``(fx, fy, px, py, nx, ny, depth, x, y)`` at the current state: the force
+            on the wheel, where it acts, the surface normal, the penetration, the wheel
+            centre (world x-z plane; N and m).
+        wrenches: The true sensor-frame ``(f_x, f_y, tau_z)`` of the tool's load and of
+            the contact at the last force sample.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        contact_frame: int,
+        sensor_frame: int,
+        tool_inertia: pin.Inertia,
+        environment,  # noqa: ANN001 - Environment
+        law: tuple[float, float, float, float, float],
+        viscous: np.ndarray,
+        coulomb: np.ndarray,
+        limits: tuple[np.ndarray, np.ndarray],
+        dt: float,
+        stops: tuple[float, float] | None,
+        tolerance: float = 1e-9,
+        max_sweeps: int = 50,
+    ):
+        self.chain = ChainModel.from_pinocchio(model)
+        self._chain = self.chain.arrays()
+        self._obstacles = ObstacleArrays.from_environment(environment).arrays()
+        frames = np.zeros((10, 3))
+        for row, index in ((0, contact_frame), (5, sensor_frame)):
+            frame = model.frames[index]
+            frames[row, 0] = frame.parentJoint - 1
+            frames[row + 1 : row + 4] = frame.placement.rotation
+            frames[row + 4] = frame.placement.translation
+        self._frames = frames
+        tool = np.zeros((5, 3))
+        tool[0, 0] = tool_inertia.mass
+        tool[1] = tool_inertia.lever
+        tool[2:5] = tool_inertia.inertia
+        self._tool = tool
+        self._law = np.array(law, dtype=float)
+        self._joints = np.array([viscous, coulomb, limits[0], limits[1]], dtype=float)
+        stiffness, damping = stops if stops is not None else (0.0, 0.0)
+        self._scalars = np.array(
+            [dt, stiffness, damping, tolerance, max_sweeps, 1.0 if stops is not None else 0.0]
+        )
+        n = self.chain.nv
+        self._work = _work(n)
+        self._scratch = _scratch(n)
+        self._vectors = np.zeros((6, n))
+        self._matrices = (np.zeros((n, 6)), np.zeros((n, n)), np.zeros((n, n)))
+        self.contact = np.zeros(9)
+        self.wrenches = np.zeros(6)
+        self._warm = np.zeros(n)
+
+    def reset(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Kinematics and contact at ``(q, v)``; forget the friction warm start."""
+        self._warm[:] = 0.0
+        _settle(
+            self._chain, self._obstacles, self._frames, self._law, q, v, self.contact, self._work
+        )
+
+    def sample_wrenches(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+        """Write :attr:`wrenches` at the current state with joint acceleration ``a``."""
+        _wrenches_now(
+            self._chain,
+            self._frames,
+            self._tool,
+            self._work,
+            self._scratch,
+            v,
+            a,
+            self.contact,
+            self.wrenches,
+        )
+
+    def advance(
+        self, q: np.ndarray, v: np.ndarray, applied: np.ndarray, steps: int, sample_last: bool
+    ) -> None:
+        """Advance ``(q, v)`` in place by ``steps`` physics steps under ``applied`` torques.
+
+        With ``sample_last`` the last step writes :attr:`wrenches`.
+        """
+        _advance(
+            steps,
+            sample_last,
+            self._chain,
+            self._obstacles,
+            self._frames,
+            self._tool,
+            self._law,
+            self._joints,
+            self._scalars,
+            q,
+            v,
+            self._warm,
+            applied,
+            self.contact,
+            self.wrenches,
+            self._work,
+            self._scratch,
+            self._vectors,
+            self._matrices,
+        )

@@ -1,0 +1,104 @@
+"""The compiled arm physics against Pinocchio: dynamics, frame kinematics, contact geometry."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from interact import ConfigurationError, ModelError, load_robot
+from interact.sim import Disk, Environment, HalfPlane, Polygon, Simulator
+from interact.sim.arm_kernel import ChainModel, chain_aba, chain_crba, chain_rnea
+from interact.sim.contact import PenaltyContact
+
+ROBOTS = ("smart3s2", "panda", "ur5")
+
+
+def _random_state(model, rng):
+    q = rng.uniform(-3.0, 3.0, model.nq)
+    v = 2.0 * rng.normal(size=model.nv)
+    a = 5.0 * rng.normal(size=model.nv)
+    wrenches = rng.normal(size=(model.nv, 6))
+    fext = pin.StdVec_Force()
+    fext.append(pin.Force.Zero())
+    for wrench in wrenches:
+        fext.append(pin.Force(wrench))
+    return q, v, a, wrenches, fext
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_inverse_dynamics_mass_matrix_and_forward_dynamics_equal_pinocchio(name, rng):
+    model = load_robot(name).model
+    data = model.createData()
+    chain = ChainModel.from_pinocchio(model)
+    for _ in range(30):
+        q, v, a, wrenches, fext = _random_state(model, rng)
+        tau = pin.rnea(model, data, q, v, a, fext)
+        assert chain_rnea(chain, q, v, a, wrenches) == pytest.approx(tau, rel=1e-10, abs=1e-10)
+        mass = pin.crba(model, data, q)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        assert chain_crba(chain, q) == pytest.approx(mass, rel=1e-10, abs=1e-10)
+        ddq = pin.aba(model, data, q, v, 0.3 * tau, fext)
+        assert chain_aba(chain, q, v, 0.3 * tau, wrenches) == pytest.approx(
+            ddq, rel=1e-10, abs=1e-10
+        )
+
+
+def test_the_wheel_centre_is_pinocchios_frame_placement(smart, rng):
+    sim = Simulator(smart, q0=np.radians([120.0, -60.0, 120.0]))
+    for _ in range(20):
+        q, v = smart.random_configuration(rng), rng.normal(size=3)
+        sim.reset(q, v)
+        assert sim.truth()["tip_pose"] == pytest.approx(smart.task_pose(q), abs=1e-12)
+
+
+def test_the_contact_is_the_penalty_law_on_the_obstacles_exact_geometry(smart, rng):
+    law = PenaltyContact(stiffness=2.0e4, damping=60.0, friction_coefficient=0.3)
+    obstacles = (
+        Disk([1.26, -0.98], 0.34),
+        Polygon.box([1.22, -0.69], 0.34, 0.10),
+        HalfPlane([1.26, -0.65], [0.2, 1.0]),
+    )
+    data = smart.make_data()
+    frame = smart.frame_id("tip")
+    for obstacle in obstacles:
+        environment = Environment((obstacle,))
+        sim = Simulator(smart, environment, q0=np.radians([120.0, -60.0, 120.0]), contact=law)
+        touching = 0
+        q_work = smart.solve_task_pose(
+            np.array([1.26, -0.64, 2.79]), np.radians([138.0, -84.0, 105.0])
+        )
+        for _ in range(300):
+            q = q_work + rng.normal(scale=[0.02, 0.02, 0.1])  # the wheel about the obstacles
+            v = 0.2 * rng.normal(size=3)
+            sim.reset(q, v)
+            pin.forwardKinematics(smart.model, data, q, v)
+            pin.updateFramePlacement(smart.model, data, frame)
+            centre = data.oMf[frame].translation[[0, 2]]
+            velocity = pin.getFrameVelocity(
+                smart.model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            ).linear[[0, 2]]
+            expected = law.evaluate(environment, centre, velocity)
+            truth = sim.truth()
+            assert truth["contact_force"] == pytest.approx(expected.force, abs=1e-9)
+            assert truth["contact_point"] == pytest.approx(expected.point, abs=1e-12)
+            assert truth["penetration"] == pytest.approx(expected.penetration, abs=1e-12)
+            touching += expected.active
+        assert touching > 10  # the draws reach into every obstacle
+
+
+def test_joints_other_than_one_dof_revolute_or_prismatic_are_refused():
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
+    with pytest.raises(ModelError, match="one-DoF"):
+        ChainModel.from_pinocchio(model)
+
+
+def test_an_obstacle_the_kernel_does_not_know_is_refused(smart):
+    class Blob:
+        def closest(self, point):  # pragma: no cover - never called
+            raise AssertionError
+
+        def outline(self):  # pragma: no cover
+            return np.zeros((1, 2))
+
+    with pytest.raises(ConfigurationError, match="HalfPlane, Disk and Polygon"):
+        Simulator(smart, Environment((Blob(),)), q0=np.radians([120.0, -60.0, 120.0]))

@@ -26,3 +26,8 @@ def test_bad_efforts_raise_with_the_plant_named():
     with pytest.raises(ControllerError, match="not finite") as error:
         checked_effort(Command(np.array([0.0, np.inf])), 2)
     assert error.value.value.shape == (2,)
+
+
+def test_a_command_that_is_not_numeric_is_the_controllers_fault():
+    with pytest.raises(ControllerError, match="not numeric"):
+        checked_effort(Command("three newton metres"), 1, "the finger", flatten=True)

@@ -23,7 +23,7 @@ def test_regressor_times_true_theta_is_pinocchio_newton_euler(smart, rng):
         q = smart.random_configuration(rng)
         dq, ddq = rng.normal(size=3), 5.0 * rng.normal(size=3)
         sim.reset(q, dq)
-        sim._kernel.sample_wrenches(q, dq, ddq)  # no obstacle: the tool's load alone
+        sim._kernel.sample_wrenches(ddq)  # no obstacle: the tool's load alone
         tool = sim._kernel.wrenches[:3]
         assert tip_regressor(tip_motion(smart, q, dq, ddq)) @ TRUE == pytest.approx(tool, abs=1e-12)
 

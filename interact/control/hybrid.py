@@ -54,7 +54,7 @@ import numpy as np
 from interact.control._small import inverse3, matvec3
 from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.control.laws import Law
-from interact.errors import ConfigurationError, check_nonnegative, check_positive
+from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
 from interact.estimation.contact import ContactDetector, DirectionRate, contact_from_wrench
 from interact.estimation.differentiation import FilteredDerivative, InputObserver
 from interact.estimation.tip_dynamics import TipDynamics, TipMotionMap
@@ -275,7 +275,11 @@ class HybridForceMotionController:
 
     def step(self, t: float, observation: Observation) -> Command:
         """Return the torques for one control period (see the module docstring)."""
-        q, dq = observation["q"], observation["dq"]
+        signals = observation.signals
+        try:
+            q, dq = signals["q"], signals["dq"]
+        except KeyError as missing:
+            raise SignalError(str(missing.args[0]), signals) from None
         ddq = self.acceleration.update_values(dq.tolist())
         task = self.task_map.values(q, dq)  # step 1
         chi_rate_velocity = self._tip_velocity(task)

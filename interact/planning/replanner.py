@@ -239,15 +239,17 @@ class Replanner:
         direction_rate: float,
     ) -> ReferenceValues:
         """:meth:`update` with the pose as floats, returning the reference as floats."""
-        pose = (float(pose[0]), float(pose[1]), float(pose[2]))
+        if type(pose) is not tuple:
+            pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         mode = self.mode
+        hybrid = mode is Mode.CONTACT or mode is Mode.DETOUR
         if not in_contact:
             self._released = True
         if mode is Mode.FREE and in_contact and self._released:
             self._enter(t, "contact_detected", Mode.CONTACT, pose)
-        elif mode.hybrid and not in_contact:
+        elif hybrid and not in_contact:
             self._return(t, "contact_lost", pose)
-        elif mode.hybrid and abs(direction_rate) > self.max_direction_rate:
+        elif hybrid and abs(direction_rate) > self.max_direction_rate:
             self._return(t, "direction_jump", pose)
             self._dwell_until = t + self.jump_dwell
         elif mode is Mode.RETURN:

@@ -187,11 +187,6 @@ class TimeLaw:
         # lost to a pause), finish at a creep speed instead of jumping to the end.
         return self.creep_speed if clock >= self.speed.duration else 0.0
 
-    def _sdot(self, clock: float, s: float) -> float:
-        # eq 17: sdot = v_d(t) / v(dPd/ds), with v of eq 14.
-        norm = self._planar_speed(s if s < self._s_end else self._s_end)
-        return self._speed(clock) / max(norm, self.min_path_speed)
-
     def peek(self, duration: float) -> float:
         """``s`` after another ``duration`` seconds, without moving the law."""
         clock, s = self.clock, self.s
@@ -203,10 +198,17 @@ class TimeLaw:
         return min(s, self._s_end)
 
     def _rk4(self, clock: float, s: float, h: float) -> float:
-        k1 = self._sdot(clock, s)
-        k2 = self._sdot(clock + 0.5 * h, s + 0.5 * h * k1)
-        k3 = self._sdot(clock + 0.5 * h, s + 0.5 * h * k2)
-        k4 = self._sdot(clock + h, s + h * k3)
+        # One classical Runge-Kutta step of eq 17, sdot = v_d(t) / v(dPd/ds) with v of
+        # eq 14 (the desired speed at the step's three instants computed once each).
+        speed, norm, floor, end = self._speed, self._planar_speed, self.min_path_speed, self._s_end
+        start, middle, finish = speed(clock), speed(clock + 0.5 * h), speed(clock + h)
+        k1 = start / max(norm(s if s < end else end), floor)
+        s2 = s + 0.5 * h * k1
+        k2 = middle / max(norm(s2 if s2 < end else end), floor)
+        s3 = s + 0.5 * h * k2
+        k3 = middle / max(norm(s3 if s3 < end else end), floor)
+        s4 = s + h * k3
+        k4 = finish / max(norm(s4 if s4 < end else end), floor)
         return s + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
 
     def advance(self, dt: float) -> None:

@@ -205,6 +205,9 @@ class Simulator:
             self.coulomb.tolerance,
             self.coulomb.max_sweeps,
         )
+        # The plant's state lives in the kernel's buffers (advanced in place).
+        self._q, self._v = self._kernel.q, self._kernel.v
+        self._applied_torque = self._kernel.applied
         nv = robot.nv
         self._observation_layout = SignalLayout([("q", nv), ("dq", nv), ("wrench", 3)])
         self._truth_layout = SignalLayout(
@@ -244,20 +247,19 @@ class Simulator:
 
     def reset(self, q0: np.ndarray, v0: np.ndarray | None = None) -> Observation:
         """Put the arm at ``(q0, v0)``, time 0, and take a first sample of every sensor."""
-        self._q = np.array(self.robot.check_configuration(q0, "q0"), dtype=float)
+        q = self.robot.check_configuration(q0, "q0")
         v = np.zeros(self.robot.nv) if v0 is None else self.robot.check_velocity(v0, "v0")
-        self._v = np.array(v, dtype=float)
         self._time = 0.0
         self._step_index = 0
-        self._applied_torque = np.zeros(self.robot.nv)
-        self._kernel.reset(self._q, self._v)
+        self._applied_torque[:] = 0.0
+        self._kernel.reset(q, v)
         q_meas, dq_meas = self.encoders.reset(self._q, self._v)
         self._q_meas, self._dq_meas = q_meas.tolist(), dq_meas.tolist()
         self._steps_per_encoder = self._steps_per(self.encoders.period, "encoders.period")
         self._steps_per_force = self._steps_per(self.force_sensor.period, "force_sensor.period")
         # The first force sample sees the arm as held at t = 0 (brakes on): zero
         # joint acceleration, whatever torque will be applied afterwards.
-        self._kernel.sample_wrenches(self._q, self._v, np.zeros(self.robot.nv))
+        self._kernel.sample_wrenches(np.zeros(self.robot.nv))
         self._true_wrenches = self._kernel.wrenches.tolist()
         self._sample_wrench()
         self._fresh = {"q", "dq", "wrench"}
@@ -283,11 +285,8 @@ class Simulator:
         Raises:
             ControllerError: Wrong size or non-finite torques.
         """
-        if self.saturate:
-            limit = self.torque_limits
-            self._applied_torque = checked_effort(command, self.robot.nv, "the arm", limit=limit)
-        else:
-            self._applied_torque = checked_effort(command, self.robot.nv, "the arm").copy()
+        limit = self.torque_limits if self.saturate else None
+        self._applied_torque[:] = checked_effort(command, self.robot.nv, "the arm", limit=limit)
 
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` s (the control period: a whole number of physics steps).
@@ -344,7 +343,7 @@ class Simulator:
             to_force = per_force - index % per_force
             chunk = min(steps, to_encoder, to_force)
             sample_force = chunk == to_force
-            self._kernel.advance(self._q, self._v, self._applied_torque, chunk, sample_force)
+            self._kernel.advance(chunk, sample_force)
             self._step_index = index = index + chunk
             self._time = index * self.physics_dt
             steps -= chunk

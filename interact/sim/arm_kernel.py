@@ -988,6 +988,236 @@ def _wrenches_now(chain, frames, tool, work, scratch, v, a, contact, wrenches):
     _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, wrenches)
 
 
+# ------------------------------------------------------------------ packing
+#
+# A numba call type-checks every argument: with the ~40 arrays of a plant that costs
+# ~10 us, more than the physics of a step. The plant's arrays therefore live in four
+# flat buffers (constants as floats and ints, state, workspace); each named segment is
+# a view, and one compiled call carves them back.
+
+_FLOAT_SEGMENTS = (
+    "axis",
+    "rot0",
+    "trans0",
+    "mass",
+    "com",
+    "inertia",
+    "gravity",
+    "frames",
+    "tool",
+    "law",
+    "joints",
+    "scalars",
+    "obstacle_parameters",
+    "obstacle_boxes",
+    "vertices",
+    "edges",
+    "lengths2",
+)
+_INT_SEGMENTS = ("parent", "kind", "obstacle_kind")
+_STATE_SEGMENTS = ("q", "v", "warm", "applied", "contact", "wrenches")
+_WORK_SEGMENTS = (
+    "li_rot",
+    "li_trans",
+    "o_rot",
+    "o_trans",
+    "vel",
+    "acc",
+    "forces",
+    "six",
+    "composite",
+    "transform",
+    "force",
+    "moved",
+    "lower",
+    "inverse_lower",
+    "sensor",
+    "placement",
+    "zero3",
+    "vectors",
+    "fext",
+    "mass_matrix",
+    "inverse",
+)
+
+
+class _Buffer:
+    """Named segments of one flat array: ``meta`` rows ``(offset, d0, d1, d2)``."""
+
+    def __init__(self, names: tuple[str, ...], arrays: dict[str, np.ndarray], dtype: type):
+        self.names = names
+        sizes = [int(np.size(arrays[name])) for name in names]
+        self.array: np.ndarray = np.zeros(sum(sizes), dtype=dtype)
+        self.meta = np.zeros((len(names), 4), dtype=np.int64)
+        self.views: dict[str, np.ndarray] = {}
+        offset = 0
+        for row, (name, size) in enumerate(zip(names, sizes, strict=True)):
+            value: np.ndarray = np.asarray(arrays[name], dtype=dtype)
+            shape = value.shape + (1,) * (3 - value.ndim)
+            self.meta[row] = (offset, *shape)
+            view = self.array[offset : offset + size].reshape(value.shape)
+            view[...] = value
+            self.views[name] = view
+            offset += size
+
+
+@_jit
+def _segment1(buffer, meta, k):
+    return buffer[meta[k, 0] : meta[k, 0] + meta[k, 1]]
+
+
+@_jit
+def _segment2(buffer, meta, k):
+    start = meta[k, 0]
+    return buffer[start : start + meta[k, 1] * meta[k, 2]].reshape((meta[k, 1], meta[k, 2]))
+
+
+@_jit
+def _segment3(buffer, meta, k):
+    start = meta[k, 0]
+    size = meta[k, 1] * meta[k, 2] * meta[k, 3]
+    return buffer[start : start + size].reshape((meta[k, 1], meta[k, 2], meta[k, 3]))
+
+
+@_jit
+def _unpack(ints, int_meta, floats, float_meta, state, state_meta, work, work_meta):
+    """Carve the plant's segments out of its four buffers (views, nothing copied)."""
+    chain = (
+        _segment1(ints, int_meta, 0),
+        _segment1(ints, int_meta, 1),
+        _segment2(floats, float_meta, 0),
+        _segment3(floats, float_meta, 1),
+        _segment2(floats, float_meta, 2),
+        _segment1(floats, float_meta, 3),
+        _segment2(floats, float_meta, 4),
+        _segment3(floats, float_meta, 5),
+        _segment1(floats, float_meta, 6),
+    )
+    obstacles = (
+        _segment1(ints, int_meta, 2),
+        _segment2(floats, float_meta, 12),
+        _segment2(floats, float_meta, 13),
+        _segment2(floats, float_meta, 14),
+        _segment2(floats, float_meta, 15),
+        _segment1(floats, float_meta, 16),
+    )
+    constants = (
+        _segment2(floats, float_meta, 7),
+        _segment2(floats, float_meta, 8),
+        _segment1(floats, float_meta, 9),
+        _segment2(floats, float_meta, 10),
+        _segment1(floats, float_meta, 11),
+    )
+    variables = (
+        _segment1(state, state_meta, 0),
+        _segment1(state, state_meta, 1),
+        _segment1(state, state_meta, 2),
+        _segment1(state, state_meta, 3),
+        _segment1(state, state_meta, 4),
+        _segment1(state, state_meta, 5),
+    )
+    kinematics = (
+        _segment3(work, work_meta, 0),
+        _segment2(work, work_meta, 1),
+        _segment3(work, work_meta, 2),
+        _segment2(work, work_meta, 3),
+        _segment2(work, work_meta, 4),
+        _segment2(work, work_meta, 5),
+    )
+    scratch = _Scratch(
+        _segment2(work, work_meta, 6),
+        _segment1(work, work_meta, 7),
+        _segment3(work, work_meta, 8),
+        _segment2(work, work_meta, 9),
+        _segment1(work, work_meta, 10),
+        _segment1(work, work_meta, 11),
+        _segment2(work, work_meta, 12),
+        _segment2(work, work_meta, 13),
+        _segment2(work, work_meta, 14),
+        _segment2(work, work_meta, 15),
+        _segment1(work, work_meta, 16),
+    )
+    vectors = _segment2(work, work_meta, 17)
+    matrices = (
+        _segment2(work, work_meta, 18),
+        _segment2(work, work_meta, 19),
+        _segment2(work, work_meta, 20),
+    )
+    return chain, obstacles, constants, variables, kinematics, scratch, vectors, matrices
+
+
+@_jit
+def _advance_packed(
+    steps, sample_last, ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
+):
+    """:func:`_advance` on the packed buffers."""
+    chain, obstacles, constants, variables, kinematics, scratch, vectors, matrices = _unpack(
+        ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
+    )
+    frames, tool, law, joints, scalars = constants
+    q, v, warm, applied, contact, wrenches = variables
+    _advance(
+        steps,
+        sample_last,
+        chain,
+        obstacles,
+        frames,
+        tool,
+        law,
+        joints,
+        scalars,
+        q,
+        v,
+        warm,
+        applied,
+        contact,
+        wrenches,
+        kinematics,
+        scratch,
+        vectors,
+        matrices,
+    )
+
+
+@_jit
+def _settle_packed(ints, int_meta, floats, float_meta, state, state_meta, work, work_meta):
+    """:func:`_settle` on the packed buffers (the state's ``q``, ``v``)."""
+    chain, obstacles, constants, variables, kinematics, _, _, _ = _unpack(
+        ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
+    )
+    _settle(
+        chain,
+        obstacles,
+        constants[0],
+        constants[2],
+        variables[0],
+        variables[1],
+        variables[4],
+        kinematics,
+    )
+
+
+@_jit
+def _wrenches_packed(
+    acceleration, ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
+):
+    """:func:`_wrenches_now` on the packed buffers."""
+    chain, _, constants, variables, kinematics, scratch, _, _ = _unpack(
+        ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
+    )
+    _wrenches_now(
+        chain,
+        constants[0],
+        constants[1],
+        kinematics,
+        scratch,
+        variables[1],
+        acceleration,
+        variables[4],
+        variables[5],
+    )
+
+
 class ArmKernel:
     """The compiled physics of one arm plant: its parameters, state and workspace.
 
@@ -1007,6 +1237,9 @@ class ArmKernel:
         max_sweeps: Projected Gauss-Seidel sweeps at most.
 
     Attributes:
+        q: The joint positions (rad or m), advanced in place.
+        v: The joint velocities (rad/s or m/s), advanced in place.
+        applied: The torques applied over the next steps (N m); write into it.
         contact: ``(fx, fy, px, py, nx, ny, depth, x, y)`` at the current state: the force
             on the wheel, where it acts, the surface normal, the penetration, the wheel
             centre (world x-z plane; N and m).
@@ -1031,81 +1264,106 @@ class ArmKernel:
         max_sweeps: int = 50,
     ):
         self.chain = ChainModel.from_pinocchio(model)
-        self._chain = self.chain.arrays()
-        self._obstacles = ObstacleArrays.from_environment(environment).arrays()
+        obstacles = ObstacleArrays.from_environment(environment)
+        n = self.chain.nv
         frames = np.zeros((10, 3))
         for row, index in ((0, contact_frame), (5, sensor_frame)):
             frame = model.frames[index]
             frames[row, 0] = frame.parentJoint - 1
             frames[row + 1 : row + 4] = frame.placement.rotation
             frames[row + 4] = frame.placement.translation
-        self._frames = frames
         tool = np.zeros((5, 3))
         tool[0, 0] = tool_inertia.mass
         tool[1] = tool_inertia.lever
         tool[2:5] = tool_inertia.inertia
-        self._tool = tool
-        self._law = np.array(law, dtype=float)
-        self._joints = np.array([viscous, coulomb, limits[0], limits[1]], dtype=float)
         stiffness, damping = stops if stops is not None else (0.0, 0.0)
-        self._scalars = np.array(
-            [dt, stiffness, damping, tolerance, max_sweeps, 1.0 if stops is not None else 0.0]
+        use_stops = 1.0 if stops is not None else 0.0
+        chain = self.chain
+        constants = {
+            "axis": chain.axis,
+            "rot0": chain.placement_rotation,
+            "trans0": chain.placement_translation,
+            "mass": chain.mass,
+            "com": chain.com,
+            "inertia": chain.inertia,
+            "gravity": chain.gravity,
+            "frames": frames,
+            "tool": tool,
+            "law": np.array(law, dtype=float),
+            "joints": np.array([viscous, coulomb, limits[0], limits[1]], dtype=float),
+            "scalars": np.array([dt, stiffness, damping, tolerance, max_sweeps, use_stops]),
+            "obstacle_parameters": obstacles.parameters,
+            "obstacle_boxes": obstacles.boxes,
+            "vertices": obstacles.vertices,
+            "edges": obstacles.edges,
+            "lengths2": obstacles.lengths2,
+        }
+        integers = {"parent": chain.parent, "kind": chain.kind, "obstacle_kind": obstacles.kind}
+        state = {
+            "q": np.zeros(n),
+            "v": np.zeros(n),
+            "warm": np.zeros(n),
+            "applied": np.zeros(n),
+            "contact": np.zeros(9),
+            "wrenches": np.zeros(6),
+        }
+        shapes = {
+            "li_rot": (n, 3, 3),
+            "li_trans": (n, 3),
+            "o_rot": (n, 3, 3),
+            "o_trans": (n, 3),
+            "vel": (n, 6),
+            "acc": (n, 6),
+            "forces": (n, 6),
+            "six": (6,),
+            "composite": (n, 6, 6),
+            "transform": (6, 6),
+            "force": (6,),
+            "moved": (6,),
+            "lower": (n, n),
+            "inverse_lower": (n, n),
+            "sensor": (6, 6),
+            "placement": (4, 3),
+            "zero3": (3,),
+            "vectors": (6, n),
+            "fext": (n, 6),
+            "mass_matrix": (n, n),
+            "inverse": (n, n),
+        }
+        self._floats = _Buffer(_FLOAT_SEGMENTS, constants, np.float64)
+        self._ints = _Buffer(_INT_SEGMENTS, integers, np.int64)
+        self._state = _Buffer(_STATE_SEGMENTS, state, np.float64)
+        work = {name: np.zeros(shape) for name, shape in shapes.items()}
+        self._work = _Buffer(_WORK_SEGMENTS, work, np.float64)
+        views = self._state.views
+        self.q, self.v, self.applied = views["q"], views["v"], views["applied"]
+        self.contact, self.wrenches = views["contact"], views["wrenches"]
+        self._warm = views["warm"]
+        self._packed = (
+            self._ints.array,
+            self._ints.meta,
+            self._floats.array,
+            self._floats.meta,
+            self._state.array,
+            self._state.meta,
+            self._work.array,
+            self._work.meta,
         )
-        n = self.chain.nv
-        self._work = _work(n)
-        self._scratch = _scratch(n)
-        self._vectors = np.zeros((6, n))
-        self._matrices = (np.zeros((n, 6)), np.zeros((n, n)), np.zeros((n, n)))
-        self.contact = np.zeros(9)
-        self.wrenches = np.zeros(6)
-        self._warm = np.zeros(n)
 
     def reset(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Kinematics and contact at ``(q, v)``; forget the friction warm start."""
+        """Set ``(q, v)``; compute the kinematics and contact there; no friction warm start."""
+        self.q[:] = q
+        self.v[:] = v
         self._warm[:] = 0.0
-        _settle(
-            self._chain, self._obstacles, self._frames, self._law, q, v, self.contact, self._work
-        )
+        _settle_packed(*self._packed)
 
-    def sample_wrenches(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
-        """Write :attr:`wrenches` at the current state with joint acceleration ``a``."""
-        _wrenches_now(
-            self._chain,
-            self._frames,
-            self._tool,
-            self._work,
-            self._scratch,
-            v,
-            a,
-            self.contact,
-            self.wrenches,
-        )
+    def sample_wrenches(self, acceleration: np.ndarray) -> None:
+        """Write :attr:`wrenches` at the current state with joint ``acceleration``."""
+        _wrenches_packed(np.asarray(acceleration, dtype=float), *self._packed)
 
-    def advance(
-        self, q: np.ndarray, v: np.ndarray, applied: np.ndarray, steps: int, sample_last: bool
-    ) -> None:
-        """Advance ``(q, v)`` in place by ``steps`` physics steps under ``applied`` torques.
+    def advance(self, steps: int, sample_last: bool) -> None:
+        """Advance :attr:`q`, :attr:`v` by ``steps`` physics steps under :attr:`applied`.
 
         With ``sample_last`` the last step writes :attr:`wrenches`.
         """
-        _advance(
-            steps,
-            sample_last,
-            self._chain,
-            self._obstacles,
-            self._frames,
-            self._tool,
-            self._law,
-            self._joints,
-            self._scalars,
-            q,
-            v,
-            self._warm,
-            applied,
-            self.contact,
-            self.wrenches,
-            self._work,
-            self._scratch,
-            self._vectors,
-            self._matrices,
-        )
+        _advance_packed(steps, sample_last, *self._packed)

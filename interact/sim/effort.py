@@ -46,17 +46,23 @@ def checked_effort(
     Raises:
         ControllerError: Wrong shape, or a non-finite entry.
     """
-    effort = np.asarray(command.effort, dtype=float)
-    if flatten:
-        effort = effort.reshape(-1)
-    if effort.shape != (size,):
-        raise ControllerError(
-            f"command effort has shape {effort.shape}, {plant} needs ({size},)", effort
-        )
-    values = effort.tolist()
-    if not all(map(math.isfinite, values)):
+    effort = command.effort
+    if type(effort) is not np.ndarray or effort.dtype != np.float64 or effort.shape != (size,):
+        try:
+            effort = np.asarray(effort, dtype=float)
+        except (TypeError, ValueError) as error:
+            raise ControllerError(
+                f"command effort {effort!r} is not numeric: {plant} needs {size} numbers", effort
+            ) from error
+        if flatten:
+            effort = effort.reshape(-1)
+        if effort.shape != (size,):
+            raise ControllerError(
+                f"command effort has shape {effort.shape}, {plant} needs ({size},)", effort
+            )
+    if not all(map(math.isfinite, effort.tolist())):
         raise ControllerError(f"command effort is not finite: {effort}", effort)
     if limit is None:
         return effort
-    bounds = np.broadcast_to(np.asarray(limit, dtype=float), (size,)).tolist()
-    return np.array([min(max(u, -b), b) for u, b in zip(values, bounds, strict=True)])
+    bound = limit if type(limit) is np.ndarray else np.asarray(limit, dtype=float)
+    return np.minimum(np.maximum(effort, -bound), bound)

@@ -161,3 +161,28 @@ def test_law_space_is_validated(smart):
             PD.critically_damped(40.0, size=1),
             law_space="world",
         )
+
+
+def test_the_diagnostics_name_what_they_hold(smart):
+    nominal = smart.perturbed(mass_scale=0.05, seed=2)
+    controller, path, _ = _controller(nominal)
+    q0 = smart.solve_task_pose(
+        path.pose(0.0) + np.array([0.002, -0.001, 0.0]), np.radians([138, -84, 105])
+    )
+    observation = Simulator(smart, q0=q0).observe()
+    controller.reset(observation)
+    command = controller.step(0.0, observation)
+    diagnostics = command.diagnostics
+    task = nominal.task_state(observation["q"], observation["dq"])
+    assert diagnostics["pose"] == pytest.approx(task.pose, abs=1e-12)
+    assert diagnostics["reference"] == pytest.approx(path.pose(0.0), abs=1e-6)
+    offset = diagnostics["reference"] - diagnostics["pose"]
+    assert diagnostics["reference_offset"] == pytest.approx(offset, abs=1e-15)
+    assert diagnostics["position_error"] == pytest.approx(offset, abs=1e-15)  # Sigma_p = I
+    assert diagnostics["hybrid"] == 0.0 and np.isnan(diagnostics["force_error"])
+    assert diagnostics["slaved_joint"] == -1.0 and diagnostics["damping"] == 0.0
+    np.testing.assert_array_equal(
+        np.clip(diagnostics["torque_demand"], -smart.torque_limits, smart.torque_limits),
+        command.effort,
+    )
+    assert set(diagnostics) == set(controller.diagnostics_layout.names)

@@ -73,3 +73,24 @@ def test_identification_rejects_bad_shapes():
     motion = TipMotion(np.zeros((3, 2)), np.zeros(3), np.zeros(3), np.zeros(3))
     with pytest.raises(ConfigurationError, match="wrenches"):
         identify_tip_dynamics(np.zeros((3, 2)), motion)
+
+
+def test_compensation_on_floats_equals_the_regressor_form(smart, rng):
+    tip = TipDynamics(np.array([0.9, -1.4, 0.03, 0.25, 6.5e-4, 9.3e-3]), np.zeros(3), 1.0)
+    for _ in range(50):
+        q, dq, ddq = smart.random_configuration(rng), rng.normal(size=3), rng.normal(size=3)
+        motion = tip_motion(smart, q, dq, ddq)
+        wrench = rng.normal(size=3)
+        floats = tip.compensate_values(
+            wrench.tolist(),
+            tuple(motion.acceleration),
+            float(motion.phi),
+            float(motion.phid),
+            float(motion.phidd),
+        )
+        assert floats == pytest.approx(tip.compensate(wrench, motion), abs=1e-12)
+
+
+def test_tip_parameters_must_be_six_finite_numbers():
+    with pytest.raises(ConfigurationError, match="theta"):
+        TipDynamics(np.array([1.0, np.nan, 0.0, 0.2, 1e-3, 1e-2]), np.zeros(3), 1.0)

@@ -274,17 +274,12 @@ class HybridForceMotionController:
     # ---------------------------------------------------------------- control
 
     def step(self, t: float, observation: Observation) -> Command:
-        """Return the torques for one control period (see the module docstring)."""
-        signals = observation.signals
-        try:
-            q, dq = signals["q"], signals["dq"]
-        except KeyError as missing:
-            raise SignalError(str(missing.args[0]), signals) from None
-        ddq = self.acceleration.update_values(dq.tolist())
+        """Return the torques for one control period (the module docstring's steps 1-7)."""
+        q, dq, ddq = self._joints(observation)
         task = self.task_map.values(q, dq)  # step 1
-        chi_rate_velocity = self._tip_velocity(task)
+        chi_rate_velocity = self._tip_velocity(task)  # step 5
         fresh = "wrench" in observation.fresh
-        if fresh:
+        if fresh:  # step 2
             self._update_contact(observation["wrench"].tolist(), q, dq, ddq, task.pose[2])
         reference, rate = self._replan(t, task)  # step 3
         hybrid = reference.mode.hybrid
@@ -292,54 +287,30 @@ class HybridForceMotionController:
         self._was_hybrid = hybrid
         push = (math.sin(self.direction), math.cos(self.direction))
         tangent = (push[1], -push[0])  # eq 26: r = [cos phi, -sin phi]
-        project = _projector(tangent) if hybrid else _identity
+        project = _projector(tangent) if hybrid else _identity  # step 4
         inverse, damping = self.inverse_dynamics.inverse_values(task.jacobian)
         if switched and hybrid:
             # Bumpless transfer: the force loop starts from the normal part of the
             # feedback the position loop was giving, so y and the torque stay continuous.
-            self.force_law.reset(
-                np.array([push[0] * self._feedback[0] + push[1] * self._feedback[1]])
-            )
+            normal_feedback = push[0] * self._feedback[0] + push[1] * self._feedback[1]
+            self.force_law.reset(np.array([normal_feedback]))
         (rx, ry, rphi), (px, py, pphi) = reference.pose, task.pose
         offset = [rx - px, ry - py, rphi - pphi]
-        feedback, law_output = self._position_feedback(
+        feedback, law_output = self._position_feedback(  # step 6
             task, reference, offset, project, push, tangent, inverse, hybrid, switched
         )
         ax, ay, aphi = project(reference.acceleration)
         y = [feedback[0] + ax, feedback[1] + ay, feedback[2] + aphi]  # eq 28
         desired_force = None
-        force_error = math.nan
         if hybrid:
-            desired = self.settings.desired_force
-            desired_force = (desired * push[0], desired * push[1])  # f_cd = R_d [sin, cos]
-            y_c2 = self._force_feedback(chi_rate_velocity, push, fresh or switched)
-            feedback[0] += y_c2 * push[0]  # eq 27 / 39: y_f = (I - Sigma_p) y_c2
-            feedback[1] += y_c2 * push[1]
-            y[0] += y_c2 * push[0]
-            y[1] += y_c2 * push[1]
-            # eq 28, normal feed-forward: sliding at speed r . Pdot_r while the normal
-            # turns at phidot bends the velocity by -phidot (r . Pdot_r) along push.
-            tangential_speed = (
-                tangent[0] * reference.velocity[0] + tangent[1] * reference.velocity[1]
+            desired_force = self._add_force_loop(
+                y, feedback, reference, push, tangent, chi_rate_velocity, fresh or switched
             )
-            bend = self.direction_rate.rate * tangential_speed
-            y[0] -= bend * push[0]
-            y[1] -= bend * push[1]
-            force_error = desired - self.magnitude
         self._feedback = feedback
         self._commanded = [y[0], y[1]]
-        # The velocity the controller asks for (the Coulomb term's sign, eq 23).
-        k = self.settings.friction_error_rate
-        (vx, vy, vphi), (ex, ey, ephi) = reference.velocity, offset
-        wanted = matvec3(inverse, project([vx + k * ex, vy + k * ey, vphi + k * ephi]))
-        demand, joint_acceleration = self.inverse_dynamics.torque_values(
-            q, dq, task, y, inverse, desired_force, wanted
-        )  # step 7
-        if not all(map(math.isfinite, demand)):
-            self.faults += 1
-            demand = self.robot.gravity(q).tolist()
-        (d1, d2, d3), (l1, l2, l3) = demand, self._limits
-        torque = [min(max(d1, -l1), l1), min(max(d2, -l2), l2), min(max(d3, -l3), l3)]
+        demand, joint_acceleration, torque = self._torques(  # step 7
+            q, dq, task, y, inverse, desired_force, reference, offset, project
+        )
         diagnostics = [
             *demand,
             float(hybrid),
@@ -357,11 +328,78 @@ class HybridForceMotionController:
             *joint_acceleration,
             *law_output,
             float(self._slaved),
-            force_error,
+            self.settings.desired_force - self.magnitude if hybrid else math.nan,
         ]
-        return Command(
-            np.array(torque), SignalRecord(self.diagnostics_layout, np.array(diagnostics))
+        record = SignalRecord(self.diagnostics_layout, np.array(diagnostics))
+        return Command(np.array(torque), record)
+
+    def _joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray, list[float]]:
+        """Return the encoders' ``q``, ``qdot`` and the filtered ``qddot`` (for eq 6)."""
+        signals = observation.signals
+        try:
+            q, dq = signals["q"], signals["dq"]
+        except KeyError as missing:
+            raise SignalError(str(missing.args[0]), signals) from None
+        return q, dq, self.acceleration.update_values(dq.tolist())
+
+    def _add_force_loop(
+        self,
+        y: list[float],
+        feedback: list[float],
+        reference: ReferenceValues,
+        push: tuple[float, float],
+        tangent: tuple[float, float],
+        velocity: list[float],
+        update: bool,
+    ) -> tuple[float, float]:
+        """Add the force loop and the normal feed-forward to ``y`` (eq 27-28, 39).
+
+        Returns ``f_cd = R_d [sin phi, cos phi]``, the force the tip is to apply.
+        """
+        y_c2 = self._force_feedback(velocity, push, update)
+        feedback[0] += y_c2 * push[0]  # eq 27 / 39: y_f = (I - Sigma_p) y_c2
+        feedback[1] += y_c2 * push[1]
+        y[0] += y_c2 * push[0]
+        y[1] += y_c2 * push[1]
+        # eq 28, normal feed-forward: sliding at speed r . Pdot_r while the normal
+        # turns at phidot bends the velocity by -phidot (r . Pdot_r) along push.
+        tangential_speed = tangent[0] * reference.velocity[0] + tangent[1] * reference.velocity[1]
+        bend = self.direction_rate.rate * tangential_speed
+        y[0] -= bend * push[0]
+        y[1] -= bend * push[1]
+        desired = self.settings.desired_force
+        return desired * push[0], desired * push[1]
+
+    def _torques(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        task: TaskValues,
+        y: list[float],
+        inverse: list[list[float]],
+        desired_force: tuple[float, float] | None,
+        reference: ReferenceValues,
+        offset: list[float],
+        project: Callable[[Sequence[float]], list[float]],
+    ) -> tuple[list[float], list[float], list[float]]:
+        """Step 7: inverse dynamics (eq 23-24); the demand, ``qddot`` and limited torques.
+
+        The Coulomb term's sign follows the velocity the controller asks for,
+        ``J^-1 Sigma_p (Pdot_r + k (P_r - P))``; a non-finite demand falls back to
+        gravity compensation (counted in :attr:`faults`).
+        """
+        k = self.settings.friction_error_rate
+        (vx, vy, vphi), (ex, ey, ephi) = reference.velocity, offset
+        wanted = matvec3(inverse, project([vx + k * ex, vy + k * ey, vphi + k * ephi]))
+        demand, joint_acceleration = self.inverse_dynamics.torque_values(
+            q, dq, task, y, inverse, desired_force, wanted
         )
+        if not all(map(math.isfinite, demand)):
+            self.faults += 1
+            demand = self.robot.gravity(q).tolist()
+        (d1, d2, d3), (l1, l2, l3) = demand, self._limits
+        torque = [min(max(d1, -l1), l1), min(max(d2, -l2), l2), min(max(d3, -l3), l3)]
+        return demand, joint_acceleration, torque
 
     def _tip_velocity(self, task: TaskValues) -> list[float]:
         """Step 5: ``Pdot`` for chi_2, from last period's commanded acceleration and P now."""

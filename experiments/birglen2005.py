@@ -75,17 +75,34 @@ Parameters and sources:
     Pinch: egg section of radius 22 mm where the straight finger's distal phalanx
         meets it at 25 deg (our choice), closed at 0.6 N m (the impact leaves about
         2.2 N), then held at 3 N.
+    Seeds (5 with --quick, 20 without) draw the sensors of every case: each FSR
+        device's sensitivity ``p1`` within +-5 % (what eq 5's gain ``G`` is there to
+        tune out; the controllers keep the nominal calibration), the board's 5 mV of
+        electrical noise and the potentiometers' 5e-4 rad (the defaults of
+        :mod:`interact.sim.fsr` and :class:`FingerSensors`). Every case of a seed
+        builds its finger from that seed: one physical board for all of them.
+    Claims: each paper claim must hold on >= 80 % of the seeds.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from interact.experiment import Claim, Replay, Result, experiment_main
+from interact.experiment import (
+    Cases,
+    Replay,
+    Result,
+    SeedClaim,
+    SeedRun,
+    Showcase,
+    experiment_main,
+    run_over_seeds,
+)
 from interact.gripper.birglen import (
     FuzzyForceController,
     GraspForceEstimator,
@@ -346,162 +363,236 @@ class _OpenLoop:
         return Command(np.array([self.torque(t)]), {"measured_force": forces.measured})
 
 
-def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
-    """Run every case and check the claims.
+@dataclass
+class _Trial:
+    """What the cases of one seed share: the finger model, the seed, the run's length."""
 
-    ``quick`` shortens the square wave (4 plateaus of 1.5 s instead of 6 of 2 s) and
-    the deformation, and skips the sweep of the slip disturbance; every claim is
-    still checked.
-    """
-    robot = load_robot("mars_finger")
-    half_period = 1.5 if quick else 2.0
-    plateaus = 4 if quick else 6
-    cases: dict[str, dict[str, float]] = {}
-    logs: dict[str, Log] = {}
+    robot: Robot
+    seed: int
+    quick: bool
+    progress: bool
+    cases: Cases = field(default_factory=dict)
+    logs: dict[str, Log] = field(default_factory=dict)
 
-    def loop(name: str, plant: UnderactuatedFinger, controller: Controller, duration: float) -> Log:
+    def finger(
+        self,
+        grasped: GraspedObject,
+        power_grasp: bool = True,
+        base_acceleration: Any = (0.0, 0.0, 0.0),
+    ) -> UnderactuatedFinger:
+        """Return a fresh finger grasping ``grasped``, its sensors drawn from the seed."""
+        return _finger(self.robot, grasped, self.seed, power_grasp, base_acceleration)
+
+    def closed(self, closing: tuple[float, float]) -> UnderactuatedFinger:
+        """Return a fresh finger closed on the standing bottle (it cannot slip)."""
+        plant = self.finger(_bottle(release_s=1e3))
+        _close(plant, closing)
+        return plant
+
+    def loop(
+        self, name: str, plant: UnderactuatedFinger, controller: Controller, length: float
+    ) -> Log:
+        """Run one case through :func:`interact.run` and keep its log under ``name``."""
         log = run_loop(
             plant,
             controller,
-            duration,
+            length,
             plant.sensors.period_s,
-            progress=progress,
-            metadata={"case": name, "seed": seed},
+            progress=self.progress,
+            metadata={"case": name, "seed": self.seed},
         )
-        logs[name] = log
+        self.logs[name] = log
         return log
 
-    # Release (sec IV-B): close at a constant torque, then zero torque.
-    plant = _finger(robot, _bottle(release_s=1e3), seed)
+    def pid(self, plant: UnderactuatedFinger, reference: Any, closing_torque: float) -> Controller:
+        """Return the PID tuned by :func:`_square_wave` (its gains: ``cases["pid"]``)."""
+        pid = self.cases["pid"]
+        return PIDForceController(
+            reference,
+            _estimator(plant),
+            pid["kp_nm_per_n"],
+            pid["ki_nm_per_n_s"],
+            pid["kd_nm_s_per_n"],
+            initial_torque_nm=closing_torque,
+        )
+
+
+def _half_period(quick: bool) -> float:
+    return 1.5 if quick else 2.0
+
+
+def _reference(quick: bool) -> Callable[[float], float]:
+    return square_wave(LOW_N, HIGH_N, _half_period(quick), start_s=WAVE_CLOSING[1] + 1.0)
+
+
+def _release(trial: _Trial) -> None:
+    """Release (sec IV-B): close at a constant torque, then zero torque."""
+    plant = trial.finger(_bottle(release_s=1e3))
     _close(plant, (0.8, 1.0))
     grasp = float(plant.truth()["grasp_force"])
     _close(plant, (0.0, 1.0))
     residual = float(plant.truth()["grasp_force"])
-    cases["release"] = {
+    trial.cases["release"] = {
         "grasp_force_n": grasp,
         "residual_force_n": residual,
         "residual_fraction": residual / grasp,
     }
 
-    # Step test for the PID's tuning (the bottle stands on a table: no slip).
-    plant = _finger(robot, _bottle(release_s=1e3), seed)
-    _close(plant, (STEP_TEST[0], 1.0))
+
+def _step_test(trial: _Trial) -> None:
+    """Run the PID's tuning experiment: a torque step on the closed finger (no slip)."""
+    plant = trial.closed((STEP_TEST[0], 1.0))
     step_time = plant.time + 0.2
-    loop(
-        "step_test",
-        plant,
-        _OpenLoop(_estimator(plant), lambda t: STEP_TEST[1] if t >= step_time else STEP_TEST[0]),
-        0.7,
+    controller = _OpenLoop(
+        _estimator(plant), lambda t: STEP_TEST[1] if t >= step_time else STEP_TEST[0]
     )
-    model = _identify(logs["step_test"], step_time, STEP_TEST)
-    cases["step_test"] = model
+    log = trial.loop("step_test", plant, controller, 0.7)
+    trial.cases["step_test"] = _identify(log, step_time, STEP_TEST)
 
-    # Square wave (Fig. 6): fuzzy (Fig. 8's scheme) first, then the PID tuned to its rise time.
+
+def _square_wave(trial: _Trial) -> None:
+    """Fig. 6: fuzzy (Fig. 8's scheme) first, then the PID tuned to its rise time."""
+    half_period = _half_period(trial.quick)
     wave_start = WAVE_CLOSING[1] + 1.0
-    duration = 1.0 + plateaus * half_period
-    reference = square_wave(LOW_N, HIGH_N, half_period, start_s=wave_start)
-
-    def closed(closing: tuple[float, float]) -> UnderactuatedFinger:
-        p = _finger(robot, _bottle(release_s=1e3), seed)
-        _close(p, closing)
-        return p
-
-    plant = closed(WAVE_CLOSING)
-    log = loop("fuzzy", plant, _fuzzy(plant, reference, WAVE_CLOSING[0]), duration)
-    cases["fuzzy"] = _square_wave_metrics(log, wave_start, half_period)
-    closed_loop = cases["fuzzy"]["rise_time_s"] / 2.2
+    duration = 1.0 + (4 if trial.quick else 6) * half_period
+    reference = _reference(trial.quick)
+    plant = trial.closed(WAVE_CLOSING)
+    log = trial.loop("fuzzy", plant, _fuzzy(plant, reference, WAVE_CLOSING[0]), duration)
+    trial.cases["fuzzy"] = _square_wave_metrics(log, wave_start, half_period)
+    model = trial.cases["step_test"]
+    closed_loop = trial.cases["fuzzy"]["rise_time_s"] / 2.2
     gains = imc_pid(
         model["gain_n_per_nm"], model["time_constant_s"], model["dead_time_s"], closed_loop
     )
+    trial.cases["pid"] = {
+        "kp_nm_per_n": gains[0],
+        "ki_nm_per_n_s": gains[1],
+        "kd_nm_s_per_n": gains[2],
+        "closed_loop_time_constant_s": closed_loop,
+    }
+    plant = trial.closed(WAVE_CLOSING)
+    log = trial.loop("pid", plant, trial.pid(plant, reference, WAVE_CLOSING[0]), duration)
+    trial.cases["pid"].update(_square_wave_metrics(log, wave_start, half_period))
 
-    def pid(
-        plant: UnderactuatedFinger, reference: Any, closing_torque: float
-    ) -> PIDForceController:
-        return PIDForceController(
-            reference, _estimator(plant), *gains, initial_torque_nm=closing_torque
-        )
 
-    plant = closed(WAVE_CLOSING)
-    log = loop("pid", plant, pid(plant, reference, WAVE_CLOSING[0]), duration)
-    cases["pid"] = _square_wave_metrics(log, wave_start, half_period)
-    cases["pid"].update(
-        kp_nm_per_n=gains[0],
-        ki_nm_per_n_s=gains[1],
-        kd_nm_s_per_n=gains[2],
-        closed_loop_time_constant_s=closed_loop,
-    )
-
-    # A small correction (1 N above the closing force): the drive's stick-slip step.
-    for name, make in (
-        ("small_step_fuzzy", lambda p: _fuzzy(p, SMALL_STEP_N, HOLD_CLOSING[0], reflex=False)),
-        ("small_step_pid", lambda p: pid(p, SMALL_STEP_N, HOLD_CLOSING[0])),
-    ):
-        plant = closed(HOLD_CLOSING)
-        log = loop(name, plant, make(plant), 2.0)
+def _small_steps(trial: _Trial) -> None:
+    """Correct 1 N above the closing force: less than the drive's stick-slip step."""
+    for name in ("small_step_fuzzy", "small_step_pid"):
+        plant = trial.closed(HOLD_CLOSING)
+        if name == "small_step_fuzzy":
+            controller = _fuzzy(plant, SMALL_STEP_N, HOLD_CLOSING[0], reflex=False)
+        else:
+            controller = trial.pid(plant, SMALL_STEP_N, HOLD_CLOSING[0])
+        log = trial.loop(name, plant, controller, 2.0)
         force = log["true.sensed_force"]
         settled = log.time >= log.time[-1] - 1.0
-        cases[name] = {
+        trial.cases[name] = {
             "palpations": float(_reversals(force, 0.3)),
             "steady_oscillation_n": float(np.ptp(force[settled])),
             "steady_error_n": float(np.mean(np.abs(force[settled] - SMALL_STEP_N))),
         }
 
-    # Slip episode (Fig. 7), with and without the reflex: hold the force the closing
-    # reached (as measured). When not quick: a sweep of the jerk, and a hold 0.5 N
-    # lower, which sends the torque down into the drive's friction band.
+
+def _slip_episodes(trial: _Trial) -> None:
+    """Fig. 7, with and without the reflex: hold the force the closing reached (measured).
+
+    When not quick, also a sweep of the jerk, and a hold 0.5 N lower, which sends the
+    torque down into the drive's friction band.
+    """
     episode = PULSE_START_S + PULSE_LENGTH_S + 0.7 - HOLD_CLOSING[1]
     variants = [("", PULSE_M_S2, 0.0)]
-    if not quick:
+    if not trial.quick:
         variants += [(f"_{a:g}mps2", a, 0.0) for a in PULSE_SWEEP_M_S2]
         variants += [("_lower_hold", PULSE_M_S2, LOWER_HOLD_N)]
     for suffix, amplitude, lower in variants:
         for reflex in (True, False):
             name = f"slip_{'reflex' if reflex else 'no_reflex'}{suffix}"
-            plant = _finger(
-                robot,
-                _bottle(release_s=BOTTLE_RELEASE_S),
-                seed,
-                base_acceleration=_pulse(amplitude),
-            )
+            bottle = _bottle(release_s=BOTTLE_RELEASE_S)
+            plant = trial.finger(bottle, base_acceleration=_pulse(amplitude))
             _close(plant, HOLD_CLOSING)
             hold = _measured(plant) - lower
-            log = loop(name, plant, _fuzzy(plant, hold, HOLD_CLOSING[0], reflex), episode)
-            cases[name] = {**_slip_metrics(log, amplitude), "hold_force_n": hold}
+            log = trial.loop(name, plant, _fuzzy(plant, hold, HOLD_CLOSING[0], reflex), episode)
+            trial.cases[name] = {**_slip_metrics(log, amplitude), "hold_force_n": hold}
 
-    # Slow local deformation, the reflex armed.
+
+def _deformation(trial: _Trial) -> None:
+    """Hold the bottle while its surface slowly recedes, the reflex armed."""
+
     def recede(t: float) -> float:
         return DEFORMATION_M * _smooth(t, DEFORMATION_START_S, DEFORMATION_S)
 
-    plant = _finger(robot, _bottle(BOTTLE_RELEASE_S, recede), seed)
+    plant = trial.finger(_bottle(BOTTLE_RELEASE_S, recede))
     _close(plant, HOLD_CLOSING)
     hold = _measured(plant)
-    length = DEFORMATION_START_S + DEFORMATION_S + (0.3 if quick else 1.5) - HOLD_CLOSING[1]
-    log = loop("deformation", plant, _fuzzy(plant, hold, HOLD_CLOSING[0]), length)
-    cases["deformation"] = _deformation_metrics(log, SlipDetector(plant.sensors.period_s))
+    tail = 0.3 if trial.quick else 1.5
+    length = DEFORMATION_START_S + DEFORMATION_S + tail - HOLD_CLOSING[1]
+    log = trial.loop("deformation", plant, _fuzzy(plant, hold, HOLD_CLOSING[0]), length)
+    trial.cases["deformation"] = _deformation_metrics(log, SlipDetector(plant.sensors.period_s))
 
-    # Pinch (precision grasp): an egg's section touched by the distal phalanx only.
-    plant = _finger(robot, GraspedObject(PINCH_EGG, release_time_s=1e3), seed, power_grasp=False)
+
+def _pinch(trial: _Trial) -> None:
+    """Pinch an egg's section with the distal phalanx only (a precision grasp)."""
+    plant = trial.finger(GraspedObject(PINCH_EGG, release_time_s=1e3), power_grasp=False)
     _close(plant, PINCH_CLOSING)
-    log = loop("pinch", plant, _fuzzy(plant, PINCH_N, PINCH_CLOSING[0], reflex=False), 2.0)
+    controller = _fuzzy(plant, PINCH_N, PINCH_CLOSING[0], reflex=False)
+    log = trial.loop("pinch", plant, controller, 2.0)
     settled = log.time >= log.time[-1] - 0.5
-    pinch_force = log["true.sensed_force"]
-    cases["pinch"] = {
-        "palpations": float(_reversals(pinch_force, 0.3)),
-        "steady_error_n": float(np.mean(np.abs(pinch_force[settled] - PINCH_N))),
-        "peak_force_n": float(np.max(pinch_force)),
-        "distal_share": float(
-            np.mean(
-                log["true.contact_forces"][settled, 2]
-                / np.maximum(log["true.grasp_force"][settled], 1e-9)
-            )
-        ),
+    force = log["true.sensed_force"]
+    share = log["true.contact_forces"][settled, 2] / np.maximum(
+        log["true.grasp_force"][settled], 1e-9
+    )
+    trial.cases["pinch"] = {
+        "palpations": float(_reversals(force, 0.3)),
+        "steady_error_n": float(np.mean(np.abs(force[settled] - PINCH_N))),
+        "peak_force_n": float(np.max(force)),
+        "distal_share": float(np.mean(share)),
     }
 
-    claims = _claims(cases)
+
+CASE_GROUPS: tuple[Callable[[_Trial], None], ...] = (
+    _release,
+    _step_test,
+    _square_wave,
+    _small_steps,
+    _slip_episodes,
+    _deformation,
+    _pinch,
+)
+"""The cases, in order (the PID's tuning needs the step test and the fuzzy square wave)."""
+
+
+def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+    """Run every case on ``seed`` (the FSR devices' spread and every sensor's noise)."""
+    trial = _Trial(load_robot("mars_finger"), seed, quick, progress)
+    for group in CASE_GROUPS:
+        group(trial)
+    return SeedRun(trial.cases, trial.logs if keep_logs else {})
+
+
+def run(
+    quick: bool = False,
+    progress: bool = False,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    workers: int | None = None,
+) -> Result:
+    """Run every case on every seed and judge the claims over the seeds.
+
+    ``quick`` shortens the square wave (4 plateaus of 1.5 s instead of 6 of 2 s) and
+    the deformation, and skips the sweep of the slip disturbance; every claim is
+    still checked.
+
+    Args:
+        quick: The shortened run, over 5 seeds by default (20 otherwise).
+        progress: Progress lines (and bars when in-process) on stderr.
+        seed: The first seed (with a count) or the showcase seed.
+        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
+        workers: Processes for the seeds (default: the machine's cores).
+    """
     parameters = {
         "square_wave_n": [LOW_N, HIGH_N],
-        "half_period_s": half_period,
-        "plateaus": plateaus,
+        "half_period_s": _half_period(quick),
+        "plateaus": 4 if quick else 6,
         "wave_closing": list(WAVE_CLOSING),
         "hold_closing": list(HOLD_CLOSING),
         "lower_hold_n": LOWER_HOLD_N,
@@ -511,13 +602,25 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
         "bottle_taper_deg": math.degrees(BOTTLE_TAPER_RAD),
         "bottle_mass_kg": BOTTLE_MASS_KG,
         "deformation_mm": 1e3 * DEFORMATION_M,
-        "seed": seed,
         "quick": quick,
     }
-    figures = _figures(logs, reference)
-    environment = Environment((Disk(np.asarray(BOTTLE.center_m), BOTTLE.radius_m),))
-    return Result(
-        NAME, cases, claims, logs, figures, Replay(robot, logs["fuzzy"], environment), parameters
+
+    def showcase(shown: SeedRun) -> Showcase:
+        environment = Environment((Disk(np.asarray(BOTTLE.center_m), BOTTLE.radius_m),))
+        replay = Replay(load_robot("mars_finger"), shown.logs["fuzzy"], environment)
+        return Showcase(_figures(shown.logs, _reference(quick)), replay)
+
+    return run_over_seeds(
+        NAME,
+        run_seed,
+        CLAIMS,
+        quick=quick,
+        seed=seed,
+        seeds=seeds,
+        workers=workers,
+        progress=progress,
+        parameters=parameters,
+        showcase=showcase,
     )
 
 
@@ -536,55 +639,56 @@ def _slip_metrics(log: Log, amplitude: float) -> dict[str, float]:
     }
 
 
-def _claims(cases: dict[str, dict[str, float]]) -> list[Claim]:
-    fuzzy, pid = cases["fuzzy"], cases["pid"]
-    return [
-        Claim.at_most(
-            "release: zero torque after closing keeps about half of the grasp force "
-            "(|residual fraction - 0.5|)",
-            abs(cases["release"]["residual_fraction"] - 0.5),
-            0.15,
-        ),
-        Claim.at_most(
-            "square wave: the fuzzy controller's overshoot is below the PID's (%)",
-            fuzzy["overshoot_pct"],
-            pid["overshoot_pct"],
-        ),
-        Claim.at_most(
-            "square wave: the fuzzy controller's steady oscillation is below the PID's "
-            "(N peak-to-peak)",
-            fuzzy["steady_oscillation_n"],
-            pid["steady_oscillation_n"],
-        ),
-        Claim.at_least(
-            "square wave: the PID palpates (force reversals over the wave)",
-            pid["palpations"],
-            2.0 * fuzzy["palpations"] + 1.0,
-        ),
-        Claim.at_most(
-            "square wave: the reflex never fires on commanded steps (events)",
-            fuzzy["slip_events"],
-            0.0,
-        ),
-        Claim.at_least(
-            "slip episode: the reflex fires (events)", cases["slip_reflex"]["slip_events"], 1.0
-        ),
-        Claim.at_most(
-            "slip episode: with the reflex the object slips less than without (mm)",
-            cases["slip_reflex"]["slip_mm"],
-            cases["slip_no_reflex"]["slip_mm"],
-        ),
-        Claim.at_most(
-            "slow local deformation: the reflex does not fire (events)",
-            cases["deformation"]["slip_events"],
-            0.0,
-        ),
-        Claim.at_most(
-            "pinch: fuzzy control holds the light pinch within 10 % (mean |error|, N)",
-            cases["pinch"]["steady_error_n"],
-            0.1 * PINCH_N,
-        ),
-    ]
+CLAIMS = [
+    SeedClaim.at_most(
+        "release: zero torque after closing keeps about half of the grasp force "
+        "(|residual fraction - 0.5|)",
+        lambda c: abs(c["release"]["residual_fraction"] - 0.5),
+        0.15,
+    ),
+    SeedClaim.at_most(
+        "square wave: the fuzzy controller's overshoot is below the PID's "
+        "(fuzzy - PID, percentage points)",
+        lambda c: c["fuzzy"]["overshoot_pct"] - c["pid"]["overshoot_pct"],
+        0.0,
+    ),
+    SeedClaim.at_most(
+        "square wave: the fuzzy controller's steady oscillation is below the PID's "
+        "(fuzzy - PID, N peak-to-peak)",
+        lambda c: c["fuzzy"]["steady_oscillation_n"] - c["pid"]["steady_oscillation_n"],
+        0.0,
+    ),
+    SeedClaim.at_least(
+        "square wave: the PID palpates, more than twice the fuzzy controller's force "
+        "reversals (PID - (2 fuzzy + 1), reversals over the wave)",
+        lambda c: c["pid"]["palpations"] - (2.0 * c["fuzzy"]["palpations"] + 1.0),
+        0.0,
+    ),
+    SeedClaim.at_most(
+        "square wave: the reflex never fires on commanded steps (events)",
+        lambda c: c["fuzzy"]["slip_events"],
+        0.0,
+    ),
+    SeedClaim.at_least(
+        "slip episode: the reflex fires (events)", lambda c: c["slip_reflex"]["slip_events"], 1.0
+    ),
+    SeedClaim.at_most(
+        "slip episode: with the reflex the object slips less than without (ratio of slips)",
+        lambda c: c["slip_reflex"]["slip_mm"] / c["slip_no_reflex"]["slip_mm"],
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "slow local deformation: the reflex does not fire (events)",
+        lambda c: c["deformation"]["slip_events"],
+        0.0,
+    ),
+    SeedClaim.at_most(
+        "pinch: fuzzy control holds the light pinch within 10 % (mean |error|, N)",
+        lambda c: c["pinch"]["steady_error_n"],
+        0.1 * PINCH_N,
+    ),
+]
+"""The paper's claims, each a function of one seed's case metrics."""
 
 
 def _figures(logs: dict[str, Log], reference: Callable[[float], float]) -> dict[str, Any]:

@@ -89,7 +89,16 @@ from typing import Any
 
 import numpy as np
 
-from interact.experiment import Claim, Replay, Result, experiment_main
+from interact.experiment import (
+    Cases,
+    Replay,
+    Result,
+    SeedClaim,
+    SeedRun,
+    Showcase,
+    experiment_main,
+    run_over_seeds,
+)
 from interact.gripper.friction_compensation import (
     ConstantTension,
     DahlCompensation,
@@ -120,11 +129,12 @@ START_METRICS = 0.3
 HIGH_SPEED = 0.15
 ZERO_SPEED = 0.03
 BIAS_BOUND = 0.02
-COGGING_PHASES_DEG = (0.0, 90.0, 180.0, 270.0)
+MASS_SCALE = 0.05
+PHASE_STREAM = 3  # the cogging phase's own random stream: default_rng([seed, 3])
 APPROACH_SPEEDS = (0.2, 0.3, 0.4)
 APPROACH_DURATION = 1.0
 APPROACH_SETTLED = 0.2
-SWEPT = ("stick_slip", "dahl", "momentum_observer")
+APPROACHED = ("momentum_observer", "dahl")
 SCHEMES: dict[str, Callable[..., ForceLoop]] = {
     "none": ForceLoop,
     "stick_slip": StickSlipCompensation,
@@ -225,174 +235,180 @@ def _approach(speed: float) -> HandTrajectory:
     return HandTrajectory((0.0, start, start + 1.875 * (high - low) / speed), (low, low, high))
 
 
-def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
-    """Free space (10 s, 4 s when ``quick``) and the 3 s virtual wall, four schemes each."""
-    free_duration = 4.0 if quick else 10.0
+def cogging_phase(seed: int) -> float:
+    """Return the seed's cogging phase (rad), uniform in [0, 2 pi) (module docstring)."""
+    return float(np.random.default_rng([seed, PHASE_STREAM]).uniform(0.0, 2.0 * np.pi))
+
+
+def _approach_tag(speed: float) -> str:
+    return f"wall_approach_{1e3 * speed:.0f}mm_per_s"
+
+
+def _free_duration(quick: bool) -> float:
+    return 4.0 if quick else 10.0
+
+
+def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+    """Free space and the wall for the four schemes, and the approach study, on ``seed``.
+
+    The seed draws the controllers' nominal mass, the free-space strokes, the load
+    cell's noise and the cogging phase (module docstring).
+    """
+    free_duration = _free_duration(quick)
     plant_robot = load_robot("linmot_haptic")
-    nominal = plant_robot.perturbed(mass_scale=0.05, seed=seed)
+    nominal = plant_robot.perturbed(mass_scale=MASS_SCALE, seed=seed)
+    phase = cogging_phase(seed)
     strokes = HandTrajectory.back_and_forth(
         FREE_LOW, FREE_HIGH, PEAK_SPEED, free_duration, np.random.default_rng(seed)
     )
-    wall_hand = HandTrajectory(*WALL_WAYPOINTS)
-    cases: dict[str, dict[str, float]] = {}
+
+    def simulate(
+        scheme: str, reference: ForceReference, hand: HandTrajectory, length: float
+    ) -> Log:
+        return _simulate(
+            plant_robot, nominal, scheme, reference, hand, length, seed, progress, phase
+        )
+
+    cases: Cases = {
+        "draws": {
+            "cogging_phase_deg": float(np.degrees(phase)),
+            "nominal_mass_kg": float(nominal.mass_matrix(np.zeros(1))[0, 0]),
+            "plant_mass_kg": float(plant_robot.mass_matrix(np.zeros(1))[0, 0]),
+        }
+    }
     logs: dict[str, Log] = {}
     for scheme in SCHEMES:
-        free = _simulate(
-            plant_robot,
-            nominal,
-            scheme,
-            ConstantTension(PRETENSION),
-            strokes,
-            free_duration,
-            seed,
-            progress,
-        )
-        wall = _simulate(
-            plant_robot, nominal, scheme, WALL, wall_hand, WALL_DURATION, seed, progress
-        )
-        logs[f"free_{scheme}"], logs[f"wall_{scheme}"] = free, wall
+        free = simulate(scheme, ConstantTension(PRETENSION), strokes, free_duration)
+        wall = simulate(scheme, WALL, HandTrajectory(*WALL_WAYPOINTS), WALL_DURATION)
         cases[f"free_{scheme}"] = _free_space_metrics(free)
         cases[f"wall_{scheme}"] = _wall_metrics(wall)
-    # Where the wall sits against the cogging's period is unknown; the compensators' wall
-    # claims are checked at four phases (the runs above are phase 0), up to the hold's end.
-    walls: dict[str, list[dict[str, float]]] = {s: [cases[f"wall_{s}"]] for s in SWEPT}
-    for phase_deg in COGGING_PHASES_DEG[1:]:
-        for scheme in SWEPT:
-            log = _simulate(
-                plant_robot,
-                nominal,
-                scheme,
-                WALL,
-                wall_hand,
-                HOLD_END,
-                seed,
-                progress,
-                np.radians(phase_deg),
-            )
-            walls[scheme].append(_wall_metrics(log))
-            cases[f"wall_{scheme}_cogging_{phase_deg:.0f}deg"] = walls[scheme][-1]
-
-    # The seed gives no approach speed for the wall: the approach alone (no hold) at faster
-    # peak hand speeds, Dahl against the observer at the four cogging phases.
+        if keep_logs:
+            logs[f"free_{scheme}"], logs[f"wall_{scheme}"] = free, wall
+    # The seed gives no approach speed for the wall: the approach alone (no hold) at
+    # faster peak hand speeds, Dahl against the observer (no claim).
     for speed in APPROACH_SPEEDS:
-        depths: dict[str, list[float]] = {}
-        for scheme in ("dahl", "momentum_observer"):
-            for phase_deg in COGGING_PHASES_DEG:
-                log = _simulate(
-                    plant_robot,
-                    nominal,
-                    scheme,
-                    WALL,
-                    _approach(speed),
-                    APPROACH_DURATION,
-                    seed,
-                    progress,
-                    np.radians(phase_deg),
-                )
-                metrics = _approach_metrics(log)
-                cases[
-                    f"wall_approach_{1e3 * speed:.0f}mm_per_s_{scheme}_cogging_{phase_deg:.0f}deg"
-                ] = metrics
-                depths.setdefault(scheme, []).append(metrics["max_penetration_mm"])
-        cases[f"wall_approach_{1e3 * speed:.0f}mm_per_s"] = {
+        tag = _approach_tag(speed)
+        for scheme in APPROACHED:
+            log = simulate(scheme, WALL, _approach(speed), APPROACH_DURATION)
+            cases[f"{tag}_{scheme}"] = _approach_metrics(log)
+        observer, dahl = (cases[f"{tag}_{scheme}"]["max_penetration_mm"] for scheme in APPROACHED)
+        cases[tag] = {
             "peak_hand_speed_m_per_s": speed,
-            "max_depth_ratio_observer_to_dahl": float(
-                np.max(np.array(depths["momentum_observer"]) / np.array(depths["dahl"]))
-            ),
+            "depth_ratio_observer_to_dahl": observer / dahl,
         }
+    return SeedRun(cases, logs)
 
-    def over_phases(scheme: str, metric: str) -> np.ndarray:
-        return np.array([m[metric] for m in walls[scheme]])
 
-    cone_ratio = over_phases("momentum_observer", "cone_rms_n") / over_phases("dahl", "cone_rms_n")
-    depth_ratio = over_phases("momentum_observer", "max_penetration_mm") / over_phases(
-        "dahl", "max_penetration_mm"
-    )
-    for scheme in SWEPT:
-        cases[f"wall_{scheme}_over_cogging_phases"] = {
-            "min_final_oscillation_position_um": float(
-                np.min(over_phases(scheme, "final_oscillation_position_um"))
-            ),
-            "max_final_oscillation_position_um": float(
-                np.max(over_phases(scheme, "final_oscillation_position_um"))
-            ),
-            "mean_cone_rms_n": float(np.mean(over_phases(scheme, "cone_rms_n"))),
-            "mean_max_penetration_mm": float(np.mean(over_phases(scheme, "max_penetration_mm"))),
-            "spread_max_penetration_mm": float(np.ptp(over_phases(scheme, "max_penetration_mm"))),
-        }
+def _free_rms_over_best_other(c: Cases) -> float:
+    others = [c[f"free_{s}"]["rms_force_error_n"] for s in SCHEMES if s != "momentum_observer"]
+    return c["free_momentum_observer"]["rms_force_error_n"] / min(others)
 
-    free_rms = {s: cases[f"free_{s}"]["rms_force_error_n"] for s in SCHEMES}
-    claims = [
-        Claim.at_most(
-            "free space: the momentum observer has the smallest RMS tension error about "
-            "0.4 N (N; bound: the best other scheme)",
-            free_rms["momentum_observer"],
-            min(v for s, v in free_rms.items() if s != "momentum_observer"),
+
+CLAIMS = [
+    SeedClaim.at_most(
+        "free space: the momentum observer has the smallest RMS tension error about "
+        "0.4 N (ratio to the best other scheme)",
+        _free_rms_over_best_other,
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "free space: the momentum observer has no direction-dependent bias, "
+        "|mean F(v > 0.15) - mean F(v < -0.15)| (N; bound: a fifth of the seed's 0.1 N)",
+        lambda c: abs(c["free_momentum_observer"]["direction_bias_n"]),
+        BIAS_BOUND,
+    ),
+    SeedClaim.at_most(
+        "free space: near zero velocity (|v| < 0.03 m/s) Dahl has the smaller RMS "
+        "error of the two model-based schemes (ratio Dahl / stick-slip)",
+        lambda c: (
+            c["free_dahl"]["near_zero_velocity_rms_error_n"]
+            / c["free_stick_slip"]["near_zero_velocity_rms_error_n"]
         ),
-        Claim.at_most(
-            "free space: the momentum observer has no direction-dependent bias, "
-            "|mean F(v > 0.15) - mean F(v < -0.15)| (N; bound: a fifth of the seed's 0.1 N)",
-            abs(cases["free_momentum_observer"]["direction_bias_n"]),
-            BIAS_BOUND,
+        1.0,
+    ),
+    SeedClaim.at_least(
+        "virtual wall, K = 8: the stick-slip scheme keeps oscillating, peak-to-peak "
+        "slider position over the last 0.5 s of the hold (um; bound: 5 counts)",
+        lambda c: c["wall_stick_slip"]["final_oscillation_position_um"],
+        SETTLE_BAND_UM,
+    ),
+    SeedClaim.at_most(
+        "virtual wall: the Dahl scheme settles, peak-to-peak slider position over the "
+        "last 0.5 s of the hold (um; bound: 5 counts)",
+        lambda c: c["wall_dahl"]["final_oscillation_position_um"],
+        SETTLE_BAND_UM,
+    ),
+    SeedClaim.at_most(
+        "virtual wall: the momentum-observer scheme settles, peak-to-peak slider "
+        "position over the last 0.5 s of the hold (um; bound: 5 counts)",
+        lambda c: c["wall_momentum_observer"]["final_oscillation_position_um"],
+        SETTLE_BAND_UM,
+    ),
+    SeedClaim.at_most(
+        "virtual wall: the momentum observer has the narrower cone, ratio of its RMS "
+        "tension about the wall line to Dahl's",
+        lambda c: c["wall_momentum_observer"]["cone_rms_n"] / c["wall_dahl"]["cone_rms_n"],
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "virtual wall: the momentum observer has the smaller penetration, ratio of its "
+        "deepest point to Dahl's",
+        lambda c: (
+            c["wall_momentum_observer"]["max_penetration_mm"] / c["wall_dahl"]["max_penetration_mm"]
         ),
-        Claim.at_most(
-            "free space: near zero velocity (|v| < 0.03 m/s) Dahl has the smaller RMS "
-            "error of the two model-based schemes (N; bound: stick-slip)",
-            cases["free_dahl"]["near_zero_velocity_rms_error_n"],
-            cases["free_stick_slip"]["near_zero_velocity_rms_error_n"],
-        ),
-        Claim.at_least(
-            "virtual wall, K = 8: the stick-slip scheme keeps oscillating, least peak-to-peak "
-            "slider position over the last 0.5 s of the hold, 4 cogging phases (um; bound: "
-            "5 counts)",
-            float(np.min(over_phases("stick_slip", "final_oscillation_position_um"))),
-            SETTLE_BAND_UM,
-        ),
-        Claim.at_most(
-            "virtual wall: the Dahl scheme settles, largest peak-to-peak slider position "
-            "over the last 0.5 s of the hold, 4 cogging phases (um; bound: 5 counts)",
-            float(np.max(over_phases("dahl", "final_oscillation_position_um"))),
-            SETTLE_BAND_UM,
-        ),
-        Claim.at_most(
-            "virtual wall: the momentum-observer scheme settles, largest peak-to-peak slider "
-            "position over the last 0.5 s of the hold, 4 cogging phases (um; bound: 5 counts)",
-            float(np.max(over_phases("momentum_observer", "final_oscillation_position_um"))),
-            SETTLE_BAND_UM,
-        ),
-        Claim.at_most(
-            "virtual wall: the momentum observer has the narrower cone, largest ratio of its "
-            "RMS tension about the wall line to Dahl's, 4 cogging phases (bound: 1)",
-            float(np.max(cone_ratio)),
-            1.0,
-        ),
-        Claim.at_most(
-            "virtual wall: the momentum observer has the smaller penetration, largest ratio "
-            "of its deepest point to Dahl's, 4 cogging phases (bound: 1)",
-            float(np.max(depth_ratio)),
-            1.0,
-        ),
-    ]
+        1.0,
+    ),
+]
+"""The seed's claims (sec 4.1-4.2), each a function of one seed's case metrics."""
+
+
+def run(
+    quick: bool = False,
+    progress: bool = False,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    workers: int | None = None,
+) -> Result:
+    """Free space (10 s, 4 s when ``quick``) and the 3 s virtual wall, four schemes each.
+
+    Args:
+        quick: The shortened run, over 5 seeds by default (20 otherwise).
+        progress: Progress lines (and bars when in-process) on stderr.
+        seed: The first seed (with a count) or the showcase seed.
+        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
+        workers: Processes for the seeds (default: the machine's cores).
+    """
     parameters: dict[str, Any] = {
         "gain": GAIN,
         "pretension_n": PRETENSION,
         "peak_hand_speed_m_per_s": PEAK_SPEED,
-        "free_space_s": free_duration,
+        "free_space_s": _free_duration(quick),
         "free_range_m": [FREE_LOW, FREE_HIGH],
         "wall_position_m": WALL.position,
         "wall_stiffness_n_per_m": WALL.stiffness,
         "wall_hand_waypoints": [list(WALL_WAYPOINTS[0]), list(WALL_WAYPOINTS[1])],
         "observer_bandwidth_rad_per_s": OBSERVER_BANDWIDTH,
-        "wall_cogging_phases_deg": list(COGGING_PHASES_DEG),
+        "nominal_mass_scale": MASS_SCALE,
         "wall_approach_speeds_m_per_s": list(APPROACH_SPEEDS),
-        "nominal_mass_kg": float(nominal.mass_matrix(np.zeros(1))[0, 0]),
-        "plant_mass_kg": float(plant_robot.mass_matrix(np.zeros(1))[0, 0]),
-        "seed": seed,
         "quick": quick,
     }
-    figures = _figures(logs)
-    replay = Replay(plant_robot, logs["wall_momentum_observer"])
-    return Result(NAME, cases, claims, logs, figures, replay, parameters)
+    return run_over_seeds(
+        NAME,
+        run_seed,
+        CLAIMS,
+        quick=quick,
+        seed=seed,
+        seeds=seeds,
+        workers=workers,
+        progress=progress,
+        parameters=parameters,
+        showcase=_showcase,
+    )
+
+
+def _showcase(shown: SeedRun) -> Showcase:
+    plant_robot = load_robot("linmot_haptic")
+    return Showcase(_figures(shown.logs), Replay(plant_robot, shown.logs["wall_momentum_observer"]))
 
 
 def _figures(logs: dict[str, Log]) -> dict[str, Any]:

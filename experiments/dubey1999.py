@@ -115,7 +115,17 @@ from typing import Any
 
 import numpy as np
 
-from interact.experiment import Claim, Replay, Result, experiment_main
+from interact.experiment import (
+    EVERY_SEED,
+    Cases,
+    Replay,
+    Result,
+    SeedClaim,
+    SeedRun,
+    Showcase,
+    experiment_main,
+    run_over_seeds,
+)
 from interact.gripper.dubey import (
     ForceRelaxation,
     FuzzyGraspController,
@@ -346,22 +356,17 @@ def _fis_agreement() -> float:
     return float(np.max(np.abs(with_file - in_code)))
 
 
-def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
-    """Run the six cases (Figs. 8-12, and the steel bar again at the paper's 16 Hz).
+def _durations(quick: bool) -> dict[str, float]:
+    """Durations (s) of the no-object, steel and brass runs (module docstring)."""
+    if quick:
+        return {"no_object": 4.0, "steel": 13.0, "brass": 6.0}
+    return {"no_object": 6.0, "steel": 14.0, "brass": 8.0}
 
-    Args:
-        quick: Shorter no-object, steel and brass runs (every claim still checked);
-            the full run also tries three more seeds of the relaxation runs.
-        progress: Progress bars on stderr.
-        seed: Seed of the sensor noise.
-    """
-    durations = (
-        {"no_object": 4.0, "steel": 13.0, "brass": 6.0}
-        if quick
-        else {"no_object": 6.0, "steel": 14.0, "brass": 8.0}
-    )
-    relax_duration = RELAXATION_DURATION_S
-    cases: dict[str, dict[str, float]] = {}
+
+def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+    """Run the six cases (Figs. 8-12, and steel at the paper's 16 Hz) with ``seed``'s noise."""
+    durations = _durations(quick)
+    cases: Cases = {}
     logs: dict[str, Log] = {}
     cases["no_object"], logs["no_object"], step_s = _no_object(
         durations["no_object"], seed, progress
@@ -371,14 +376,9 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
         durations["steel"], seed, progress, period=1.0 / PAPER_LOOP_HZ
     )
     cases["brass"], logs["brass"] = _brass(durations["brass"], seed, progress)
-    cases["brass_relaxation"], logs["brass_relaxation"] = _relaxation(
-        brass_bar(), relax_duration, seed, progress
-    )
-    cases["steel_relaxation"], logs["steel_relaxation"] = _relaxation(
-        steel_bar(), relax_duration, seed, progress
-    )
-    brass, steel = cases["brass"], cases["steel"]
-    mu_from_steel = steel_bar().mass_kg * GRAVITY / steel["holding_force_n"]
+    for case, grasped in (("brass_relaxation", brass_bar()), ("steel_relaxation", steel_bar())):
+        cases[case], logs[case] = _relaxation(grasped, RELAXATION_DURATION_S, seed, progress)
+    mu_from_steel = steel_bar().mass_kg * GRAVITY / cases["steel"]["holding_force_n"]
     cases["loop"] = {
         "control_rate_hz": 1.0 / CONTROL_PERIOD_S,
         "paper_loop_rate_hz": PAPER_LOOP_HZ,
@@ -386,26 +386,32 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
         "achievable_rate_hz": 1.0 / step_s,
         "fis_max_difference_nm": _fis_agreement(),
         "mu_from_steel": mu_from_steel,
-        "brass_mass_back_calculated_kg": brass["holding_force_n"] * mu_from_steel / GRAVITY,
+        "brass_mass_back_calculated_kg": cases["brass"]["holding_force_n"]
+        * mu_from_steel
+        / GRAVITY,
         "paper_brass_mass_back_calculated_kg": 0.0768,
     }
-    if not quick:
-        seeds = (seed + 1, seed + 2, seed + 3)
-        spread = {
-            (name, k): _relaxation(obj, relax_duration, k, progress)[0]["relaxed_excess_pct"]
-            for name, obj in (("brass", brass_bar()), ("steel", steel_bar()))
-            for k in seeds
-        }
-        cases["relaxation_seeds"] = {
-            f"{name}_seed{k}_relaxed_excess_pct": value for (name, k), value in spread.items()
-        }
-        for name in ("brass", "steel"):
-            values = [spread[name, k] for k in seeds]
-            cases["relaxation_seeds"][f"{name}_relaxed_excess_min_pct"] = min(values)
-            cases["relaxation_seeds"][f"{name}_relaxed_excess_max_pct"] = max(values)
-    claims = _claims(cases)
+    return SeedRun(cases, logs if keep_logs else {})
+
+
+def run(
+    quick: bool = False,
+    progress: bool = False,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    workers: int | None = None,
+) -> Result:
+    """Run the six cases (Figs. 8-12, and the steel bar again at the paper's 16 Hz) per seed.
+
+    Args:
+        quick: Shorter no-object, steel and brass runs (every claim still checked), over
+            5 seeds by default (20 otherwise).
+        progress: Progress lines (and bars when in-process) on stderr.
+        seed: The first seed (with a count) or the showcase seed.
+        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
+        workers: Processes for the seeds (default: the machine's cores).
+    """
     parameters: dict[str, Any] = {
-        "seed": seed,
         "quick": quick,
         "control_period_s": CONTROL_PERIOD_S,
         "release_s": RELEASE_S,
@@ -417,11 +423,25 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
             RELAXATION_PULL.tangential_n,
         ),
         "fis": str(shipped_fis()),
-        "durations_s": {**durations, "relaxation": relax_duration},
+        "durations_s": {**_durations(quick), "relaxation": RELAXATION_DURATION_S},
     }
-    figures = {f"dubey1999_{case}": _figure(log, case) for case, log in logs.items()}
-    replay = Replay(load_robot("dubey_finger"), logs["steel"])
-    return Result(NAME, cases, claims, logs, figures, replay, parameters)
+    return run_over_seeds(
+        NAME,
+        run_seed,
+        CLAIMS,
+        quick=quick,
+        seed=seed,
+        seeds=seeds,
+        workers=workers,
+        progress=progress,
+        parameters=parameters,
+        showcase=_showcase,
+    )
+
+
+def _showcase(shown: SeedRun) -> Showcase:
+    figures = {f"dubey1999_{case}": _figure(log, case) for case, log in shown.logs.items()}
+    return Showcase(figures, Replay(load_robot("dubey_finger"), shown.logs["steel"]))
 
 
 def _recovery(steel: dict[str, float]) -> float:
@@ -431,83 +451,93 @@ def _recovery(steel: dict[str, float]) -> float:
     return max(steel[f"pull{k}_slip_rate_after_mm_per_s"] for k in range(1, len(STEEL_PULLS) + 1))
 
 
-def _claims(cases: dict[str, dict[str, float]]) -> list[Claim]:
-    steel, brass, slow = cases["steel"], cases["brass"], cases["steel_16hz"]
-    pulls = range(1, len(STEEL_PULLS) + 1)
-    rise = min(
-        steel[f"pull{k}_torque_peak_mnm"] - steel[f"pull{k}_torque_before_mnm"] for k in pulls
+def _smallest_torque_rise(steel: dict[str, float]) -> float:
+    """Return the smallest rise of the motor torque over the pulls on steel (mN m)."""
+    return min(
+        steel[f"pull{k}_torque_peak_mnm"] - steel[f"pull{k}_torque_before_mnm"]
+        for k in range(1, len(STEEL_PULLS) + 1)
     )
-    claims = [
-        Claim.at_most(
-            "fuzzy grasp, steel (Fig. 9): steady holding force within +25 % of m g / mu (%)",
-            steel["holding_excess_pct"],
-            25.0,
+
+
+def _relaxation_slip(relaxation: dict[str, float]) -> float:
+    """Return the slip during a relaxation (mm); infinite once the object is dropped."""
+    return relaxation["relaxation_slip_mm"] if relaxation["dropped"] == 0.0 else float("inf")
+
+
+def _relaxation_claims(case: str, figure: str) -> list[SeedClaim]:
+    name = case.split("_")[0]
+    return [
+        SeedClaim.at_most(
+            f"relaxation, {name} ({figure}): holding force within +10 % of m g / mu (%)",
+            lambda c: c[case]["relaxed_excess_pct"],
+            10.0,
         ),
-        Claim.at_most(
-            "fuzzy grasp, brass (Fig. 10): steady holding force within +25 % of m g / mu (%)",
-            brass["holding_excess_pct"],
-            25.0,
-        ),
-        Claim.at_most(
-            "fuzzy grasp: the object is held, not creeping (largest slip rate while holding, mm/s)",
-            max(steel["holding_slip_rate_mm_per_s"], brass["holding_slip_rate_mm_per_s"]),
-            0.1,
-        ),
-        Claim.at_least(
-            "the heavier object gets the larger force (brass - steel holding force, N)",
-            brass["holding_force_n"] - steel["holding_force_n"],
-            0.0,
-        ),
-        Claim.at_least(
-            "each pull on the steel bar raises the motor torque (smallest rise, mN m)", rise, 5.0
-        ),
-        Claim.at_most(
-            "the grasp recovers after each pull (largest slip rate 0.5-0.9 s after a pull, mm/s)",
-            _recovery(steel),
-            0.1,
-        ),
-        Claim.at_most(
-            "at the paper's 16 Hz loop, steel: steady holding force within +25 % of m g / mu (%)",
-            slow["holding_excess_pct"],
-            25.0,
-        ),
-        Claim.at_most(
-            "at the paper's 16 Hz loop, the grasp recovers after each pull (as above, mm/s)",
-            _recovery(slow),
-            0.1,
+        SeedClaim.at_most(
+            f"relaxation, {name}: the object is not dropped (slip during relaxation, mm)",
+            lambda c: _relaxation_slip(c[case]),
+            RigParameters().grip_length_m * 1e3,
         ),
     ]
-    for case, figure in (("brass_relaxation", "Fig. 12"), ("steel_relaxation", "Fig. 11")):
-        c = cases[case]
-        name = case.split("_")[0]
-        claims.append(
-            Claim.at_most(
-                f"relaxation, {name} ({figure}): holding force within +10 % of m g / mu (%)",
-                c["relaxed_excess_pct"],
-                10.0,
-            )
-        )
-        claims.append(
-            Claim.at_most(
-                f"relaxation, {name}: the object is not dropped (slip during relaxation, mm)",
-                c["relaxation_slip_mm"] if c["dropped"] == 0.0 else float("inf"),
-                RigParameters().grip_length_m * 1e3,
-            )
-        )
-    loop = cases["loop"]
-    claims += [
-        Claim.at_most(
-            "the shipped dubey_grasp.fis gives the in-code rule base's torques (max diff., N m)",
-            loop["fis_max_difference_nm"],
-            1e-12,
+
+
+CLAIMS = [
+    SeedClaim.at_most(
+        "fuzzy grasp, steel (Fig. 9): steady holding force within +25 % of m g / mu (%)",
+        lambda c: c["steel"]["holding_excess_pct"],
+        25.0,
+    ),
+    SeedClaim.at_most(
+        "fuzzy grasp, brass (Fig. 10): steady holding force within +25 % of m g / mu (%)",
+        lambda c: c["brass"]["holding_excess_pct"],
+        25.0,
+    ),
+    SeedClaim.at_most(
+        "fuzzy grasp: the object is held, not creeping (largest slip rate while holding, mm/s)",
+        lambda c: max(
+            c["steel"]["holding_slip_rate_mm_per_s"], c["brass"]["holding_slip_rate_mm_per_s"]
         ),
-        Claim.at_least(
-            "the fuzzy controller keeps up with the paper's 16 Hz loop (achievable rate, Hz)",
-            loop["achievable_rate_hz"],
-            PAPER_LOOP_HZ,
-        ),
-    ]
-    return claims
+        0.1,
+    ),
+    SeedClaim.at_least(
+        "the heavier object gets the larger force (brass - steel holding force, N)",
+        lambda c: c["brass"]["holding_force_n"] - c["steel"]["holding_force_n"],
+        0.0,
+    ),
+    SeedClaim.at_least(
+        "each pull on the steel bar raises the motor torque (smallest rise, mN m)",
+        lambda c: _smallest_torque_rise(c["steel"]),
+        5.0,
+    ),
+    SeedClaim.at_most(
+        "the grasp recovers after each pull (largest slip rate 0.5-0.9 s after a pull, mm/s)",
+        lambda c: _recovery(c["steel"]),
+        0.1,
+    ),
+    SeedClaim.at_most(
+        "at the paper's 16 Hz loop, steel: steady holding force within +25 % of m g / mu (%)",
+        lambda c: c["steel_16hz"]["holding_excess_pct"],
+        25.0,
+    ),
+    SeedClaim.at_most(
+        "at the paper's 16 Hz loop, the grasp recovers after each pull (as above, mm/s)",
+        lambda c: _recovery(c["steel_16hz"]),
+        0.1,
+    ),
+    *_relaxation_claims("brass_relaxation", "Fig. 12"),
+    *_relaxation_claims("steel_relaxation", "Fig. 11"),
+    SeedClaim.at_most(
+        "the shipped dubey_grasp.fis gives the in-code rule base's torques (max diff., N m)",
+        lambda c: c["loop"]["fis_max_difference_nm"],
+        1e-12,
+        on=EVERY_SEED,
+    ),
+    SeedClaim.at_least(
+        "the fuzzy controller keeps up with the paper's 16 Hz loop (achievable rate, Hz)",
+        lambda c: c["loop"]["achievable_rate_hz"],
+        PAPER_LOOP_HZ,
+    ),
+]
+"""The paper's claims, each a function of one seed's case metrics."""
 
 
 def _figure(log: Log, case: str) -> Any:

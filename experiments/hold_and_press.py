@@ -14,17 +14,30 @@ Parameters and sources:
     contact stiffness 2e4 N/m, damping 60 N s/m: simulator defaults (sim/contact.py).
     sensor: 2 ms sampling, bias and noise of sim/sensors.py; 1 ms control (seed 004
         sec VIII-A).
+    Seeds (5 with --quick, 20 without) draw the nominal model's link masses and
+        inertias (each within +-10 %, ``Robot.perturbed``) and the sensor's noise. The
+        claims are the library's physics, so each must hold on every seed.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 from interact.control.joint_pd import JointPDGravity
-from interact.experiment import Claim, Replay, Result, experiment_main
-from interact.log import rms
+from interact.experiment import (
+    EVERY_SEED,
+    Replay,
+    Result,
+    SeedClaim,
+    SeedRun,
+    Showcase,
+    experiment_main,
+    run_over_seeds,
+)
+from interact.log import Log, rms
 from interact.loop import run as run_loop
 from interact.robot import load_robot
 from interact.sim.arm import Simulator
@@ -36,6 +49,7 @@ Q0_DEG = (120.0, -60.0, 120.0)
 TABLE_HEIGHT = -0.46
 PRESS_DEPTH = 0.015
 PUSH_FORCE = 25.0
+MASS_SCALE = 0.1
 
 
 def _smooth_step(t: float, start: float, length: float) -> float:
@@ -43,20 +57,28 @@ def _smooth_step(t: float, start: float, length: float) -> float:
     return s * s * (3.0 - 2.0 * s)
 
 
-def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
-    """Hold for 1 s, then press for 2 s (0.5 s + 1 s when ``quick``)."""
-    hold, press = (0.5, 1.0) if quick else (1.0, 2.0)
+def _environment() -> Environment:
+    return Environment((HalfPlane([0.0, TABLE_HEIGHT], [0.0, 1.0]),))
+
+
+def _durations(quick: bool) -> tuple[float, float]:
+    """Hold and press durations (s): 1 s + 2 s, or 0.5 s + 1 s when ``quick``."""
+    return (0.5, 1.0) if quick else (1.0, 2.0)
+
+
+def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+    """Hold, then press, with the nominal model and the sensor noise of ``seed``."""
+    hold, press = _durations(quick)
     plant_robot = load_robot("smart3s2")
-    nominal = plant_robot.perturbed(mass_scale=0.1, seed=seed)
+    nominal = plant_robot.perturbed(mass_scale=MASS_SCALE, seed=seed)
     q0 = np.radians(Q0_DEG)
     start_pose = plant_robot.task_pose(q0)
     pressed_pose = start_pose + np.array(
         [0.0, -PRESS_DEPTH - (start_pose[1] - TABLE_HEIGHT - 0.015), 0.0]
     )
     q_pressed = nominal.solve_task_pose(pressed_pose, q0)
-    environment = Environment((HalfPlane([0.0, TABLE_HEIGHT], [0.0, 1.0]),))
     sensor = ForceTorqueSensor(rng=np.random.default_rng(seed))
-    sim = Simulator(plant_robot, environment, q0=q0, force_sensor=sensor)
+    sim = Simulator(plant_robot, _environment(), q0=q0, force_sensor=sensor)
 
     def reference(t: float) -> np.ndarray:
         return q0 + _smooth_step(t, hold, 0.4) * (q_pressed - q0)
@@ -81,12 +103,12 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
     normal_force = log["true.contact_force"][settled, 1]
     penetration = log["true.penetration"][settled]
     stiffness = sim.contact_law.stiffness
+    # The damper term c * deltadot is zero on average once settled, so the static
+    # law delta = F / k holds up to the velocity noise of the resting contact.
     spring_error = float(np.max(np.abs(penetration - normal_force / stiffness)))
     reading = log["obs.wrench"]
     expected = log["true.contact_wrench"] + log["true.tool_wrench"] + sensor.bias
     sensor_residual = rms(reading[settled] - expected[settled])
-    noise = np.asarray(sensor.noise_std)
-
     cases = {
         "hold": {
             "tip_drift_mm": 1e3 * drift,
@@ -96,55 +118,98 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
             "normal_force_n": float(np.mean(normal_force)),
             "penetration_mm": 1e3 * float(np.mean(penetration)),
             "spring_law_error_um": 1e6 * spring_error,
+            "spring_law_error_pct": 100.0 * spring_error / float(np.mean(penetration)),
             "sensor_fy_n": float(np.mean(reading[settled, 1])),
             "sensor_residual_fx_n": float(sensor_residual[0]),
             "sensor_residual_fy_n": float(sensor_residual[1]),
             "sensor_residual_tz_nm": float(sensor_residual[2]),
+            "sensor_residual_worst_sigmas": float(
+                np.max(sensor_residual / np.asarray(sensor.noise_std))
+            ),
         },
     }
-    # The damper term c * deltadot is zero on average once settled, so the static
-    # law delta = F / k holds up to the velocity noise of the resting contact.
-    claims = [
-        Claim.at_most("holding: tip drift below 1 mm (mm)", 1e3 * drift, 1.0),
-        Claim.at_least(
-            "pressing: the tip is in contact at the end (N of normal force)",
-            float(np.mean(normal_force)),
-            5.0,
-        ),
-        Claim.at_most(
-            "static contact: penetration equals F/k within 2 % of the mean penetration (um)",
-            1e6 * spring_error,
-            1e6 * 0.02 * float(np.mean(penetration)),
-        ),
-        Claim.at_most(
-            "sensor reads contact + tool load + bias within 1.5 noise sigma RMS"
-            " (worst channel, sigmas)",
-            float(np.max(sensor_residual / noise)),
-            1.5,
-        ),
-    ]
+    return SeedRun(cases, {"run": log} if keep_logs else {})
+
+
+CLAIMS = [
+    SeedClaim.at_most(
+        "holding: tip drift below 1 mm (mm)",
+        lambda c: c["hold"]["tip_drift_mm"],
+        1.0,
+        on=EVERY_SEED,
+    ),
+    SeedClaim.at_least(
+        "pressing: the tip is in contact at the end (N of normal force)",
+        lambda c: c["press"]["normal_force_n"],
+        5.0,
+        on=EVERY_SEED,
+    ),
+    SeedClaim.at_most(
+        "static contact: penetration equals F/k within 2 % of the mean penetration "
+        "(largest error, % of the mean penetration)",
+        lambda c: c["press"]["spring_law_error_pct"],
+        2.0,
+        on=EVERY_SEED,
+    ),
+    SeedClaim.at_most(
+        "sensor reads contact + tool load + bias within 1.5 noise sigma RMS"
+        " (worst channel, sigmas)",
+        lambda c: c["press"]["sensor_residual_worst_sigmas"],
+        1.5,
+        on=EVERY_SEED,
+    ),
+]
+
+
+def run(
+    quick: bool = False,
+    progress: bool = False,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    workers: int | None = None,
+) -> Result:
+    """Hold for 1 s, then press for 2 s (0.5 s + 1 s when ``quick``), on every seed.
+
+    Args:
+        quick: The shortened run, over 5 seeds by default (20 otherwise).
+        progress: Progress lines (and bars when in-process) on stderr.
+        seed: The first seed (with a count) or the showcase seed.
+        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
+        workers: Processes for the seeds (default: the machine's cores).
+    """
+    hold, press = _durations(quick)
     parameters = {
         "q0_deg": Q0_DEG,
         "table_height_m": TABLE_HEIGHT,
         "push_force_n": PUSH_FORCE,
         "press_depth_m": PRESS_DEPTH,
+        "mass_scale": MASS_SCALE,
         "hold_s": hold,
         "press_s": press,
-        "seed": seed,
     }
-    figures = {"hold_and_press": _figure(log, hold)}
-    return Result(
+
+    def showcase(shown: SeedRun) -> Showcase:
+        log = shown.logs["run"]
+        return Showcase(
+            {"hold_and_press": _figure(log, hold)},
+            Replay(load_robot("smart3s2"), log, _environment()),
+        )
+
+    return run_over_seeds(
         NAME,
-        cases,
-        claims,
-        {"run": log},
-        figures,
-        Replay(plant_robot, log, environment),
-        parameters,
+        run_seed,
+        CLAIMS,
+        quick=quick,
+        seed=seed,
+        seeds=seeds,
+        workers=workers,
+        progress=progress,
+        parameters=parameters,
+        showcase=showcase,
     )
 
 
-def _figure(log, hold: float):
+def _figure(log: Log, hold: float) -> Any:
     from matplotlib.figure import Figure
 
     figure = Figure(figsize=(7, 5))

@@ -43,18 +43,34 @@ Parameters and sources (damaged numbers of the seed decoded as DESIGN.md says):
     Chatter measure: RMS of the true finger angle high-passed at 50 Hz (4th-order
         Butterworth, zero phase) over the 0.4 s after the release (urad).
     Durations: 1 s (0.5 s with --quick); every slip has stopped by 0.45 s.
+    Seeds (5 with --quick, 20 without): the grasped objects are unknown to the
+        controllers (they keep Table 2's nominal grasp), so each seed draws the plant's
+        object around the nominal one: mass, mu_s and mu_d each scaled by its own factor
+        uniform in [0.9, 1.1] (our choice: an object known to within 10 %), one draw for
+        the nominal object and one for the heavy one, shared by every case that grasps
+        it (the comparisons between cases are paired). Nothing else is random.
+    Claims: each paper claim must hold on >= 80 % of the seeds.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
-from interact.experiment import Claim, Replay, Result, experiment_main
+from interact.experiment import (
+    Cases,
+    Replay,
+    Result,
+    SeedClaim,
+    SeedRun,
+    Showcase,
+    experiment_main,
+    run_over_seeds,
+)
 from interact.gripper.otoole import (
     FuzzySlidingModeController,
     FuzzySlidingSurface,
@@ -88,6 +104,8 @@ RIG_TORQUE_LIMIT_NM = 60.0
 INVARIANCE_PERCENT = 5.0
 # The final grip may exceed the force that arrests a slide, M g / mu_d, by this factor.
 GRIP_MARGIN_OVER_ARREST = 1.5
+# Relative half-width of each seed's draw of an object's mass, mu_s and mu_d.
+OBJECT_SPREAD = 0.1
 
 
 @dataclass(frozen=True)
@@ -107,6 +125,14 @@ class GraspedObject:
     def arresting_force_n(self) -> float:
         """``M g / mu_d`` (N): the normal force whose sliding friction stops a slide."""
         return self.mass_kg * GRAVITY / self.mu_d
+
+    def drawn(self, rng: np.random.Generator, spread: float = OBJECT_SPREAD) -> GraspedObject:
+        """Return this object with mass, mu_s and mu_d each scaled by U[1 - spread, 1 + spread]."""
+        mass, mu_s, mu_d = (
+            value * (1.0 + rng.uniform(-spread, spread))
+            for value in (self.mass_kg, self.mu_s, self.mu_d)
+        )
+        return GraspedObject(mass, mu_s, mu_d)
 
 
 NOMINAL_OBJECT = GraspedObject(0.3, 0.8, 0.6)
@@ -213,6 +239,10 @@ def case_metrics(case: Case, log: Log) -> dict[str, float]:
         "holding_force_n": grasped.holding_force_n,
         "arresting_force_n": grasped.arresting_force_n,
         "grip_over_holding": final_force / grasped.holding_force_n,
+        "grip_over_margin": final_force / (GRIP_MARGIN_OVER_ARREST * grasped.arresting_force_n),
+        "object_mass_kg": grasped.mass_kg,
+        "object_mu_s": grasped.mu_s,
+        "object_mu_d": grasped.mu_d,
         "peak_finger_travel_mrad": 1e3 * float(np.max(angle) - angle[0]),
         "chatter_urad": chatter(t, angle),
         "slip_settling_s": settling_time(t, log["true.slip_rate"], 0.0, 1e-3),
@@ -243,130 +273,170 @@ def _change_percent(new: float, old: float) -> float:
     return 100.0 * (new - old) / old
 
 
-def claims(cases: dict[str, dict[str, float]]) -> list[Claim]:
-    """Return the paper's claims checked on the metrics of every case."""
-    c = cases
-    pd, fsmc = c["pd_nominal"], c["fsmc_nominal"]
-    margin_nominal = GRIP_MARGIN_OVER_ARREST * NOMINAL_OBJECT.mu_s / NOMINAL_OBJECT.mu_d
-    margin_heavy = GRIP_MARGIN_OVER_ARREST * HEAVY_OBJECT.mu_s / HEAVY_OBJECT.mu_d
-    return [
-        Claim.at_most(
-            "nominal: the PD keeps the slip below the 0.01 m specification (mm)",
-            pd["slip_mm"],
-            1e3 * SPEC_SLIP_M,
-        ),
-        Claim.at_most(
-            "nominal: the FSMC keeps the slip below the 0.01 m specification (mm)",
-            fsmc["slip_mm"],
-            1e3 * SPEC_SLIP_M,
-        ),
-        Claim.at_least(
-            "nominal: the PD's peak contact force exceeds the FSMC's (ratio PD / FSMC)",
-            pd["peak_normal_force_n"] / fsmc["peak_normal_force_n"],
-            1.0,
-        ),
-        Claim.at_most(
-            "J = 0.1 (Fig 4): the FSMC's slip changes by less than 5 % (|change| %)",
-            abs(_change_percent(c["fsmc_inertia"]["slip_mm"], fsmc["slip_mm"])),
-            INVARIANCE_PERCENT,
-        ),
-        Claim.at_most(
-            "J = 0.1 (Fig 4): the FSMC's peak contact force changes by less than 5 % (|change| %)",
-            abs(
-                _change_percent(
-                    c["fsmc_inertia"]["peak_normal_force_n"], fsmc["peak_normal_force_n"]
-                )
-            ),
-            INVARIANCE_PERCENT,
-        ),
-        Claim.at_least(
-            "J = 0.1 (Fig 4): the PD's slip grows, by more than 5 % (change %)",
-            _change_percent(c["pd_inertia"]["slip_mm"], pd["slip_mm"]),
-            INVARIANCE_PERCENT,
-        ),
-        Claim.at_least(
-            "J = 0.1 (Fig 4): the PD's peak contact force grows, by more than 5 % (change %)",
-            _change_percent(c["pd_inertia"]["peak_normal_force_n"], pd["peak_normal_force_n"]),
-            INVARIANCE_PERCENT,
-        ),
-        Claim.at_most(
-            "heavy smooth object (Fig 7): the FSMC slips less than the PD (ratio FSMC / PD)",
-            c["fsmc_heavy"]["slip_mm"] / c["pd_heavy"]["slip_mm"],
-            1.0,
-        ),
-        Claim.at_most(
-            "heavy smooth object: the fuzzy surface slips less than S11 fixed at S_low (ratio)",
-            c["fsmc_heavy"]["slip_mm"] / c["smc_fixed_heavy"]["slip_mm"],
-            1.0,
-        ),
-        Claim.at_least(
-            "Fig 5: 2.4e-3 rad backlash + 1 ms delay raise the chatter measure (ratio to Table 2)",
-            c["fsmc_backlash_delay"]["chatter_urad"] / fsmc["chatter_urad"],
-            1.0,
-        ),
-        Claim.at_least(
-            "Fig 5: ... and slightly raise the slip (ratio to Table 2)",
-            c["fsmc_backlash_delay"]["slip_mm"] / fsmc["slip_mm"],
-            1.0,
-        ),
-        Claim.at_most(
-            "Fig 6: the boundary layer w = 10 reduces the chatter of w = 1 (ratio w10 / w1)",
-            c["fsmc_backlash_delay_w10"]["chatter_urad"] / c["fsmc_backlash_delay"]["chatter_urad"],
-            1.0,
-        ),
-        Claim.at_least(
-            "Fig 6: ... at the cost of some invariance: more slip (ratio w10 / w1)",
-            c["fsmc_backlash_delay_w10"]["slip_mm"] / c["fsmc_backlash_delay"]["slip_mm"],
-            1.0,
-        ),
-        Claim.at_least(
-            "soft grasp, nominal object: the FSMC's final grip holds it (final / (M g / mu_s))",
-            fsmc["grip_over_holding"],
-            1.0,
-        ),
-        Claim.at_most(
-            "soft grasp, nominal object: final grip <= 1.5 M g / mu_d (final / (M g / mu_s))",
-            fsmc["grip_over_holding"],
-            margin_nominal,
-        ),
-        Claim.at_least(
-            "soft grasp, heavy object: the FSMC's final grip holds it (final / (M g / mu_s))",
-            c["fsmc_heavy"]["grip_over_holding"],
-            1.0,
-        ),
-        Claim.at_most(
-            "soft grasp, heavy object: final grip <= 1.5 M g / mu_d (final / (M g / mu_s))",
-            c["fsmc_heavy"]["grip_over_holding"],
-            margin_heavy,
-        ),
-        Claim.at_least(
-            "Fig 8: the observer settles more slowly for the heavy smooth object (ratio)",
-            c["fsmc_heavy"]["rest_position_settling_s"] / fsmc["rest_position_settling_s"],
-            1.0,
-        ),
-        Claim.at_most(
-            "sec 3.2 rig (Fig 10): the boundary layer w = 10 reduces chatter (ratio w10 / w1)",
-            c["rig_w10"]["chatter_urad"] / c["rig_w1"]["chatter_urad"],
-            1.0,
-        ),
-    ]
+def _ratio(case: str, other: str, metric: str) -> Callable[[Cases], float]:
+    """Return the per-seed value ``cases[case][metric] / cases[other][metric]``."""
+    return lambda c: c[case][metric] / c[other][metric]
 
 
-def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
-    """Run every case for 1 s (0.5 s when ``quick``) and check the paper's claims.
+def _change(
+    case: str, other: str, metric: str, magnitude: bool = False
+) -> Callable[[Cases], float]:
+    """Return the per-seed change (%) of ``metric`` from ``other`` to ``case`` (or its size)."""
 
-    The runs are deterministic (no noise is drawn); ``seed`` is recorded only.
+    def change(c: Cases) -> float:
+        percent = _change_percent(c[case][metric], c[other][metric])
+        return abs(percent) if magnitude else percent
+
+    return change
+
+
+CLAIMS = [
+    SeedClaim.at_most(
+        "nominal: the PD keeps the slip below the 0.01 m specification (mm)",
+        lambda c: c["pd_nominal"]["slip_mm"],
+        1e3 * SPEC_SLIP_M,
+    ),
+    SeedClaim.at_most(
+        "nominal: the FSMC keeps the slip below the 0.01 m specification (mm)",
+        lambda c: c["fsmc_nominal"]["slip_mm"],
+        1e3 * SPEC_SLIP_M,
+    ),
+    SeedClaim.at_least(
+        "nominal: the PD's peak contact force exceeds the FSMC's (ratio PD / FSMC)",
+        _ratio("pd_nominal", "fsmc_nominal", "peak_normal_force_n"),
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "J = 0.1 (Fig 4): the FSMC's slip changes by less than 5 % (|change| %)",
+        _change("fsmc_inertia", "fsmc_nominal", "slip_mm", magnitude=True),
+        INVARIANCE_PERCENT,
+    ),
+    SeedClaim.at_most(
+        "J = 0.1 (Fig 4): the FSMC's peak contact force changes by less than 5 % (|change| %)",
+        _change("fsmc_inertia", "fsmc_nominal", "peak_normal_force_n", magnitude=True),
+        INVARIANCE_PERCENT,
+    ),
+    SeedClaim.at_least(
+        "J = 0.1 (Fig 4): the PD's slip grows, by more than 5 % (change %)",
+        _change("pd_inertia", "pd_nominal", "slip_mm"),
+        INVARIANCE_PERCENT,
+    ),
+    SeedClaim.at_least(
+        "J = 0.1 (Fig 4): the PD's peak contact force grows, by more than 5 % (change %)",
+        _change("pd_inertia", "pd_nominal", "peak_normal_force_n"),
+        INVARIANCE_PERCENT,
+    ),
+    SeedClaim.at_most(
+        "heavy smooth object (Fig 7): the FSMC slips less than the PD (ratio FSMC / PD)",
+        _ratio("fsmc_heavy", "pd_heavy", "slip_mm"),
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "heavy smooth object: the fuzzy surface slips less than S11 fixed at S_low (ratio)",
+        _ratio("fsmc_heavy", "smc_fixed_heavy", "slip_mm"),
+        1.0,
+    ),
+    SeedClaim.at_least(
+        "Fig 5: 2.4e-3 rad backlash + 1 ms delay raise the chatter measure (ratio to Table 2)",
+        _ratio("fsmc_backlash_delay", "fsmc_nominal", "chatter_urad"),
+        1.0,
+    ),
+    SeedClaim.at_least(
+        "Fig 5: ... and slightly raise the slip (ratio to Table 2)",
+        _ratio("fsmc_backlash_delay", "fsmc_nominal", "slip_mm"),
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "Fig 6: the boundary layer w = 10 reduces the chatter of w = 1 (ratio w10 / w1)",
+        _ratio("fsmc_backlash_delay_w10", "fsmc_backlash_delay", "chatter_urad"),
+        1.0,
+    ),
+    SeedClaim.at_least(
+        "Fig 6: ... at the cost of some invariance: more slip (ratio w10 / w1)",
+        _ratio("fsmc_backlash_delay_w10", "fsmc_backlash_delay", "slip_mm"),
+        1.0,
+    ),
+    SeedClaim.at_least(
+        "soft grasp, nominal object: the FSMC's final grip holds it (final / (M g / mu_s))",
+        lambda c: c["fsmc_nominal"]["grip_over_holding"],
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "soft grasp, nominal object: final grip <= 1.5 M g / mu_d (final / (1.5 M g / mu_d))",
+        lambda c: c["fsmc_nominal"]["grip_over_margin"],
+        1.0,
+    ),
+    SeedClaim.at_least(
+        "soft grasp, heavy object: the FSMC's final grip holds it (final / (M g / mu_s))",
+        lambda c: c["fsmc_heavy"]["grip_over_holding"],
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "soft grasp, heavy object: final grip <= 1.5 M g / mu_d (final / (1.5 M g / mu_d))",
+        lambda c: c["fsmc_heavy"]["grip_over_margin"],
+        1.0,
+    ),
+    SeedClaim.at_least(
+        "Fig 8: the observer settles more slowly for the heavy smooth object (ratio)",
+        _ratio("fsmc_heavy", "fsmc_nominal", "rest_position_settling_s"),
+        1.0,
+    ),
+    SeedClaim.at_most(
+        "sec 3.2 rig (Fig 10): the boundary layer w = 10 reduces chatter (ratio w10 / w1)",
+        _ratio("rig_w10", "rig_w1", "chatter_urad"),
+        1.0,
+    ),
+]
+"""The paper's claims, each a function of one seed's case metrics."""
+
+
+def seed_cases(seed: int) -> dict[str, Case]:
+    """Return every case with the objects drawn for ``seed`` (module docstring)."""
+    rng = np.random.default_rng(seed)
+    objects = {NOMINAL_OBJECT: NOMINAL_OBJECT.drawn(rng), HEAVY_OBJECT: HEAVY_OBJECT.drawn(rng)}
+    return {name: replace(case, grasped=objects[case.grasped]) for name, case in CASES.items()}
+
+
+def _duration(quick: bool) -> float:
+    return 0.5 if quick else 1.0
+
+
+def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+    """Run every case on the objects drawn for ``seed``; the logs when ``keep_logs``."""
+    duration = _duration(quick)
+    cases: Cases = {}
+    logs: dict[str, Log] = {}
+    for name, case in seed_cases(seed).items():
+        log = simulate(case, duration, progress)
+        cases[name] = case_metrics(case, log)
+        if keep_logs:
+            logs[name] = log
+    return SeedRun(cases, logs)
+
+
+def run(
+    quick: bool = False,
+    progress: bool = False,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    workers: int | None = None,
+) -> Result:
+    """Run every case for 1 s (0.5 s when ``quick``) on every seed and judge the claims.
+
+    Args:
+        quick: The shortened run, over 5 seeds by default (20 otherwise).
+        progress: Progress lines (and bars when in-process) on stderr.
+        seed: The first seed (with a count) or the showcase seed.
+        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
+        workers: Processes for the seeds (default: the machine's cores).
     """
-    duration = 0.5 if quick else 1.0
-    logs = {name: simulate(case, duration, progress) for name, case in CASES.items()}
-    cases = {name: case_metrics(CASES[name], log) for name, log in logs.items()}
     gains = linear_control_gains(NominalGrasp(), (-10.0, 300.0, 1.0), -20.0)
     parameters: dict[str, Any] = {
-        "duration_s": duration,
+        "duration_s": _duration(quick),
         "release_s": RELEASE_S,
         "control_period_s": CONTROL_PERIOD_S,
         "rig_period_s": RIG_PERIOD_S,
-        "seed": seed,
+        "object_spread": OBJECT_SPREAD,
         "cases": {
             name: vars(case) | {"grasped": vars(case.grasped)} for name, case in CASES.items()
         },
@@ -375,9 +445,22 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
         "rig_filter_hz": RIG_FILTER_HZ,
         "rig_torque_limit_nm": RIG_TORQUE_LIMIT_NM,
     }
-    figures = _figures(logs)
-    replay = Replay(otoole_gripper(), logs["fsmc_nominal"])
-    return Result(NAME, cases, claims(cases), logs, figures, replay, parameters)
+    return run_over_seeds(
+        NAME,
+        run_seed,
+        CLAIMS,
+        quick=quick,
+        seed=seed,
+        seeds=seeds,
+        workers=workers,
+        progress=progress,
+        parameters=parameters,
+        showcase=_showcase,
+    )
+
+
+def _showcase(shown: SeedRun) -> Showcase:
+    return Showcase(_figures(shown.logs), Replay(otoole_gripper(), shown.logs["fsmc_nominal"]))
 
 
 def _figures(logs: dict[str, Log]) -> dict[str, Any]:

@@ -1,10 +1,15 @@
 """The ``interact`` command: list and run the experiments.
 
     interact list
-    interact run NAME [--out DIR] [--quick] [--seed N] [--no-replay] [--progress]
+    interact run NAME [--out DIR] [--quick] [--seed N] [--seeds N|A:B|A,B,..]
+                      [--workers N] [--no-replay] [--progress]
 
 Experiments are the modules of ``interact.experiments`` (the ``experiments/`` folder
-of the project) that define ``run`` and ``main``.
+of the project) that define ``run`` and ``main``. Each claim is judged over seeds:
+``--seeds`` is a count (from ``--seed``, default 0), a range ``A:B`` or a list (default
+5 with ``--quick``, 20 without), run in ``--workers`` processes (default: the machine's
+cores); ``--seed`` also names the seed whose logs, figures and replay are written.
+Exit codes: 0 every claim holds, 3 some do not, 2 bad usage (refused before running).
 """
 
 from __future__ import annotations

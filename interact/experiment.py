@@ -1,73 +1,289 @@
-"""What an experiment returns, how its claims are stated, and how results are written.
+"""What an experiment returns, how its claims are judged over seeds, and how results are written.
 
-Every module in ``experiments/`` exposes ``run(quick=False, **params) -> Result`` and
-``main(argv=None)``. A :class:`Result` carries the metrics of each case, the paper's
-claims checked on this run's numbers, the logs and the figures. :func:`write_result`
-writes ``metrics.json`` (the contract in DESIGN.md), the PNG figures, the logs and,
-when the experiment provides one, a self-contained HTML replay.
+Every module in ``experiments/`` exposes ``run(quick=False, progress=False, seed=None,
+seeds=None, workers=None) -> Result`` and ``main(argv=None)``.
+
+**Seeds.** A seed fixes every random draw of one repetition of the whole experiment
+(sensor noise, the controller's model errors, the unknown object); each experiment's
+docstring says what its seeds draw. ``--quick`` runs :data:`QUICK_SEEDS` seeds, the full
+run :data:`FULL_SEEDS`. One *showcase* seed (the first, or ``--seed``) also keeps its
+logs, from which the figures and the replay are drawn.
+
+**The per-seed run.** An experiment writes one module-level function
+``run_seed(seed, *, quick, keep_logs, progress) -> SeedRun`` that builds everything from
+scratch and returns plain data: the metrics of each case, and the logs only when
+``keep_logs``. :func:`run_over_seeds` calls it for every seed, in a pool of worker
+processes (``spawn``: nothing is shared between seeds, so the numbers do not depend on
+the worker count or on which worker ran which seed; ``workers=1`` runs in-process).
+
+**Claims.** A :class:`SeedClaim` is a per-seed value (a function of that seed's case
+metrics), a comparison with a fixed bound, and the fraction ``p`` of seeds on which the
+comparison must hold: :data:`EVERY_SEED` (1), :data:`MOST_SEEDS` (0.8), :data:`HALF_OF_SEEDS`
+(0.5, the median). Judged over ``n`` seeds it becomes a :class:`Claim` whose ``value``
+is the statistic: with ``k = ceil(p n)``, the k-th best per-seed value (for "at most",
+the k-th smallest; for "at least", the k-th largest; ``p = 1``: the worst). So ``holds``
+(``value`` against ``bound``) is exactly "the comparison holds on at least ``p`` of the
+seeds"; for ``p = 0.5`` the value is the median (for an even ``n``, the middle value on
+the claim's good side). A seed whose value is NaN counts as not holding.
+
+**metrics.json** (DESIGN.md's contract, every key kept)::
+
+    {"experiment": NAME,
+     "cases": {CASE: {METRIC: median over seeds}},
+     "claims": [{"claim": "text [on >= 80 % of 5 seeds]", "holds": true,
+                 "value": statistic, "bound": bound,
+                 "comparison": "at_most", "required_fraction": 0.8,
+                 "statistic": "4th smallest of 5", "fraction_holding": 1.0,
+                 "seed_values": [one per seed]}],
+     "parameters": {..., "seed": showcase, "seeds": [...]},
+     "seeds": [0, 1, 2, 3, 4], "showcase_seed": 0,
+     "case_spread": {CASE: {METRIC: {"median", "p05", "p95", "min", "max"}}},
+     "case_seeds": {CASE: {METRIC: [one per seed, in "seeds" order]}}}
+
+``cases[CASE][METRIC]`` is the median over the seeds (NaN seeds left out); the 5 % and
+95 % points of ``case_spread`` are per-seed values (inverted empirical CDF), never
+interpolated. Non-finite numbers are written as ``null``. A claim compares per-seed
+values, never medians of cases: a ratio of medians is not the median of the ratios.
 """
 
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
-from collections.abc import Callable, Mapping, Sequence
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, Protocol
+
+import numpy as np
 
 from interact._io import atomic_open, atomic_write_text
+from interact.errors import ConfigurationError
 from interact.log import Log
 
 __all__ = [
     "ALL_CLAIMS_HOLD",
+    "EVERY_SEED",
+    "FULL_SEEDS",
+    "HALF_OF_SEEDS",
+    "MOST_SEEDS",
+    "QUICK_SEEDS",
     "SOME_CLAIMS_FAIL",
+    "Cases",
     "Claim",
     "Replay",
     "Result",
+    "SeedClaim",
+    "SeedRun",
+    "Showcase",
+    "default_workers",
     "experiment_main",
+    "parse_seeds",
+    "resolve_seeds",
+    "run_over_seeds",
+    "run_seeds",
     "write_result",
 ]
 
 ALL_CLAIMS_HOLD = 0
 SOME_CLAIMS_FAIL = 3
+BAD_USAGE = 2
+
+QUICK_SEEDS = 5
+"""Seeds of a ``--quick`` run."""
+FULL_SEEDS = 20
+"""Seeds of a full run."""
+EVERY_SEED = 1.0
+"""The claim must hold on every seed (its value: the worst seed)."""
+MOST_SEEDS = 0.8
+"""The claim must hold on at least 80 % of the seeds (4 of 5, 16 of 20)."""
+HALF_OF_SEEDS = 0.5
+"""The claim must hold on at least half of the seeds (its value: the median)."""
+
+Cases = dict[str, dict[str, float]]
+"""Metrics per case: ``{case: {metric: number}}``."""
+
+Comparison = Literal["at_most", "at_least"]
+
+
+# ----------------------------------------------------------------- claims
 
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of a paper, checked on this run's numbers.
+    """One claim of a paper, checked on the numbers of a run (over seeds, when judged so).
 
     Attributes:
-        claim: The claim in words, with the quantity and the comparison.
+        claim: The claim in words, with the quantity, the comparison and, when judged
+            over seeds, the statistic and the seed count.
         holds: Whether the numbers bear it out.
-        value: The measured quantity.
+        value: The measured quantity (over seeds: the statistic of :class:`SeedClaim`).
         bound: What it was compared with.
+        comparison: ``"at_most"`` (``value <= bound``) or ``"at_least"``.
+        required_fraction: Over seeds: the fraction of seeds on which it must hold.
+        statistic: Over seeds: which per-seed value ``value`` is ("4th smallest of 5").
+        fraction_holding: Over seeds: the fraction of seeds on which it holds.
+        seed_values: Over seeds: the per-seed values, in the run's seed order.
     """
 
     claim: str
     holds: bool
     value: float
     bound: float
+    comparison: Comparison | None = None
+    required_fraction: float | None = None
+    statistic: str | None = None
+    fraction_holding: float | None = None
+    seed_values: tuple[float, ...] = ()
 
     @classmethod
     def at_most(cls, claim: str, value: float, bound: float) -> Claim:
-        """Return a claim that ``value <= bound``."""
-        return cls(claim, bool(value <= bound), float(value), float(bound))
+        """Return a single-run claim that ``value <= bound``."""
+        return cls(claim, bool(value <= bound), float(value), float(bound), "at_most")
 
     @classmethod
     def at_least(cls, claim: str, value: float, bound: float) -> Claim:
-        """Return a claim that ``value >= bound``."""
-        return cls(claim, bool(value >= bound), float(value), float(bound))
+        """Return a single-run claim that ``value >= bound``."""
+        return cls(claim, bool(value >= bound), float(value), float(bound), "at_least")
 
     def as_dict(self) -> dict[str, Any]:
-        """Return the JSON form of DESIGN.md: ``{"claim", "holds", "value", "bound"}``."""
-        return {
+        """Return the JSON form: DESIGN.md's four keys, plus the seed keys when judged so."""
+        entry: dict[str, Any] = {
             "claim": self.claim,
             "holds": self.holds,
             "value": _finite_or_none(self.value),
             "bound": _finite_or_none(self.bound),
         }
+        if self.seed_values:
+            entry.update(
+                comparison=self.comparison,
+                required_fraction=self.required_fraction,
+                statistic=self.statistic,
+                fraction_holding=self.fraction_holding,
+                seed_values=[_finite_or_none(v) for v in self.seed_values],
+            )
+        return entry
+
+
+@dataclass(frozen=True)
+class SeedClaim:
+    """A paper's claim judged over seeds: a per-seed value, a fixed bound, a fraction.
+
+    Attributes:
+        text: The claim in words, with the quantity and its unit; the statistic and
+            the seed count are appended when it is judged.
+        value: The per-seed value, from one seed's case metrics.
+        bound: The bound, the same for every seed (write a claim about two quantities
+            of a seed as their ratio or difference against a constant).
+        comparison: ``"at_most"`` or ``"at_least"``.
+        fraction: The fraction of seeds on which it must hold, in (0, 1].
+    """
+
+    text: str
+    value: Callable[[Cases], float]
+    bound: float
+    comparison: Comparison
+    fraction: float = MOST_SEEDS
+
+    def __post_init__(self) -> None:
+        if self.comparison not in ("at_most", "at_least"):
+            raise ConfigurationError("comparison", self.comparison, "use 'at_most' or 'at_least'")
+        if not (isinstance(self.fraction, (int, float)) and 0.0 < self.fraction <= 1.0):
+            raise ConfigurationError(
+                "fraction", self.fraction, "must be in (0, 1]: EVERY_SEED, MOST_SEEDS, ..."
+            )
+        if not math.isfinite(self.bound):
+            raise ConfigurationError("bound", self.bound, "must be a finite number")
+
+    @classmethod
+    def at_most(
+        cls, text: str, value: Callable[[Cases], float], bound: float, on: float = MOST_SEEDS
+    ) -> SeedClaim:
+        """Return a claim that the per-seed value is ``<= bound`` on a fraction ``on``."""
+        return cls(text, value, float(bound), "at_most", on)
+
+    @classmethod
+    def at_least(
+        cls, text: str, value: Callable[[Cases], float], bound: float, on: float = MOST_SEEDS
+    ) -> SeedClaim:
+        """Return a claim that the per-seed value is ``>= bound`` on a fraction ``on``."""
+        return cls(text, value, float(bound), "at_least", on)
+
+    def holds_on(self, value: float) -> bool:
+        """Whether one seed's value satisfies the comparison (NaN never does)."""
+        if self.comparison == "at_most":
+            return bool(value <= self.bound)
+        return bool(value >= self.bound)
+
+    def judge(self, seed_cases: Sequence[Cases]) -> Claim:
+        """Judge the claim on the case metrics of each seed (in the run's seed order)."""
+        if not seed_cases:
+            raise ConfigurationError("seed_cases", seed_cases, "needs the metrics of >= 1 seed")
+        values = tuple(float(self.value(cases)) for cases in seed_cases)
+        n = len(values)
+        k = required_seeds(self.fraction, n)
+        holding = sum(self.holds_on(v) for v in values)
+        statistic = order_statistic(values, k, best_low=self.comparison == "at_most")
+        return Claim(
+            f"{self.text} [{self.describe(n)}]",
+            holding >= k,
+            statistic,
+            self.bound,
+            self.comparison,
+            self.fraction,
+            _statistic_name(k, n, self.comparison),
+            holding / n,
+            values,
+        )
+
+    def describe(self, n: int) -> str:
+        """Return the statistic in words for ``n`` seeds: ``"on >= 80 % of 5 seeds"``."""
+        if self.fraction == EVERY_SEED:
+            return f"on every one of {n} seeds" if n > 1 else "on 1 seed"
+        if self.fraction == HALF_OF_SEEDS:
+            return f"median of {n} seeds"
+        return f"on >= {100.0 * self.fraction:g} % of {n} seeds"
+
+
+def required_seeds(fraction: float, n: int) -> int:
+    """Return ``ceil(fraction n)``: on how many of ``n`` seeds a claim must hold (>= 1)."""
+    return max(1, math.ceil(fraction * n - 1e-9))
+
+
+def order_statistic(values: Sequence[float], k: int, best_low: bool) -> float:
+    """Return the k-th best of ``values`` (1-based): k-th smallest if ``best_low``.
+
+    NaN ranks worst, so the statistic is NaN only when fewer than ``k`` values are numbers.
+    """
+    array = np.asarray(values, dtype=float)
+    ordered = np.sort(array if best_low else -array)  # NaN sorts last
+    chosen = float(ordered[k - 1])
+    return chosen if best_low else -chosen
+
+
+def _statistic_name(k: int, n: int, comparison: Comparison) -> str:
+    side = "smallest" if comparison == "at_most" else "largest"
+    if n == 1:
+        return "the one seed's value"
+    if k == n:
+        return f"{'largest' if comparison == 'at_most' else 'smallest'} of {n} (the worst seed)"
+    return f"{_ordinal(k)} {side} of {n}"
+
+
+def _ordinal(k: int) -> str:
+    suffix = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"{k}{suffix}"
+
+
+# ----------------------------------------------------------------- results
 
 
 @dataclass(frozen=True)
@@ -81,34 +297,51 @@ class Replay:
 
 @dataclass
 class Result:
-    """The outcome of one experiment run.
+    """The outcome of one experiment run, over one or several seeds.
 
     Attributes:
         experiment: The experiment's name (the module name).
-        cases: Metrics per case: ``{case: {metric: number}}``.
+        cases: Metrics per case: ``{case: {metric: number}}``; over seeds, the median.
         claims: The paper's claims checked on these numbers.
-        logs: The log of each case.
+        logs: The log of each case (of the showcase seed).
         figures: Matplotlib figures by file stem.
         replay: An optional replay for the HTML export.
         parameters: The parameters used, with where each came from.
+        seed_cases: The case metrics of each seed (empty for a single-run result).
+        showcase_seed: The seed whose logs, figures and replay are kept.
     """
 
     experiment: str
-    cases: dict[str, dict[str, float]] = field(default_factory=dict)
+    cases: Cases = field(default_factory=dict)
     claims: list[Claim] = field(default_factory=list)
     logs: dict[str, Log] = field(default_factory=dict)
     figures: dict[str, Any] = field(default_factory=dict)
     replay: Replay | None = None
     parameters: dict[str, Any] = field(default_factory=dict)
+    seed_cases: dict[int, Cases] = field(default_factory=dict)
+    showcase_seed: int | None = None
 
     @property
     def all_claims_hold(self) -> bool:
         """True if every claim holds."""
         return all(claim.holds for claim in self.claims)
 
+    @property
+    def seeds(self) -> list[int]:
+        """The seeds run, in order."""
+        return list(self.seed_cases)
+
+    def across_seeds(self, case: str, metric: str) -> np.ndarray:
+        """Return one metric of one case on every seed (NaN where a seed lacks it)."""
+        if case not in self.cases:
+            raise ConfigurationError("case", case, f"choose from {sorted(self.cases)}")
+        return np.array(
+            [cases.get(case, {}).get(metric, math.nan) for cases in self.seed_cases.values()]
+        )
+
     def metrics(self) -> dict[str, Any]:
-        """Return the ``metrics.json`` document."""
-        return {
+        """Return the ``metrics.json`` document (module docstring)."""
+        document: dict[str, Any] = {
             "experiment": self.experiment,
             "cases": {
                 case: {name: _finite_or_none(value) for name, value in metrics.items()}
@@ -117,11 +350,340 @@ class Result:
             "claims": [claim.as_dict() for claim in self.claims],
             "parameters": self.parameters,
         }
+        if self.seed_cases:
+            document["seeds"] = self.seeds
+            document["showcase_seed"] = self.showcase_seed
+            document["case_spread"] = {
+                case: {
+                    name: {k: _finite_or_none(v) for k, v in spread(self.across_seeds(case, name))}
+                    for name in metrics
+                }
+                for case, metrics in self.cases.items()
+            }
+            document["case_seeds"] = {
+                case: {
+                    name: [_finite_or_none(v) for v in self.across_seeds(case, name)]
+                    for name in metrics
+                }
+                for case, metrics in self.cases.items()
+            }
+        return document
+
+
+def spread(values: Iterable[float]) -> list[tuple[str, float]]:
+    """Median, 5 % and 95 % points, min and max of ``values`` (NaN left out; all NaN: NaN).
+
+    The 5 % and 95 % points are values of the sample (inverted empirical CDF).
+    """
+    array = np.asarray(list(values), dtype=float)
+    array = array[~np.isnan(array)]
+    if array.size == 0:
+        return [(name, math.nan) for name in ("median", "p05", "p95", "min", "max")]
+    p05, p95 = np.percentile(array, [5.0, 95.0], method="inverted_cdf")
+    return [
+        ("median", float(np.median(array))),
+        ("p05", float(p05)),
+        ("p95", float(p95)),
+        ("min", float(np.min(array))),
+        ("max", float(np.max(array))),
+    ]
 
 
 def _finite_or_none(value: float) -> float | None:
     value = float(value)
     return value if math.isfinite(value) else None
+
+
+def median_cases(seed_cases: Sequence[Cases]) -> Cases:
+    """Return the median over seeds of every metric of every case (NaN seeds left out)."""
+    names: dict[str, dict[str, None]] = {}
+    for cases in seed_cases:
+        for case, metrics in cases.items():
+            names.setdefault(case, {}).update(dict.fromkeys(metrics))
+    result: Cases = {}
+    for case, keys in names.items():
+        result[case] = {}
+        for name in keys:
+            values = np.array([c.get(case, {}).get(name, math.nan) for c in seed_cases])
+            values = values[~np.isnan(values)]
+            result[case][name] = float(np.median(values)) if values.size else math.nan
+    return result
+
+
+# ----------------------------------------------------------------- running seeds
+
+
+@dataclass(frozen=True)
+class SeedRun:
+    """What one seed's run returns to the parent process: plain, picklable data.
+
+    Attributes:
+        cases: Metrics per case, numbers only.
+        logs: The logs of each case, only when asked to keep them (the showcase seed).
+        extras: Anything else picklable the figures need (e.g. a replanner's events).
+    """
+
+    cases: Cases
+    logs: dict[str, Log] = field(default_factory=dict)
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+class PerSeed(Protocol):
+    """An experiment's per-seed run (a module-level function, so that it pickles)."""
+
+    def __call__(self, seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+        """Run every case of the experiment on ``seed`` from scratch."""
+        ...
+
+
+@dataclass(frozen=True)
+class Showcase:
+    """The figures (by file stem) and the optional replay drawn from the showcase seed."""
+
+    figures: dict[str, Any] = field(default_factory=dict)
+    replay: Replay | None = None
+
+
+def default_workers() -> int:
+    """Return the number of CPU cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def resolve_seeds(
+    seed: int | None, seeds: int | Sequence[int] | None, quick: bool
+) -> tuple[list[int], int]:
+    """Return the seeds to run and the showcase seed.
+
+    Args:
+        seed: With a count (or no ``seeds``), the first seed (default 0); with an
+            explicit sequence, the showcase seed, one of them (default: the first).
+        seeds: A count (seeds ``seed .. seed + count - 1``), an explicit sequence of
+            distinct seeds >= 0, or None for :data:`QUICK_SEEDS` / :data:`FULL_SEEDS`.
+        quick: Which default count applies.
+
+    Raises:
+        ConfigurationError: A count < 1, a negative or repeated seed, or a showcase seed
+            that is not among the seeds.
+    """
+    if seed is not None and not _is_seed(seed):
+        raise ConfigurationError("seed", seed, "must be an integer >= 0")
+    if seeds is None:
+        seeds = QUICK_SEEDS if quick else FULL_SEEDS
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        if seeds < 1:
+            raise ConfigurationError("seeds", seeds, "a count must be >= 1 (e.g. 5, or 0:20)")
+        first = 0 if seed is None else seed
+        return list(range(first, first + seeds)), first
+    listed = list(seeds) if not isinstance(seeds, bool) else []
+    if not listed or not all(_is_seed(s) for s in listed):
+        raise ConfigurationError("seeds", seeds, "must be a count >= 1 or seeds >= 0 (e.g. 0:20)")
+    if len(set(listed)) != len(listed):
+        raise ConfigurationError("seeds", seeds, "each seed must appear once")
+    showcase = listed[0] if seed is None else seed
+    if showcase not in listed:
+        raise ConfigurationError(
+            "seed", seed, f"the showcase seed must be one of the seeds {listed}; drop --seed"
+        )
+    return listed, showcase
+
+
+def _is_seed(value: object) -> bool:
+    return bool(isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 0)
+
+
+def parse_seeds(text: str) -> int | list[int]:
+    """Parse ``--seeds``: a count ``"5"``, a range ``"0:20"`` (0..19) or a list ``"1,4,9"``.
+
+    Raises:
+        ConfigurationError: Text that is none of those, naming the forms it accepts.
+    """
+    forms = "give a count like 5, a range like 0:20 or a list like 1,4,9"
+    try:
+        numbers = [int(part) for part in text.replace(":", ",").split(",")]
+    except ValueError:
+        raise ConfigurationError("--seeds", text, forms) from None
+    if ":" in text:
+        if len(numbers) != 2 or not 0 <= numbers[0] < numbers[1]:
+            raise ConfigurationError("--seeds", text, f"a range A:B needs 0 <= A < B; {forms}")
+        return list(range(numbers[0], numbers[1]))
+    if "," in text:
+        return numbers
+    if numbers[0] < 1:
+        raise ConfigurationError("--seeds", text, f"a count must be >= 1; {forms}")
+    return numbers[0]
+
+
+def run_seeds(
+    per_seed: PerSeed,
+    seeds: Sequence[int],
+    *,
+    quick: bool,
+    showcase: int,
+    workers: int | None = None,
+    progress: bool = False,
+    name: str = "",
+) -> dict[int, SeedRun]:
+    """Run ``per_seed`` on every seed, in parallel, and return the runs in seed order.
+
+    Args:
+        per_seed: The experiment's per-seed run (module-level, so that it pickles).
+        seeds: The seeds.
+        quick: Passed to ``per_seed``.
+        showcase: The seed that keeps its logs.
+        workers: Processes; None for every core (at most one per seed); 1 runs in this
+            process, with the loop's progress bars when ``progress``.
+        progress: One line on stderr per finished seed (and bars when in-process).
+        name: The experiment's name, for the progress lines.
+
+    Raises:
+        ConfigurationError: ``workers`` < 1.
+        Exception: The first seed's failure, with a note naming the seed.
+    """
+    if workers is not None and not (
+        isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1
+    ):
+        raise ConfigurationError("workers", workers, "must be an integer >= 1 (1: in-process)")
+    count = min(workers or default_workers(), len(seeds))
+    order = [showcase] + [s for s in seeds if s != showcase]  # the showcase first
+    report = _Progress(name, len(order), progress)
+    runs: dict[int, SeedRun] = {}
+    if count == 1:
+        for seed in order:
+            with report.failure_named(seed):
+                runs[seed] = _run_one(per_seed, seed, quick, seed == showcase, progress)
+            report.done(seed)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=count, mp_context=context) as pool:
+            pending: dict[Future[SeedRun], int] = {
+                pool.submit(_run_one, per_seed, seed, quick, seed == showcase, False): seed
+                for seed in order
+            }
+            try:
+                while pending:
+                    finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for future in finished:
+                        seed = pending.pop(future)
+                        with report.failure_named(seed):
+                            runs[seed] = future.result()
+                        report.done(seed)
+            except BaseException:
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise
+    return {seed: runs[seed] for seed in seeds}
+
+
+def _run_one(per_seed: PerSeed, seed: int, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+    run = per_seed(seed, quick=quick, keep_logs=keep_logs, progress=progress)
+    if not isinstance(run, SeedRun):
+        raise ConfigurationError("per_seed", per_seed, f"must return a SeedRun, not {type(run)}")
+    return SeedRun(_plain_cases(run.cases, seed), run.logs if keep_logs else {}, run.extras)
+
+
+def _plain_cases(cases: Mapping[str, Mapping[str, Any]], seed: int) -> Cases:
+    plain: Cases = {}
+    for case, metrics in cases.items():
+        plain[case] = {}
+        for name, value in metrics.items():
+            if isinstance(value, (str, bytes, bool)) or not isinstance(
+                value, (int, float, np.integer, np.floating)
+            ):
+                raise ConfigurationError(
+                    f"cases[{case!r}][{name!r}] of seed {seed}", value, "must be a number"
+                )
+            plain[case][name] = float(value)
+    return plain
+
+
+class _Progress:
+    """One line on stderr per finished seed: which experiment, which seed, how many done."""
+
+    def __init__(self, name: str, total: int, enabled: bool):
+        self.name, self.total, self.enabled = name or "experiment", total, enabled
+        self.finished = 0
+        self.started = time.perf_counter()
+
+    @contextmanager
+    def failure_named(self, seed: int) -> Iterator[None]:
+        """Say on stderr which seed failed, then let its exception through."""
+        try:
+            yield
+        except Exception:
+            print(f"{self.name}: seed {seed} failed", file=sys.stderr, flush=True)
+            raise
+
+    def done(self, seed: int) -> None:
+        self.finished += 1
+        if self.enabled:
+            elapsed = time.perf_counter() - self.started
+            print(
+                f"{self.name}: seed {seed} done ({self.finished}/{self.total}, {elapsed:.0f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+
+def run_over_seeds(
+    name: str,
+    per_seed: PerSeed,
+    claims: Sequence[SeedClaim],
+    *,
+    quick: bool = False,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    workers: int | None = None,
+    progress: bool = False,
+    parameters: Mapping[str, Any] | None = None,
+    showcase: Callable[[SeedRun], Showcase] | None = None,
+) -> Result:
+    """Run an experiment on every seed and judge its claims over the seeds.
+
+    Args:
+        name: The experiment's name.
+        per_seed: Its per-seed run.
+        claims: Its claims.
+        quick: The shortened run (and :data:`QUICK_SEEDS` seeds by default).
+        seed: The first or the showcase seed (:func:`resolve_seeds`).
+        seeds: A count or the seeds (:func:`resolve_seeds`).
+        workers: Processes (:func:`run_seeds`).
+        progress: Progress lines on stderr.
+        parameters: The experiment's parameters; ``seed`` and ``seeds`` are added.
+        showcase: Builds the figures and the replay from the showcase seed's run.
+
+    Returns:
+        The Result: median cases, per-seed cases, claims judged over the seeds, and the
+        showcase seed's logs, figures and replay.
+    """
+    chosen, showcase_seed = resolve_seeds(seed, seeds, quick)
+    runs = run_seeds(
+        per_seed,
+        chosen,
+        quick=quick,
+        showcase=showcase_seed,
+        workers=workers,
+        progress=progress,
+        name=name,
+    )
+    seed_cases = {s: run.cases for s, run in runs.items()}
+    ordered = list(seed_cases.values())
+    shown = showcase(runs[showcase_seed]) if showcase is not None else Showcase()
+    return Result(
+        name,
+        median_cases(ordered),
+        [claim.judge(ordered) for claim in claims],
+        runs[showcase_seed].logs,
+        shown.figures,
+        shown.replay,
+        {**(parameters or {}), "seed": showcase_seed, "seeds": chosen},
+        seed_cases,
+        showcase_seed,
+    )
+
+
+# ----------------------------------------------------------------- output
 
 
 def write_result(result: Result, out_dir: str | Path, replay: bool = True) -> Path:
@@ -153,7 +715,10 @@ def summary(result: Result) -> str:
     lines = [f"{result.experiment}: {holding}/{len(result.claims)} claims hold"]
     for claim in result.claims:
         mark = "ok  " if claim.holds else "FAIL"
-        lines.append(f"  [{mark}] {claim.claim}: {claim.value:.4g} vs {claim.bound:.4g}")
+        seeds = ""
+        if claim.fraction_holding is not None:
+            seeds = f" (holds on {100.0 * claim.fraction_holding:.0f} % of seeds)"
+        lines.append(f"  [{mark}] {claim.claim}: {claim.value:.4g} vs {claim.bound:.4g}{seeds}")
     return "\n".join(lines)
 
 
@@ -164,27 +729,100 @@ def experiment_main(
     description: str = "",
     extra_arguments: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> int:
-    """Run one experiment's command line: ``--out``, ``--quick``, ``--seed``, ``--no-replay``.
+    """Run one experiment's command line.
 
-    Returns :data:`ALL_CLAIMS_HOLD` (0) or :data:`SOME_CLAIMS_FAIL` (3): a run whose
-    numbers contradict a paper's claim still ran and wrote its results; a crash exits
-    with Python's usual 1.
+    Flags: ``--out``, ``--quick``, ``--seed``, ``--seeds``, ``--workers``, ``--no-replay``,
+    ``--progress``. ``--seeds`` and ``--workers`` need a ``run`` that takes ``seeds`` and
+    ``workers`` (an experiment judged over seeds); for a single-run experiment they are
+    refused.
+
+    Returns:
+        :data:`ALL_CLAIMS_HOLD` (0), :data:`SOME_CLAIMS_FAIL` (3): it ran and wrote its
+        results, but some claims do not hold; 2: bad usage, refused before running. A
+        crash exits with Python's usual 1.
     """
     parser = argparse.ArgumentParser(prog=f"interact run {name}", description=description)
     parser.add_argument("--out", default=f"results/{name}", help="output folder")
     parser.add_argument("--quick", action="store_true", help="shortened run, every claim checked")
     parser.add_argument(
-        "--seed", type=int, default=0, help="seed of every random draw (noise, model errors)"
+        "--seed",
+        type=_seed_argument,
+        default=None,
+        help="first seed with a count (default 0), or the showcase seed among --seeds",
+    )
+    parser.add_argument(
+        "--seeds",
+        type=_seeds_argument,
+        default=None,
+        help=f"a count N, a range A:B or a list 1,4,9 (default {QUICK_SEEDS} with --quick, "
+        f"{FULL_SEEDS} without)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=_workers_argument,
+        default=None,
+        help="processes for the seeds (default: the machine's cores; 1: in this process)",
     )
     parser.add_argument("--no-replay", action="store_true", help="skip the HTML replay")
-    parser.add_argument("--progress", action="store_true", help="progress bars on stderr")
+    parser.add_argument("--progress", action="store_true", help="progress lines on stderr")
     for flag, options in (extra_arguments or {}).items():
         parser.add_argument(flag, **options)
-    arguments = vars(parser.parse_args(argv))
-    out = arguments.pop("out")
-    replay = not arguments.pop("no_replay")
+    try:
+        arguments = vars(parser.parse_args(argv))
+        out = arguments.pop("out")
+        replay = not arguments.pop("no_replay")
+        _resolve_seed_arguments(parser, run, arguments)
+    except SystemExit as stop:  # argparse's usage errors (2) and --help (0)
+        return int(stop.code or 0)
     result = run(**arguments)
     write_result(result, out, replay=replay)
     print(summary(result))
     print(f"results written to {out}")
     return ALL_CLAIMS_HOLD if result.all_claims_hold else SOME_CLAIMS_FAIL
+
+
+def _resolve_seed_arguments(
+    parser: argparse.ArgumentParser, run: Callable[..., Result], arguments: dict[str, Any]
+) -> None:
+    """Turn ``--seed/--seeds`` into the seeds to run, or refuse them (exit 2)."""
+    accepted = inspect.signature(run).parameters
+    if "seeds" not in accepted or "workers" not in accepted:
+        for flag in ("seeds", "workers"):
+            if arguments.pop(flag) is not None:
+                parser.error(f"--{flag}: {parser.prog} runs one seed; use --seed N")
+        arguments["seed"] = arguments["seed"] or 0
+        return
+    try:
+        seeds, showcase = resolve_seeds(arguments["seed"], arguments["seeds"], arguments["quick"])
+    except ConfigurationError as error:
+        parser.error(str(error))
+    arguments["seeds"], arguments["seed"] = seeds, showcase
+
+
+def _seeds_argument(text: str) -> int | list[int]:
+    try:
+        return parse_seeds(text)
+    except ConfigurationError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _seed_argument(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a seed: give an integer >= 0")
+    return value
+
+
+def _workers_argument(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a worker count: give an integer >= 1 (1 runs in this process)"
+        )
+    return value

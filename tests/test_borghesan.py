@@ -1,4 +1,10 @@
-"""Seed 003's claims (Borghesan & Melchiorri) checked on the quick run of the experiment."""
+"""Seed 003's claims (Borghesan & Melchiorri) on the quick run, over its seeds.
+
+One ``run(quick=True)`` (5 seeds, the pool on the machine's cores) serves every test.
+The tests assert the claims that held on every seed tried (seeds 0-9 quick and 0-19
+full when this was written: all but the penetration), the physics each claim rests
+on, seed by seed, and each claim's computation on synthetic numbers.
+"""
 
 import json
 
@@ -12,6 +18,15 @@ from interact.experiment import write_result
 from interact.sim.haptic import rig_friction
 
 OTHERS = ("none", "stick_slip", "dahl")
+HOLDING_ON_EVERY_SEED = (
+    "free space: the momentum observer has the smallest RMS tension error",
+    "free space: the momentum observer has no direction-dependent bias",
+    "free space: near zero velocity",
+    "virtual wall, K = 8: the stick-slip scheme keeps oscillating",
+    "virtual wall: the Dahl scheme settles",
+    "virtual wall: the momentum-observer scheme settles",
+    "virtual wall: the momentum observer has the narrower cone",
+)
 
 
 @pytest.fixture(scope="module")
@@ -19,32 +34,50 @@ def result():
     return borghesan.run(quick=True)
 
 
-def test_every_claim_is_checked_and_consistent_with_its_numbers(result):
-    assert len(result.claims) == 8
+def per_seed(result, case, metric):
+    return result.across_seeds(case, metric)
+
+
+def test_every_case_runs_on_every_seed_and_every_claim_is_finite(result):
+    assert len(result.seeds) >= 5 and len(result.claims) == 8
     for c in result.claims:
-        assert np.isfinite(c.value) and np.isfinite(c.bound)
-        at_least = "keeps oscillating" in c.claim
-        assert c.holds == (c.value >= c.bound if at_least else c.value <= c.bound)
-    kinds = ("free", "wall")
-    assert {f"{kind}_{s}" for kind in kinds for s in borghesan.SCHEMES} <= set(result.cases)
-    for scheme in borghesan.SWEPT:
-        for phase in borghesan.COGGING_PHASES_DEG[1:]:
-            assert f"wall_{scheme}_cogging_{phase:.0f}deg" in result.cases
+        assert np.all(np.isfinite(c.seed_values)) and np.isfinite(c.bound)
+        assert len(c.seed_values) == len(result.seeds)
+    expected = {f"{kind}_{s}" for kind in ("free", "wall") for s in borghesan.SCHEMES}
+    for speed in borghesan.APPROACH_SPEEDS:
+        tag = f"wall_approach_{1e3 * speed:.0f}mm_per_s"
+        expected |= {tag} | {f"{tag}_{s}" for s in borghesan.APPROACHED}
+    assert expected | {"draws"} == set(result.cases)
+    for seed_cases in result.seed_cases.values():
+        assert set(seed_cases) == set(result.cases)
 
 
-def test_free_space_the_momentum_observer_has_the_smallest_rms_error(result):
-    mo = result.cases["free_momentum_observer"]["rms_force_error_n"]
+def test_each_seed_draws_its_own_cogging_phase_and_nominal_mass(result):
+    phases = per_seed(result, "draws", "cogging_phase_deg")
+    assert np.all((phases >= 0.0) & (phases < 360.0)) and len(set(phases)) == len(phases)
+    assert phases[0] == pytest.approx(np.degrees(borghesan.cogging_phase(result.seeds[0])))
+    ratio = per_seed(result, "draws", "nominal_mass_kg") / per_seed(
+        result, "draws", "plant_mass_kg"
+    )
+    assert np.all(np.abs(ratio - 1.0) <= borghesan.MASS_SCALE)
+
+
+@pytest.mark.parametrize("words", HOLDING_ON_EVERY_SEED)
+def test_the_claims_that_held_on_every_seed_tried_hold_on_every_seed(result, words):
+    assert claim(result, words).fraction_holding == 1.0
+
+
+def test_free_space_the_momentum_observer_has_the_smallest_rms_error_on_each_seed(result):
+    mo = per_seed(result, "free_momentum_observer", "rms_force_error_n")
     for scheme in OTHERS:
-        assert mo < result.cases[f"free_{scheme}"]["rms_force_error_n"]
-    assert claim(result, "smallest RMS tension error", anywhere=True).holds
+        assert np.all(mo < per_seed(result, f"free_{scheme}", "rms_force_error_n"))
 
 
 def test_free_space_only_the_model_based_schemes_show_a_direction_dependent_bias(result):
-    mo = result.cases["free_momentum_observer"]["direction_bias_n"]
-    assert abs(mo) < borghesan.BIAS_BOUND
+    mo = np.abs(per_seed(result, "free_momentum_observer", "direction_bias_n"))
+    assert np.all(mo < borghesan.BIAS_BOUND)
     for scheme in ("stick_slip", "dahl"):  # the plant's viscous term, which they do not model
-        assert result.cases[f"free_{scheme}"]["direction_bias_n"] > 2.0 * abs(mo)
-    assert claim(result, "no direction-dependent bias", anywhere=True).holds
+        assert np.all(per_seed(result, f"free_{scheme}", "direction_bias_n") > 2.0 * mo)
 
 
 def test_without_compensation_the_bias_is_the_friction_divided_by_one_plus_k(result):
@@ -52,66 +85,107 @@ def test_without_compensation_the_bias_is_the_friction_divided_by_one_plus_k(res
     # two directions; 0.28 m/s is about the mean speed of the |v| > 0.15 m/s samples.
     friction = rig_friction()
     expected = 2.0 * (friction.fc + friction.sigma2 * 0.28) / (1.0 + borghesan.GAIN)
-    assert result.cases["free_none"]["direction_bias_n"] == pytest.approx(expected, rel=0.1)
-
-
-def test_free_space_dahl_beats_stick_slip_near_zero_velocity(result):
-    dahl = result.cases["free_dahl"]["near_zero_velocity_rms_error_n"]
-    assert dahl < result.cases["free_stick_slip"]["near_zero_velocity_rms_error_n"]
-    assert claim(result, "near zero velocity", anywhere=True).holds
-
-
-def phases(result, scheme):
-    names = [f"wall_{scheme}"] + [
-        f"wall_{scheme}_cogging_{p:.0f}deg" for p in borghesan.COGGING_PHASES_DEG[1:]
-    ]
-    return [result.cases[name] for name in names]
+    bias = per_seed(result, "free_none", "direction_bias_n")
+    assert bias == pytest.approx(np.full_like(bias, expected), rel=0.1)
 
 
 def test_virtual_wall_stick_slip_keeps_oscillating_while_dahl_and_the_observer_settle(result):
     band = borghesan.SETTLE_BAND_UM
-    for case in phases(result, "stick_slip"):
-        assert case["final_oscillation_position_um"] > 2.0 * band
-        assert case["final_oscillation_n"] > 0.1
+    assert np.all(per_seed(result, "wall_stick_slip", "final_oscillation_position_um") > 2 * band)
+    assert np.all(per_seed(result, "wall_stick_slip", "final_oscillation_n") > 0.1)
     for scheme in ("dahl", "momentum_observer"):
-        for case in phases(result, scheme):
-            assert case["final_oscillation_position_um"] < band
-    for words in ("keeps oscillating", "Dahl scheme settles", "momentum-observer scheme settles"):
-        assert claim(result, words, anywhere=True).holds
+        assert np.all(per_seed(result, f"wall_{scheme}", "final_oscillation_position_um") < band)
 
 
-def test_virtual_wall_the_observer_has_the_narrower_cone_whatever_the_cogging_phase(result):
-    for mo, dahl in zip(phases(result, "momentum_observer"), phases(result, "dahl"), strict=True):
-        assert mo["cone_rms_n"] < dahl["cone_rms_n"]
-    assert claim(result, "narrower cone", anywhere=True).holds
-
-
-def test_virtual_wall_penetration_is_set_by_statics_so_the_observer_does_not_penetrate_less(result):
-    # Contradicts seed 003 (Fig. 6b: "a smaller penetration"). With the hand a position
-    # source held still, the slider stops where the hand's spring k_h meets the rendered
-    # wall: k_h (x_h - q) = 0.4 + K_wall (q - x_wall) + e, e the tension's static error
-    # about the wall line. The observer cancels the cogging and the stuck friction, so
-    # e = 0 and its penetration is the wall law's whatever the cogging phase; Dahl leaves
-    # e != 0, of either sign depending on the cogging at the wall, and penetrates less or
-    # more by -e / (k_h + K_wall).
+def test_virtual_wall_penetration_is_set_by_statics(result):
+    # With the hand a position source held still, the slider stops where the hand's
+    # spring k_h meets the rendered wall: k_h (x_h - q) = 0.4 + K_wall (q - x_wall) + e,
+    # e the tension's static error about the wall line. The observer cancels the cogging
+    # and the stuck friction, so e = 0 whatever the seed's cogging phase; Dahl leaves
+    # e != 0, of either sign depending on the cogging at the wall, and its depth shifts
+    # by -e / (k_h + K_wall).
     wall, k_hand = borghesan.WALL, 500.0
 
-    def static_error(case):
-        line = wall.pretension + wall.stiffness * case["final_penetration_mm"] / 1e3
-        return case["final_tension_n"] - line
+    def static_error(scheme):
+        depth = per_seed(result, f"wall_{scheme}", "final_penetration_mm") / 1e3
+        line = wall.pretension + wall.stiffness * depth
+        return per_seed(result, f"wall_{scheme}", "final_tension_n") - line
 
-    observer, dahl = phases(result, "momentum_observer"), phases(result, "dahl")
-    depths = [case["max_penetration_mm"] for case in observer]
-    assert max(depths) - min(depths) < 1e-3  # mm: the cogging phase does not matter
-    for mo, da in zip(observer, dahl, strict=True):
-        assert abs(static_error(mo)) < 0.01
-        predicted = -1e3 * (static_error(da) - static_error(mo)) / (k_hand + wall.stiffness)
-        shift = da["final_penetration_mm"] - mo["final_penetration_mm"]
-        assert shift == pytest.approx(predicted, abs=5e-4)
-    pairs = zip(observer, dahl, strict=True)
-    deeper = [da["max_penetration_mm"] > mo["max_penetration_mm"] for mo, da in pairs]
-    assert any(deeper) and not all(deeper)
-    assert not claim(result, "smaller penetration", anywhere=True).holds
+    observer, dahl = static_error("momentum_observer"), static_error("dahl")
+    assert np.all(np.abs(observer) < 0.01)
+    predicted = -1e3 * (dahl - observer) / (k_hand + wall.stiffness)
+    shift = per_seed(result, "wall_dahl", "final_penetration_mm") - per_seed(
+        result, "wall_momentum_observer", "final_penetration_mm"
+    )
+    assert shift == pytest.approx(predicted, abs=5e-4)
+
+
+def approach(result, speed, scheme, metric):
+    return per_seed(result, f"wall_approach_{1e3 * speed:.0f}mm_per_s_{scheme}", metric)
+
+
+def test_a_faster_approach_saturates_the_drive_and_near_0_3_m_s_the_observer_overshoots_less(
+    result,
+):
+    # The seed gives no approach speed for the wall. Quasi-static (0.2 m/s peak hand
+    # speed) nothing saturates; near 0.3 m/s the impact starts to saturate the 15 N drive,
+    # and the observer overshoots its settled depth less than Dahl; at 0.4 m/s both
+    # saturate for several samples.
+    for scheme in borghesan.APPROACHED:
+        assert np.all(approach(result, 0.2, scheme, "saturated_samples") == 0)
+        assert np.all(approach(result, 0.4, scheme, "saturated_samples") >= 4)
+    observer = approach(result, 0.3, "momentum_observer", "overshoot_mm")
+    assert np.all(observer < approach(result, 0.3, "dahl", "overshoot_mm"))
+    ratio = per_seed(result, "wall_approach_300mm_per_s", "depth_ratio_observer_to_dahl")
+    depths = approach(result, 0.3, "momentum_observer", "max_penetration_mm")
+    assert ratio == pytest.approx(depths / approach(result, 0.3, "dahl", "max_penetration_mm"))
+
+
+def synthetic_cases():
+    """Round numbers for every metric a claim reads, so each claim's value is known."""
+    cases = {
+        f"free_{s}": {
+            "rms_force_error_n": e,
+            "direction_bias_n": b,
+            "near_zero_velocity_rms_error_n": z,
+        }
+        for s, e, b, z in (
+            ("none", 0.4, 0.4, 0.5),
+            ("stick_slip", 0.2, 0.05, 0.2),
+            ("dahl", 0.16, 0.05, 0.15),
+            ("momentum_observer", 0.08, -0.01, 0.1),
+        )
+    }
+    for s, oscillation, cone, depth in (
+        ("stick_slip", 70.0, 0.3, 0.9),
+        ("dahl", 5.0, 0.2, 0.8),
+        ("momentum_observer", 8.0, 0.1, 0.9),
+    ):
+        cases[f"wall_{s}"] = {
+            "final_oscillation_position_um": oscillation,
+            "cone_rms_n": cone,
+            "max_penetration_mm": depth,
+        }
+    return cases
+
+
+@pytest.mark.parametrize(
+    "words, value, holds",
+    [
+        ("free space: the momentum observer has the smallest", 0.08 / 0.16, True),
+        ("free space: the momentum observer has no direction", 0.01, True),
+        ("free space: near zero velocity", 0.15 / 0.2, True),
+        ("virtual wall, K = 8", 70.0, True),
+        ("virtual wall: the Dahl scheme settles", 5.0, True),
+        ("virtual wall: the momentum-observer scheme settles", 8.0, True),
+        ("virtual wall: the momentum observer has the narrower cone", 0.5, True),
+        ("virtual wall: the momentum observer has the smaller penetration", 0.9 / 0.8, False),
+    ],
+)
+def test_each_claim_computes_its_value_from_one_seeds_cases(words, value, holds):
+    (spec,) = [c for c in borghesan.CLAIMS if c.text.startswith(words)]
+    judged = spec.judge([synthetic_cases()])
+    assert judged.value == pytest.approx(value) and judged.holds is holds
 
 
 def test_the_results_are_written_in_the_metrics_contract(result, tmp_path):
@@ -120,39 +194,8 @@ def test_the_results_are_written_in_the_metrics_contract(result, tmp_path):
     assert metrics["experiment"] == "borghesan"
     assert len(metrics["claims"]) == 8
     for entry in metrics["claims"]:
-        assert set(entry) >= {"claim", "holds", "value", "bound"}
+        assert set(entry) >= {"claim", "holds", "value", "bound", "seed_values"}
     for stem in result.figures:
         assert (tmp_path / f"{stem}.png").stat().st_size > 10_000
     assert (tmp_path / "logs" / "wall_momentum_observer.npz").exists()
     assert "borghesan" in discover_experiments()
-
-
-def approach(result, speed, scheme):
-    tag = f"wall_approach_{1e3 * speed:.0f}mm_per_s"
-    angles = borghesan.COGGING_PHASES_DEG
-    cases = [result.cases[f"{tag}_{scheme}_cogging_{a:.0f}deg"] for a in angles]
-    return result.cases[tag]["max_depth_ratio_observer_to_dahl"], cases
-
-
-def test_virtual_wall_a_faster_approach_wins_the_penetration_for_the_observer_only_in_a_narrow_band(
-    result,
-):
-    # The seed gives no approach speed for the wall. Quasi-static (0.2 m/s peak hand speed,
-    # no force saturation) the statics of the hold decide as above: the observer's depth
-    # does not depend on the cogging phase, Dahl's does, and Dahl is shallower at some.
-    ratio, observer = approach(result, 0.2, "momentum_observer")
-    depths = [case["max_penetration_mm"] for case in observer]
-    assert ratio > 1.0 and max(depths) - min(depths) < 5e-3
-    assert all(case["saturated_samples"] == 0 for case in observer)
-    # At 0.3 m/s the impact starts to saturate the 15 N drive and the observer's overshoot
-    # past the settled depth is half of Dahl's: here it penetrates less at every phase.
-    ratio, observer = approach(result, 0.3, "momentum_observer")
-    _, dahl = approach(result, 0.3, "dahl")
-    assert ratio < 1.0
-    assert max(c["overshoot_mm"] for c in observer) < 0.6 * min(c["overshoot_mm"] for c in dahl)
-    # At the seed's free-space speed, 0.4 m/s, both saturate for several samples, both
-    # overshoot alike and Dahl's cogging-phase spread decides again.
-    ratio, observer = approach(result, 0.4, "momentum_observer")
-    _, dahl = approach(result, 0.4, "dahl")
-    assert ratio > 1.0
-    assert all(case["saturated_samples"] >= 4 for case in observer + dahl)

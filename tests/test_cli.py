@@ -29,22 +29,62 @@ def test_unknown_experiment_is_reported_with_the_choices(capsys):
     assert "unknown experiment 'nope'" in err and "hold_and_press" in err
 
 
-def test_run_writes_metrics_json_with_the_contract_shape(tmp_path):
-    code = main(["run", "hold_and_press", "--quick", "--no-replay", "--out", str(tmp_path)])
-    metrics = json.loads((tmp_path / "metrics.json").read_text())
+def run_hold_and_press(out, *flags):
+    code = main(["run", "hold_and_press", "--quick", "--no-replay", "--out", str(out), *flags])
+    return code, json.loads((out / "metrics.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def pooled(tmp_path_factory):
+    """hold_and_press --quick on seeds 3 and 4, two worker processes."""
+    out = tmp_path_factory.mktemp("pooled")
+    return out, *run_hold_and_press(out, "--seed", "3", "--seeds", "2", "--workers", "2")
+
+
+def test_run_writes_metrics_json_with_the_contract_shape(pooled):
+    out, code, metrics = pooled
     assert metrics["experiment"] == "hold_and_press"
     assert set(metrics["cases"]) == {"hold", "press"}
     for claim in metrics["claims"]:
         assert set(claim) >= {"claim", "holds", "value", "bound"}
+        assert len(claim["seed_values"]) == 2 and "of 2 seeds" in claim["claim"]
+    assert set(metrics["case_spread"]["press"]["normal_force_n"]) == {
+        "median",
+        "p05",
+        "p95",
+        "min",
+        "max",
+    }
     assert code == (0 if all(c["holds"] for c in metrics["claims"]) else 3)
-    assert (tmp_path / "hold_and_press.png").stat().st_size > 10_000
-    assert (tmp_path / "logs" / "run.npz").exists()
+    assert (out / "hold_and_press.png").stat().st_size > 10_000
+    assert (out / "logs" / "run.npz").exists()
 
 
-def test_run_passes_the_seed_through(tmp_path):
-    main(["run", "hold_and_press", "--quick", "--no-replay", "--seed", "3", "--out", str(tmp_path)])
-    metrics = json.loads((tmp_path / "metrics.json").read_text())
-    assert metrics["parameters"]["seed"] == 3
+def test_run_passes_the_seed_through_as_the_first_seed(pooled):
+    _, _, metrics = pooled
+    assert metrics["parameters"]["seed"] == 3 and metrics["showcase_seed"] == 3
+    assert metrics["seeds"] == [3, 4]
+
+
+def test_results_do_not_depend_on_the_worker_count(pooled, tmp_path):
+    _, _, metrics = pooled
+    _, in_process = run_hold_and_press(tmp_path, "--seeds", "3:5", "--workers", "1")
+    assert in_process["claims"] == metrics["claims"]
+    assert in_process["case_seeds"] == metrics["case_seeds"]
+
+
+@pytest.mark.parametrize(
+    "flags, words",
+    [
+        (["--seeds", "-3"], "--seeds"),
+        (["--workers", "0"], "--workers"),
+        (["--seed", "x"], "--seed"),
+    ],
+)
+def test_bad_seed_flags_are_refused_with_exit_code_2(flags, words, tmp_path, capsys):
+    assert main(["run", "hold_and_press", "--out", str(tmp_path), *flags]) == 2
+    assert words in capsys.readouterr().err
+    assert not (tmp_path / "metrics.json").exists()
 
 
 @pytest.fixture(scope="module")

@@ -82,6 +82,19 @@ Parameters and sources:
         :mod:`interact.sim.fsr` and :class:`FingerSensors`). Every case of a seed
         builds its finger from that seed: one physical board for all of them.
     Claims: each paper claim must hold on >= 80 % of the seeds.
+
+What the simulation shows (seeds 0-19 full, 0-9 quick): every claim holds on every
+seed. The release keeps 56 % of a 10.2 N grasp on every seed (the drive's friction; the
+seeds change only sensors). Over the square wave the fuzzy controller overshoots by at
+most 1.5 % against the PID's 12.6-19.1 %, and holds its plateaus still (the PID hunts by
+1.5-2.0 N peak to peak in the drive's stick-slip limit cycle). The reflex fires 58-63 ms
+after the jerk and cuts the slip to 0.11-0.13 of the slip without it (on seed 11 of the
+full run it fired twice: 0.39); it never fires on the wave's steps nor on the
+deformation, whose largest drop at constant torque (0.03-0.04 N) stays far below the
+detector's 0.21 N. The full run's sweep (no claim): at 3 m/s^2 the reflex halves the
+slip (2.7-3.5 mm against 5.8-7.6 mm); at 6 m/s^2, and when the hold is 0.5 N lower, the
+bottle slides out with or without it (150-170 mm against 166-184 mm; 261-314 mm against
+281-326 mm): a 10 % torque step cannot catch those.
 """
 
 from __future__ import annotations

@@ -66,25 +66,33 @@ Parameters and sources (see :mod:`interact.sim.dubey_rig` and :mod:`interact.gri
         shortens the first three to 4 s, 13 s and 6 s and keeps the relaxation runs
         (their claims need the whole relaxation).
 
-What the simulation says against the paper: the fuzzy grasp lands 1.5-9.3 % above
-``m g / mu`` (seeds 0-5, full durations: brass 1.5-6.6 %, steel 4.8-9.3 %), as the
-paper's 1.25 N and 1.45 N do; the relaxation brings a
-pull-locked grasp (+28 % to +44 %) down to +3.7 to +4.6 % (brass) and +7.3 to +9.1 %
-(steel) on seeds 0-3, with under 1 mm of slip: "just above the minimum", within the
-issue's +10 %. The steel bar's margin is thin by construction: its steps were sized so
-that the worst case (two steps of latency and the gearhead's lock) fills its 0.119 N band.
-On seeds 4-9, run after the parameters were fixed, brass lands at +3.6 to +5.4 % and
-steel at +6.9 to +9.0 %, but for seed 6 at +10.2 %: there the finger, broken loose by
-the step across the gearhead's friction, climbed at about 6 N/s, twice the 3.2 N/s of
-the 1.8 mN m staircase that the step size assumed, so the two periods of latency cost
-0.12 N, not 0.065 N (the sizing above leaves this out).
-The no-object touch rests at about 0.7 N (paper: 1 N): with a gentle touch the impact
-does not lock a higher state. At the paper's 16 Hz the steel bar is held at +21 %
-(within +25 %) and recovers from the 0.2 N pull (0.14 mm of slip), but the 0.4 N pull
-at 7-9 s, our choice like every pull, pulls it out of the grip: it slips 19.8 mm against
-8.4 mm at 100 Hz, the torque at its 256 mN m limit in both, so the claim that the grasp
-recovers after each pull fails at the paper's rate. With one period of 62.5 ms
-between torque steps, the finger closes too late on a bar that is already sliding.
+Seeds (5 with --quick, 20 without) draw the sensors' noise: the PES's 0.4 mN and the
+FSR's 5 mN (:class:`interact.sim.dubey_rig.RigSensors`, from ``default_rng(seed)``);
+the objects, the finger and the pulls are the same on every seed. Each paper claim must
+hold on >= 80 % of the seeds; the shipped .fis file's agreement (deterministic) on every
+seed.
+
+What the simulation says against the paper (seeds 0-19 full; the quick run's seeds 0-9
+agree): 12 of the 14 claims hold, 11 of them on every seed. The fuzzy grasp lands
+1.2-6.6 % (brass) and 3.4-10.0 % (steel) above ``m g / mu``, at 1.43-1.51 N and
+1.23-1.31 N, as the paper's 1.45 N and 1.25 N do. The relaxation brings a pull-locked
+grasp (+25 % to +45 %) down to +2.3 to +7.7 % (brass) and +6.8 to +10.2 % (steel), with
+under 1 mm of slip: "just above the minimum", within the issue's +10 % on 19 of 20
+seeds for steel (it holds on >= 80 %). The steel bar's margin is thin by construction:
+its steps were sized so that the worst case (two steps of latency and the gearhead's
+lock) fills its 0.119 N band. On seed 6, the one above (+10.2 %), the finger, broken
+loose by the step across the gearhead's friction, climbed at about 6 N/s, twice the
+3.2 N/s of the 1.8 mN m staircase that the step size assumed, so the two periods of
+latency cost 0.12 N, not 0.065 N (the sizing above leaves this out).
+The no-object touch rests at 0.71-0.76 N (paper: 1 N): with a gentle touch the impact
+does not lock a higher state. At the paper's 16 Hz the steel bar is held at +19 to +29 %,
+within +25 % on only 12 of 20 seeds (60 %): one period of 62.5 ms between torque steps
+locks the grasp wherever the last step left it, and that claim fails. The bar recovers
+from the 0.2 N pull on every seed, but the 0.4 N pull at 7-9 s, our choice like every
+pull, pulls it out of the grip on every seed: it slips 19.7-19.8 mm against 6.9-8.8 mm
+at 100 Hz, the torque at its 256 mN m limit in both, so the claim that the grasp
+recovers after each pull fails at the paper's rate. With one period of 62.5 ms between
+torque steps, the finger closes too late on a bar that is already sliding.
 
 What changed in the relaxation, and why (it had ended at +9.9 % steel and +12.6 % brass
 on seed 0, +5.7 to +16.4 % over seeds 0-3, with steps chosen by scanning seeds against

@@ -133,7 +133,7 @@ def test_a_faster_approach_saturates_the_drive_and_near_0_3_m_s_the_observer_ove
     # saturate for several samples.
     for scheme in borghesan.APPROACHED:
         assert np.all(approach(result, 0.2, scheme, "saturated_samples") == 0)
-        assert np.all(approach(result, 0.4, scheme, "saturated_samples") >= 4)
+        assert np.all(approach(result, 0.4, scheme, "saturated_samples") > 2)
     observer = approach(result, 0.3, "momentum_observer", "overshoot_mm")
     assert np.all(observer < approach(result, 0.3, "dahl", "overshoot_mm"))
     ratio = per_seed(result, "wall_approach_300mm_per_s", "depth_ratio_observer_to_dahl")

@@ -50,6 +50,16 @@ Parameters and sources (damaged numbers of the seed decoded as DESIGN.md says):
         the nominal object and one for the heavy one, shared by every case that grasps
         it (the comparisons between cases are paired). Nothing else is random.
     Claims: each paper claim must hold on >= 80 % of the seeds.
+
+What the simulation shows (seeds 0-19 full, 0-9 quick; the drawn objects are the same
+in both): 18 of the 19 claims hold, each on every seed. The FSMC slips 4.3-5.3 mm; the
+PD slips 10.5-14.5 mm, not under the 10 mm specification, on every seed: its slip is
+the finger travel its drive needs (``k_p x = De (theta_m,end - theta_m,start)``, to
+0.01 %), and closing from 0.5 N to the ``M g / mu_d`` (4.2-5.5 N over the draws) that
+arrests the slide takes about that much with Table 3's gain and Table 2's damping, a
+little less with the viscous help. The thinnest margins among the claims that hold:
+Fig 5's backlash and delay raise the slip by 1.2-2.8 %, and the heavy object's final
+grip reaches 0.93-0.99 of ``1.5 M g / mu_d``.
 """
 
 from __future__ import annotations

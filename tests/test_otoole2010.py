@@ -2,8 +2,8 @@
 
 One ``run(quick=True)`` (5 seeds, each drawing the grasped objects) serves every test.
 The tests assert the claims that held on every seed tried (seeds 0-9 quick and 0-19
-full when this was written), the mechanisms behind the numbers seed by seed, and each
-claim's computation on synthetic numbers.
+full when this was written: all but the PD's slip specification), the mechanisms behind
+the numbers seed by seed, and each claim's computation on synthetic numbers.
 """
 
 import json
@@ -19,24 +19,11 @@ from interact.experiment import write_result
 G = 9.81
 NOMINAL_CASES = [n for n, c in experiment.CASES.items() if c.grasped == experiment.NOMINAL_OBJECT]
 HEAVY_CASES = [n for n, c in experiment.CASES.items() if c.grasped == experiment.HEAVY_OBJECT]
-HOLDING_ON_EVERY_SEED = (
-    "nominal: the FSMC keeps the slip below",
-    "nominal: the PD's peak contact force exceeds",
-    "J = 0.1 (Fig 4): the FSMC's slip changes",
-    "J = 0.1 (Fig 4): the FSMC's peak contact force changes",
-    "J = 0.1 (Fig 4): the PD's slip grows",
-    "J = 0.1 (Fig 4): the PD's peak contact force grows",
-    "heavy smooth object (Fig 7)",
-    "heavy smooth object: the fuzzy surface",
-    "Fig 5: 2.4e-3 rad backlash",
-    "Fig 6: the boundary layer w = 10",
-    "Fig 6: ... at the cost",
-    "soft grasp, nominal object: the FSMC's final grip holds it",
-    "soft grasp, nominal object: final grip <= 1.5",
-    "soft grasp, heavy object: the FSMC's final grip holds it",
-    "Fig 8: the observer settles more slowly",
-    "sec 3.2 rig (Fig 10)",
-)
+# Every claim but the PD's slip specification held on every seed tried, the two thinnest
+# with 1.2 % (Fig 5's slip) and 1.4 % (the heavy object's grip margin) to spare.
+HOLDING_ON_EVERY_SEED = [
+    spec.text for spec in experiment.CLAIMS if not spec.text.startswith("nominal: the PD keeps")
+]
 
 
 @pytest.fixture(scope="module")

@@ -126,19 +126,31 @@ from interact.estimation.tip_dynamics import (
     identify_tip_dynamics,
     tip_motion,
 )
-from interact.experiment import Claim, Replay, Result, experiment_main
+from interact.experiment import (
+    EVERY_SEED,
+    MOST_SEEDS,
+    Cases,
+    Replay,
+    Result,
+    SeedClaim,
+    SeedRun,
+    Showcase,
+    experiment_main,
+    run_over_seeds,
+)
 from interact.log import Log, rms
 from interact.loop import run as run_loop
 from interact.planning.path import CubicPath
 from interact.planning.replanner import Replanner
 from interact.planning.time_law import TrapezoidalSpeed
 from interact.robot import Robot, load_robot
-from interact.sim.arm import Simulator
+from interact.sim.arm import REFERENCE_PHYSICS_DT, Simulator
 from interact.sim.obstacles import Disk, Environment, Polygon
 from interact.sim.sensors import ForceTorqueSensor
 
 NAME = "capisani2012"
 PERIOD = 1e-3
+PHYSICS_DT = REFERENCE_PHYSICS_DT
 BANDWIDTH = 40.0
 CRUISE = 0.06
 RAMP = 0.5
@@ -255,7 +267,7 @@ def _start(robot: Robot, path: CubicPath) -> np.ndarray:
 
 def _simulator(robot: Robot, environment: Environment, q0: np.ndarray, seed: int) -> Simulator:
     sensor = ForceTorqueSensor(bias=TRUE_TIP[:3], rng=np.random.default_rng(seed))
-    return Simulator(robot, environment, q0=q0, force_sensor=sensor)
+    return Simulator(robot, environment, q0=q0, force_sensor=sensor, physics_dt=PHYSICS_DT)
 
 
 # ---------------------------------------------------------- tip identification
@@ -475,11 +487,12 @@ def observer_comparison(model: Robot, log: Log, gain: float = 50.0) -> dict[str,
     observer = MomentumObserver(model, gain, friction=friction)
     q, dq, torque = log["obs.q"], log["obs.dq"], log["cmd.effort"]
     observer.reset(q[0], dq[0])
+    hybrid = log["ctrl.hybrid"] > 0.5
     magnitude = np.zeros(len(log))
     for k in range(1, len(log)):
         residual = observer.update(PERIOD, q[k], dq[k], torque[k - 1])
-        magnitude[k] = np.linalg.norm(planar_wrench_from_residual(model, q[k], residual)[:2])
-    hybrid = log["ctrl.hybrid"] > 0.5
+        if hybrid[k]:  # compared with the sensor only while the force loop is on
+            magnitude[k] = np.linalg.norm(planar_wrench_from_residual(model, q[k], residual)[:2])
     sensor = log["ctrl.force_magnitude"]
     centred_obs = magnitude[hybrid] - np.mean(magnitude[hybrid])
     centred_sensor = sensor[hybrid] - np.mean(sensor[hybrid])
@@ -499,12 +512,13 @@ def observer_comparison(model: Robot, log: Log, gain: float = 50.0) -> dict[str,
 # ---------------------------------------------------------- the experiment
 
 
-def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
+def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
     """Identify the tip, measure the bounds, then 2 trajectories x 2 obstacles x 3 laws.
 
-    ``quick`` shortens only the compensation check (3 s instead of 5 s of fast free
-    motion): the 10 s identification and the twelve task runs are what the claims are
-    about, so they stay whole.
+    Everything random comes from ``seed``: the nominal model's mass and inertia errors,
+    the identification's and every run's sensor noise. ``quick`` shortens only the
+    compensation check (3 s instead of 5 s of fast free motion): the 10 s identification
+    and the twelve task runs are what the claims are about, so they stay whole.
     """
     plant = load_robot("smart3s2")
     nominal = plant.perturbed(mass_scale=MASS_SCALE, friction_scale=FRICTION_SCALE, seed=seed)
@@ -513,18 +527,18 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
     tuning = measure_disturbance(plant, nominal, tip, seed)
     cases: dict[str, dict[str, float]] = {}
     logs: dict[str, Log] = {}
-    events: dict[str, list] = {}
+    events: dict[str, list[tuple[float, str]]] = {}
     for trajectory in TRAJECTORIES:
         for obstacle in OBSTACLES:
             for law in LAWS:
                 key = f"{trajectory}_{obstacle}_{law}"
                 if progress:
-                    print(f"running {key}", flush=True)
-                cases[key], logs[key], events[key] = run_case(
+                    print(f"{NAME}: seed {seed}, running {key}", flush=True)
+                cases[key], logs[key], replanned = run_case(
                     plant, nominal, tip, tuning, trajectory, obstacle, law, seed
                 )
-    identification = _identification_metrics(tip)
-    cases["identification"] = identification
+                events[key] = [(round(event.time, 3), event.kind) for event in replanned]
+    cases["identification"] = _identification_metrics(tip)
     cases["compensation"] = compensation
     cases["tuning"] = {f"eta_joint_{k + 1}": float(v) for k, v in enumerate(tuning.eta_joint)}
     cases["tuning"].update(
@@ -533,26 +547,88 @@ def run(quick: bool = False, progress: bool = False, seed: int = 0) -> Result:
     cases["tuning"]["eta_normal"] = tuning.eta_normal
     cases["momentum_observer"] = observer_comparison(nominal, logs["traj1_planar_pd"])
     cases["momentum_observer_plant_model"] = observer_comparison(plant, logs["traj1_planar_pd"])
-    claims = _claims(cases, identification, compensation)
-    figures = _figures(logs, events)
-    figures["table2"] = _table_figure(cases)
-    replay = Replay(plant, logs["traj1_planar_sosm"], Environment((OBSTACLES["planar"],)))
+    cases["replanning"] = _replanning_metrics(events)
+    return SeedRun(cases, logs if keep_logs else {}, {"events": events})
+
+
+def _replanning_metrics(events: dict[str, list[tuple[float, str]]]) -> dict[str, float]:
+    """Over the twelve runs: rejoin timeouts, runs not ending on the path, event order."""
+    kinds = {key: [kind for _, kind in value] for key, value in events.items()}
+    return {
+        "rejoin_timeouts": float(sum(k.count("rejoin_timeout") for k in kinds.values())),
+        "runs_not_ending_on_the_path": float(
+            sum(1 for k in kinds.values() if not k or k[-1] != "path_rejoined")
+        ),
+        "runs_not_starting_with_contact": float(
+            sum(1 for k in kinds.values() if not k or k[0] != "contact_detected")
+        ),
+        "runs_with_unsorted_events": float(
+            sum(1 for value in events.values() if not _in_time_order(value))
+        ),
+    }
+
+
+def _in_time_order(events: list[tuple[float, str]]) -> bool:
+    times = [t for t, _ in events]
+    return all(a <= b for a, b in zip(times, times[1:], strict=False))
+
+
+def run(
+    quick: bool = False,
+    progress: bool = False,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    workers: int | None = None,
+) -> Result:
+    """Run the whole experiment on every seed (5 with ``quick``, 20 otherwise).
+
+    Args:
+        quick: The shortened run (:func:`run_seed`), over 5 seeds by default.
+        progress: Progress lines on stderr.
+        seed: The first seed (with a count) or the showcase seed.
+        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
+        workers: Processes for the seeds (default: the machine's cores).
+    """
     parameters = {
         "period_s": PERIOD,
+        "physics_dt_s": PHYSICS_DT,
         "bandwidth_rad_s": BANDWIDTH,
         "cruise_m_s": CRUISE,
         "mass_scale": MASS_SCALE,
         "friction_scale": FRICTION_SCALE,
-        "seed": seed,
         "desired_force_n": SETTINGS.desired_force,
         "r_low_n": SETTINGS.r_low,
         "r_high_n": SETTINGS.r_high,
         "spring_stiffness_n_m": SETTINGS.spring_stiffness,
-        "events": {
-            key: [(round(e.time, 3), e.kind) for e in value] for key, value in events.items()
-        },
     }
-    return Result(NAME, cases, claims, logs, figures, replay, parameters)
+
+    shown_events: dict[str, list[tuple[float, str]]] = {}
+
+    def showcase(shown: SeedRun) -> Showcase:
+        shown_events.update(shown.extras["events"])
+        figures = _figures(shown.logs, shown.extras["events"])
+        figures["table2"] = _table_figure(shown.cases)
+        replay = Replay(
+            load_robot("smart3s2"),
+            shown.logs["traj1_planar_sosm"],
+            Environment((OBSTACLES["planar"],)),
+        )
+        return Showcase(figures, replay)
+
+    result = run_over_seeds(
+        NAME,
+        run_seed,
+        CLAIMS,
+        quick=quick,
+        seed=seed,
+        seeds=seeds,
+        workers=workers,
+        progress=progress,
+        parameters=parameters,
+        showcase=showcase,
+    )
+    result.parameters["events"] = shown_events  # the showcase seed's replanner events
+    return result
 
 
 def table2(cases: dict[str, dict[str, float]]) -> list[list[str]]:
@@ -596,89 +672,116 @@ def _identification_metrics(tip: TipDynamics) -> dict[str, float]:
     return metrics
 
 
-def _claims(cases, identification, compensation) -> list[Claim]:
-    runs = {key: value for key, value in cases.items() if key.count("_") == 2}
-    worst_theta = max(identification[f"{n}_error_pct"] for n in THETA_NAMES if n != "I")
-    claims = [
-        Claim.at_most(
-            "tip identification: bias, m and m*l_g within 5 % of the plant's (worst, %)",
-            worst_theta,
-            5.0,
-        ),
-        Claim.at_most(
-            "tip identification: inertia I within 10 % (%)", identification["I_error_pct"], 10.0
-        ),
-        Claim.at_most(
-            "fast free motion: compensated contact force below 5 % of R_d RMS (N)",
-            compensation["compensated_rms_n"],
-            0.05 * SETTINGS.desired_force,
-        ),
-        Claim.at_most(
-            "every run ends within 2 mm of the goal (worst, mm)",
-            max(v["goal_error_mm"] for v in runs.values()),
-            2.0,
-        ),
-        Claim.at_most(
-            "no commanded torque beyond the limits (worst demand / limit)",
-            max(v["max_torque_demand_ratio"] for v in runs.values()),
-            1.0,
-        ),
-        Claim.at_most(
-            "no NaN or infinite torque (count)",
-            sum(v["non_finite_torques"] for v in runs.values()),
-            0.0,
-        ),
+def _runs(cases: Cases, law: str | None = None) -> list[dict[str, float]]:
+    """Return the twelve task runs' metrics (of one law)."""
+    return [
+        value
+        for key, value in cases.items()
+        if key.count("_") == 2 and (law is None or key.endswith(f"_{law}"))
     ]
-    sosm = [v for k, v in runs.items() if k.endswith("sosm")]
-    claims.append(
-        Claim.at_most(
+
+
+def _ratio(case: str, metric: str, better: str, worse: str):
+    """Return the per-seed ratio of ``metric`` of two laws on one case (< 1: ``better`` wins)."""
+
+    def value(cases: Cases) -> float:
+        return cases[f"{case}_{better}"][metric] / cases[f"{case}_{worse}"][metric]
+
+    return value
+
+
+def _claims() -> list[SeedClaim]:
+    identified = [name for name in THETA_NAMES if name != "I"]
+    claims = [
+        SeedClaim.at_most(
+            "tip identification: bias, m and m*l_g within 5 % of the plant's (worst, %)",
+            lambda c: max(c["identification"][f"{n}_error_pct"] for n in identified),
+            5.0,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
+            "tip identification: inertia I within 10 % (%)",
+            lambda c: c["identification"]["I_error_pct"],
+            10.0,
+            on=MOST_SEEDS,
+        ),
+        SeedClaim.at_most(
+            "fast free motion: compensated contact force below 5 % of R_d RMS (N)",
+            lambda c: c["compensation"]["compensated_rms_n"],
+            0.05 * SETTINGS.desired_force,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
+            "every run ends within 2 mm of the goal (worst run, mm)",
+            lambda c: max(v["goal_error_mm"] for v in _runs(c)),
+            2.0,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
+            "no commanded torque beyond the limits (worst demand / limit)",
+            lambda c: max(v["max_torque_demand_ratio"] for v in _runs(c)),
+            1.0,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
+            "no NaN or infinite torque (count)",
+            lambda c: sum(v["non_finite_torques"] for v in _runs(c)),
+            0.0,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
             "second-order SM: force within +-10 % of R_d in sliding contact"
             " (worst relative deviation over the runs)",
-            max(v["max_force_deviation"] for v in sosm),
+            lambda c: max(v["max_force_deviation"] for v in _runs(c, "sosm")),
             0.10,
-        )
-    )
-    claims.append(
-        Claim.at_least(
+            on=MOST_SEEDS,
+        ),
+        SeedClaim.at_least(
             "second-order SM: force within +-10 % of R_d for most of the sliding contact"
             " (smallest fraction of samples over the runs)",
-            min(v["force_within_10pct"] for v in sosm),
+            lambda c: min(v["force_within_10pct"] for v in _runs(c, "sosm")),
             0.95,
-        )
-    )
+            on=MOST_SEEDS,
+        ),
+    ]
     for trajectory in TRAJECTORIES:
         for obstacle in OBSTACLES:
-            base = f"{trajectory}_{obstacle}"
-            pd, fo, so = (runs[f"{base}_{law}"] for law in LAWS)
+            case = f"{trajectory}_{obstacle}"
             for metric, label in (("rms_position_mm", "position"), ("rms_force_n", "force")):
                 claims.append(
-                    Claim.at_most(
-                        f"{base}: RMS {label} error second-order SM / first-order SM",
-                        so[metric] / fo[metric],
+                    SeedClaim.at_most(
+                        f"{case}: RMS {label} error second-order SM / first-order SM",
+                        _ratio(case, metric, "sosm", "fosm"),
                         1.0,
+                        on=MOST_SEEDS,
                     )
                 )
                 claims.append(
-                    Claim.at_most(
-                        f"{base}: RMS {label} error first-order SM / PD",
-                        fo[metric] / pd[metric],
+                    SeedClaim.at_most(
+                        f"{case}: RMS {label} error first-order SM / PD",
+                        _ratio(case, metric, "fosm", "pd"),
                         1.0,
+                        on=MOST_SEEDS,
                     )
                 )
     claims.append(
-        Claim.at_least(
+        SeedClaim.at_least(
             "every run meets an obstacle and hands back to the path (runs with both)",
-            sum(1 for v in runs.values() if v["contact_events"] >= 1 and v["hand_backs"] >= 1),
-            len(runs),
+            lambda c: sum(1 for v in _runs(c) if v["contact_events"] >= 1 and v["hand_backs"] >= 1),
+            len(TRAJECTORIES) * len(OBSTACLES) * len(LAWS),
+            on=EVERY_SEED,
         )
     )
     return claims
 
 
+CLAIMS = _claims()
+
+
 # ---------------------------------------------------------- figures
 
 
-def _figures(logs: dict[str, Log], events: dict[str, list]) -> dict[str, object]:
+def _figures(logs: dict[str, Log], events: dict[str, list[tuple[float, str]]]) -> dict[str, object]:
     from matplotlib.figure import Figure
 
     figures: dict[str, object] = {}
@@ -724,8 +827,8 @@ def _figures(logs: dict[str, Log], events: dict[str, list]) -> dict[str, object]
             lw=0.8,
             label="cont. (x R_d)",
         )
-        for event in events[key]:
-            axis.axvline(event.time, color="0.6", lw=0.5)
+        for time, _ in events[key]:
+            axis.axvline(time, color="0.6", lw=0.5)
         axis.set_ylabel("force [N]")
         axis.set_title(f"{key}: force magnitude, contact flag; grey lines: replan events")
         axis.legend(fontsize=7, loc="upper right")

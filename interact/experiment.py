@@ -49,7 +49,6 @@ values, never medians of cases: a ratio of medians is not the median of the rati
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import math
 import multiprocessing
@@ -732,9 +731,7 @@ def experiment_main(
     """Run one experiment's command line.
 
     Flags: ``--out``, ``--quick``, ``--seed``, ``--seeds``, ``--workers``, ``--no-replay``,
-    ``--progress``. ``--seeds`` and ``--workers`` need a ``run`` that takes ``seeds`` and
-    ``workers`` (an experiment judged over seeds); for a single-run experiment they are
-    refused.
+    ``--progress``; ``run`` takes ``quick``, ``progress``, ``seed``, ``seeds`` and ``workers``.
 
     Returns:
         :data:`ALL_CLAIMS_HOLD` (0), :data:`SOME_CLAIMS_FAIL` (3): it ran and wrote its
@@ -785,13 +782,6 @@ def _resolve_seed_arguments(
     parser: argparse.ArgumentParser, run: Callable[..., Result], arguments: dict[str, Any]
 ) -> None:
     """Turn ``--seed/--seeds`` into the seeds to run, or refuse them (exit 2)."""
-    accepted = inspect.signature(run).parameters
-    if "seeds" not in accepted or "workers" not in accepted:
-        for flag in ("seeds", "workers"):
-            if arguments.pop(flag) is not None:
-                parser.error(f"--{flag}: {parser.prog} runs one seed; use --seed N")
-        arguments["seed"] = arguments["seed"] or 0
-        return
     try:
         seeds, showcase = resolve_seeds(arguments["seed"], arguments["seeds"], arguments["quick"])
     except ConfigurationError as error:

@@ -356,14 +356,3 @@ def test_main_refuses_bad_seed_arguments_before_running(argv, words, tmp_path, c
     assert not (tmp_path / "metrics.json").exists()
 
 
-def test_a_single_run_experiment_refuses_seeds_and_gets_seed_0(tmp_path, capsys):
-    seen = {}
-
-    def single(quick=False, progress=False, seed=0):
-        seen["seed"] = seed
-        return Result("single", {"c": {"v": 1.0}}, [Claim.at_most("v <= 1", 1.0, 1.0)])
-
-    assert experiment_main("single", single, ["--seeds", "3", "--out", str(tmp_path)]) == 2
-    assert "runs one seed" in capsys.readouterr().err
-    assert experiment_main("single", single, ["--out", str(tmp_path)]) == 0
-    assert seen["seed"] == 0

@@ -31,6 +31,7 @@ a wrench at a frame through the Jacobian transpose's (damped) pseudo-inverse.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -93,6 +94,7 @@ class MomentumObserver:
         self.gain = gains
         self.gravity = bool(gravity)
         self.friction = friction
+        self._checked_dt = math.nan  # the dt whose stability bound was checked last
         self.reset(robot.neutral(), np.zeros(robot.nv))
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
@@ -150,24 +152,38 @@ class MomentumObserver:
             ModelError: ``q``, ``qd`` or ``tau`` not numeric or of the wrong size (the
                 observer is then left as it was).
         """
-        dt = check_nonnegative("dt", dt)
-        if np.any(self.gain * dt >= 2.0):
-            raise ConfigurationError(
-                "dt", dt, f"makes the observer unstable: needs gain * dt < 2 (gain {self.gain})"
-            )
-        q = self.robot.check_configuration(q, "q", finite=False)
-        qd = self.robot.check_velocity(qd, "qd", finite=False)
-        tau = self.robot.check_velocity(tau, "tau", finite=False)
-        if np.all(np.isfinite(tau)):
+        if dt != self._checked_dt:
+            check_nonnegative("dt", dt)
+            if np.any(self.gain * dt >= 2.0):
+                raise ConfigurationError(
+                    "dt", dt, f"makes the observer unstable: needs gain * dt < 2 (gain {self.gain})"
+                )
+            self._checked_dt = dt
+        q = self._vector(q, "q", self.robot.nq)
+        qd = self._vector(qd, "qd", self.robot.nv)
+        tau = self._vector(tau, "tau", self.robot.nv)
+        if _finite(tau):
             self._torque = tau.copy()
         # De Luca & Mattone 2003 / De Luca et al. IROS 2006, the residual r(t) above
         # (equation number unchecked), integral by the rectangle rule.
         self._integral = self._integral + dt * (self._torque + self._drift + self._residual)
-        if np.all(np.isfinite(q)) and np.all(np.isfinite(qd)):
+        if _finite(q) and _finite(qd):
             self._drift = self._integrand_terms(q, qd)
             momentum = self._momentum(q, qd)
             self._residual = self.gain * (momentum - self._initial_momentum - self._integral)
         return self._residual.copy()
+
+    def _vector(self, x: np.ndarray, name: str, size: int) -> np.ndarray:
+        """``x`` as a float vector of ``size`` (NaN allowed): as given when it already is."""
+        if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (size,):
+            return x
+        if size == self.robot.nq and name == "q":
+            return self.robot.check_configuration(x, name, finite=False)
+        return self.robot.check_velocity(x, name, finite=False)
+
+
+def _finite(x: np.ndarray) -> bool:
+    return all(map(math.isfinite, x.tolist()))
 
 
 def wrench_from_residual(

@@ -109,12 +109,11 @@ import numpy as np
 from interact.experiment import (
     Cases,
     Replay,
-    Result,
     SeedClaim,
+    SeededExperiment,
     SeedRun,
     Showcase,
     experiment_main,
-    run_over_seeds,
 )
 from interact.gripper.birglen import (
     FuzzyForceController,
@@ -582,25 +581,12 @@ def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> Seed
     return SeedRun(trial.cases, trial.logs if keep_logs else {})
 
 
-def run(
-    quick: bool = False,
-    progress: bool = False,
-    seed: int | None = None,
-    seeds: int | Sequence[int] | None = None,
-    workers: int | None = None,
-) -> Result:
-    """Run every case on every seed and judge the claims over the seeds.
+def _parameters(quick: bool) -> dict[str, Any]:
+    """Return the run's parameters.
 
-    ``quick`` shortens the square wave (4 plateaus of 1.5 s instead of 6 of 2 s) and
-    the deformation, and skips the sweep of the slip disturbance; every claim is
-    still checked.
-
-    Args:
-        quick: The shortened run, over 5 seeds by default (20 otherwise).
-        progress: Progress lines (and bars when in-process) on stderr.
-        seed: The first seed (with a count) or the showcase seed.
-        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
-        workers: Processes for the seeds (default: the machine's cores).
+    ``quick`` shortens the square wave (4 plateaus of 1.5 s instead of 6 of 2 s) and the
+    deformation, and skips the sweep of the slip disturbance; every claim is still
+    checked.
     """
     parameters = {
         "square_wave_n": [LOW_N, HIGH_N],
@@ -618,23 +604,13 @@ def run(
         "quick": quick,
     }
 
-    def showcase(shown: SeedRun) -> Showcase:
-        environment = Environment((Disk(np.asarray(BOTTLE.center_m), BOTTLE.radius_m),))
-        replay = Replay(load_robot("mars_finger"), shown.logs["fuzzy"], environment)
-        return Showcase(_figures(shown.logs, _reference(quick)), replay)
+    return parameters
 
-    return run_over_seeds(
-        NAME,
-        run_seed,
-        CLAIMS,
-        quick=quick,
-        seed=seed,
-        seeds=seeds,
-        workers=workers,
-        progress=progress,
-        parameters=parameters,
-        showcase=showcase,
-    )
+
+def _showcase(shown: SeedRun, quick: bool) -> Showcase:
+    environment = Environment((Disk(np.asarray(BOTTLE.center_m), BOTTLE.radius_m),))
+    replay = Replay(load_robot("mars_finger"), shown.logs["fuzzy"], environment)
+    return Showcase(_figures(shown.logs, _reference(quick)), replay)
 
 
 def _slip_metrics(log: Log, amplitude: float) -> dict[str, float]:
@@ -747,6 +723,9 @@ def _figures(logs: dict[str, Log], reference: Callable[[float], float]) -> dict[
     figure.tight_layout()
     figures["fig7_slip"] = figure
     return figures
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -105,12 +105,11 @@ import numpy as np
 from interact.experiment import (
     Cases,
     Replay,
-    Result,
     SeedClaim,
+    SeededExperiment,
     SeedRun,
     Showcase,
     experiment_main,
-    run_over_seeds,
 )
 from interact.gripper.friction_compensation import (
     ConstantTension,
@@ -375,22 +374,8 @@ CLAIMS = [
 """The seed's claims (sec 4.1-4.2), each a function of one seed's case metrics."""
 
 
-def run(
-    quick: bool = False,
-    progress: bool = False,
-    seed: int | None = None,
-    seeds: int | Sequence[int] | None = None,
-    workers: int | None = None,
-) -> Result:
-    """Free space (10 s, 4 s when ``quick``) and the 3 s virtual wall, four schemes each.
-
-    Args:
-        quick: The shortened run, over 5 seeds by default (20 otherwise).
-        progress: Progress lines (and bars when in-process) on stderr.
-        seed: The first seed (with a count) or the showcase seed.
-        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
-        workers: Processes for the seeds (default: the machine's cores).
-    """
+def _parameters(quick: bool) -> dict[str, Any]:
+    """Return the run's parameters: free space 10 s (4 s when ``quick``), the 3 s virtual wall."""
     parameters: dict[str, Any] = {
         "gain": GAIN,
         "pretension_n": PRETENSION,
@@ -405,21 +390,10 @@ def run(
         "wall_approach_speeds_m_per_s": list(APPROACH_SPEEDS),
         "quick": quick,
     }
-    return run_over_seeds(
-        NAME,
-        run_seed,
-        CLAIMS,
-        quick=quick,
-        seed=seed,
-        seeds=seeds,
-        workers=workers,
-        progress=progress,
-        parameters=parameters,
-        showcase=_showcase,
-    )
+    return parameters
 
 
-def _showcase(shown: SeedRun) -> Showcase:
+def _showcase(shown: SeedRun, quick: bool) -> Showcase:
     plant_robot = load_robot("linmot_haptic")
     return Showcase(_figures(shown.logs), Replay(plant_robot, shown.logs["wall_momentum_observer"]))
 
@@ -470,6 +444,9 @@ def _figures(logs: dict[str, Log]) -> dict[str, Any]:
         "fig6a_wall_force_position": fig6a,
         "fig6b_wall_position_time": fig6b,
     }
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -111,6 +111,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -131,12 +132,11 @@ from interact.experiment import (
     MOST_SEEDS,
     Cases,
     Replay,
-    Result,
     SeedClaim,
+    SeededExperiment,
     SeedRun,
     Showcase,
     experiment_main,
-    run_over_seeds,
 )
 from interact.log import Log, rms
 from interact.loop import run as run_loop
@@ -573,23 +573,9 @@ def _in_time_order(events: list[tuple[float, str]]) -> bool:
     return all(a <= b for a, b in zip(times, times[1:], strict=False))
 
 
-def run(
-    quick: bool = False,
-    progress: bool = False,
-    seed: int | None = None,
-    seeds: int | Sequence[int] | None = None,
-    workers: int | None = None,
-) -> Result:
-    """Run the whole experiment on every seed (5 with ``quick``, 20 otherwise).
-
-    Args:
-        quick: The shortened run (:func:`run_seed`), over 5 seeds by default.
-        progress: Progress lines on stderr.
-        seed: The first seed (with a count) or the showcase seed.
-        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
-        workers: Processes for the seeds (default: the machine's cores).
-    """
-    parameters = {
+def _parameters(quick: bool) -> dict[str, Any]:
+    """Return the run's parameters (module docstring: sources)."""
+    return {
         "period_s": PERIOD,
         "physics_dt_s": PHYSICS_DT,
         "bandwidth_rad_s": BANDWIDTH,
@@ -600,35 +586,18 @@ def run(
         "r_low_n": SETTINGS.r_low,
         "r_high_n": SETTINGS.r_high,
         "spring_stiffness_n_m": SETTINGS.spring_stiffness,
+        "compensation_check_s": 3.0 if quick else 5.0,
     }
 
-    shown_events: dict[str, list[tuple[float, str]]] = {}
 
-    def showcase(shown: SeedRun) -> Showcase:
-        shown_events.update(shown.extras["events"])
-        figures = _figures(shown.logs, shown.extras["events"])
-        figures["table2"] = _table_figure(shown.cases)
-        replay = Replay(
-            load_robot("smart3s2"),
-            shown.logs["traj1_planar_sosm"],
-            Environment((OBSTACLES["planar"],)),
-        )
-        return Showcase(figures, replay)
-
-    result = run_over_seeds(
-        NAME,
-        run_seed,
-        CLAIMS,
-        quick=quick,
-        seed=seed,
-        seeds=seeds,
-        workers=workers,
-        progress=progress,
-        parameters=parameters,
-        showcase=showcase,
+def _showcase(shown: SeedRun, quick: bool) -> Showcase:
+    """Figs. 6 and 8, Table II and the replay of the showcase seed, and its events."""
+    figures = _figures(shown.logs, shown.extras["events"])
+    figures["table2"] = _table_figure(shown.cases)
+    replay = Replay(
+        load_robot("smart3s2"), shown.logs["traj1_planar_sosm"], Environment((OBSTACLES["planar"],))
     )
-    result.parameters["events"] = shown_events  # the showcase seed's replanner events
-    return result
+    return Showcase(figures, replay, {"events": shown.extras["events"]})
 
 
 def table2(cases: dict[str, dict[str, float]]) -> list[list[str]]:
@@ -842,6 +811,9 @@ def _figures(logs: dict[str, Log], events: dict[str, list[tuple[float, str]]]) -
     figure.tight_layout()
     figures["fig8_force"] = figure
     return figures
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -127,12 +127,11 @@ from interact.experiment import (
     EVERY_SEED,
     Cases,
     Replay,
-    Result,
     SeedClaim,
+    SeededExperiment,
     SeedRun,
     Showcase,
     experiment_main,
-    run_over_seeds,
 )
 from interact.gripper.dubey import (
     ForceRelaxation,
@@ -402,23 +401,8 @@ def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> Seed
     return SeedRun(cases, logs if keep_logs else {})
 
 
-def run(
-    quick: bool = False,
-    progress: bool = False,
-    seed: int | None = None,
-    seeds: int | Sequence[int] | None = None,
-    workers: int | None = None,
-) -> Result:
-    """Run the six cases (Figs. 8-12, and the steel bar again at the paper's 16 Hz) per seed.
-
-    Args:
-        quick: Shorter no-object, steel and brass runs (every claim still checked), over
-            5 seeds by default (20 otherwise).
-        progress: Progress lines (and bars when in-process) on stderr.
-        seed: The first seed (with a count) or the showcase seed.
-        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
-        workers: Processes for the seeds (default: the machine's cores).
-    """
+def _parameters(quick: bool) -> dict[str, Any]:
+    """Return the run's parameters (``quick``: shorter no-object, steel and brass runs)."""
     parameters: dict[str, Any] = {
         "quick": quick,
         "control_period_s": CONTROL_PERIOD_S,
@@ -433,21 +417,10 @@ def run(
         "fis": str(shipped_fis()),
         "durations_s": {**_durations(quick), "relaxation": RELAXATION_DURATION_S},
     }
-    return run_over_seeds(
-        NAME,
-        run_seed,
-        CLAIMS,
-        quick=quick,
-        seed=seed,
-        seeds=seeds,
-        workers=workers,
-        progress=progress,
-        parameters=parameters,
-        showcase=_showcase,
-    )
+    return parameters
 
 
-def _showcase(shown: SeedRun) -> Showcase:
+def _showcase(shown: SeedRun, quick: bool) -> Showcase:
     figures = {f"dubey1999_{case}": _figure(log, case) for case, log in shown.logs.items()}
     return Showcase(figures, Replay(load_robot("dubey_finger"), shown.logs["steel"]))
 
@@ -586,6 +559,9 @@ def _figure(log: Log, case: str) -> Any:
     figure.suptitle(f"dubey1999: {case.replace('_', ' ')}")
     figure.tight_layout()
     return figure
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -30,12 +30,11 @@ from interact.control.joint_pd import JointPDGravity
 from interact.experiment import (
     EVERY_SEED,
     Replay,
-    Result,
     SeedClaim,
+    SeededExperiment,
     SeedRun,
     Showcase,
     experiment_main,
-    run_over_seeds,
 )
 from interact.log import Log, rms
 from interact.loop import run as run_loop
@@ -161,24 +160,10 @@ CLAIMS = [
 ]
 
 
-def run(
-    quick: bool = False,
-    progress: bool = False,
-    seed: int | None = None,
-    seeds: int | Sequence[int] | None = None,
-    workers: int | None = None,
-) -> Result:
-    """Hold for 1 s, then press for 2 s (0.5 s + 1 s when ``quick``), on every seed.
-
-    Args:
-        quick: The shortened run, over 5 seeds by default (20 otherwise).
-        progress: Progress lines (and bars when in-process) on stderr.
-        seed: The first seed (with a count) or the showcase seed.
-        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
-        workers: Processes for the seeds (default: the machine's cores).
-    """
+def _parameters(quick: bool) -> dict[str, Any]:
+    """Return the run's parameters: hold 1 s, then press 2 s (0.5 s + 1 s when ``quick``)."""
     hold, press = _durations(quick)
-    parameters = {
+    return {
         "q0_deg": Q0_DEG,
         "table_height_m": TABLE_HEIGHT,
         "push_force_n": PUSH_FORCE,
@@ -188,24 +173,12 @@ def run(
         "press_s": press,
     }
 
-    def showcase(shown: SeedRun) -> Showcase:
-        log = shown.logs["run"]
-        return Showcase(
-            {"hold_and_press": _figure(log, hold)},
-            Replay(load_robot("smart3s2"), log, _environment()),
-        )
 
-    return run_over_seeds(
-        NAME,
-        run_seed,
-        CLAIMS,
-        quick=quick,
-        seed=seed,
-        seeds=seeds,
-        workers=workers,
-        progress=progress,
-        parameters=parameters,
-        showcase=showcase,
+def _showcase(shown: SeedRun, quick: bool) -> Showcase:
+    log = shown.logs["run"]
+    return Showcase(
+        {"hold_and_press": _figure(log, _durations(quick)[0])},
+        Replay(load_robot("smart3s2"), log, _environment()),
     )
 
 
@@ -226,6 +199,9 @@ def _figure(log: Log, hold: float) -> Any:
     axes[1].legend()
     figure.tight_layout()
     return figure
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

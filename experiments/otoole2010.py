@@ -74,12 +74,11 @@ from scipy.signal import butter, sosfiltfilt
 from interact.experiment import (
     Cases,
     Replay,
-    Result,
     SeedClaim,
+    SeededExperiment,
     SeedRun,
     Showcase,
     experiment_main,
-    run_over_seeds,
 )
 from interact.gripper.otoole import (
     FuzzySlidingModeController,
@@ -424,22 +423,8 @@ def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> Seed
     return SeedRun(cases, logs)
 
 
-def run(
-    quick: bool = False,
-    progress: bool = False,
-    seed: int | None = None,
-    seeds: int | Sequence[int] | None = None,
-    workers: int | None = None,
-) -> Result:
-    """Run every case for 1 s (0.5 s when ``quick``) on every seed and judge the claims.
-
-    Args:
-        quick: The shortened run, over 5 seeds by default (20 otherwise).
-        progress: Progress lines (and bars when in-process) on stderr.
-        seed: The first seed (with a count) or the showcase seed.
-        seeds: A count or the seeds (:func:`interact.experiment.resolve_seeds`).
-        workers: Processes for the seeds (default: the machine's cores).
-    """
+def _parameters(quick: bool) -> dict[str, Any]:
+    """Return the run's parameters: every case runs 1 s (0.5 s when ``quick``)."""
     gains = linear_control_gains(NominalGrasp(), (-10.0, 300.0, 1.0), -20.0)
     parameters: dict[str, Any] = {
         "duration_s": _duration(quick),
@@ -455,21 +440,10 @@ def run(
         "rig_filter_hz": RIG_FILTER_HZ,
         "rig_torque_limit_nm": RIG_TORQUE_LIMIT_NM,
     }
-    return run_over_seeds(
-        NAME,
-        run_seed,
-        CLAIMS,
-        quick=quick,
-        seed=seed,
-        seeds=seeds,
-        workers=workers,
-        progress=progress,
-        parameters=parameters,
-        showcase=_showcase,
-    )
+    return parameters
 
 
-def _showcase(shown: SeedRun) -> Showcase:
+def _showcase(shown: SeedRun, quick: bool) -> Showcase:
     return Showcase(_figures(shown.logs), Replay(otoole_gripper(), shown.logs["fsmc_nominal"]))
 
 
@@ -561,6 +535,9 @@ def _figures(logs: dict[str, Log]) -> dict[str, Any]:
     figure.tight_layout()
     figures["fig8_observer"] = figure
     return figures
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -82,6 +82,7 @@ __all__ = [
     "Result",
     "SeedClaim",
     "SeedRun",
+    "SeededExperiment",
     "Showcase",
     "default_workers",
     "experiment_main",
@@ -437,10 +438,14 @@ class PerSeed(Protocol):
 
 @dataclass(frozen=True)
 class Showcase:
-    """The figures (by file stem) and the optional replay drawn from the showcase seed."""
+    """What is drawn from the showcase seed: figures (by file stem), a replay, parameters.
+
+    ``parameters`` (e.g. that seed's replanner events) join the result's parameters.
+    """
 
     figures: dict[str, Any] = field(default_factory=dict)
     replay: Replay | None = None
+    parameters: dict[str, Any] = field(default_factory=dict)
 
 
 def default_workers() -> int:
@@ -548,6 +553,7 @@ def run_seeds(
     count = min(workers or default_workers(), len(seeds))
     order = [showcase] + [s for s in seeds if s != showcase]  # the showcase first
     report = _Progress(name, len(order), progress)
+    report.start(count)
     runs: dict[int, SeedRun] = {}
     if count == 1:
         for seed in order:
@@ -614,12 +620,21 @@ class _Progress:
             print(f"{self.name}: seed {seed} failed", file=sys.stderr, flush=True)
             raise
 
+    def start(self, workers: int) -> None:
+        """Say how many seeds run on how many processes."""
+        if self.enabled:
+            where = "in this process" if workers == 1 else f"on {workers} processes"
+            print(f"{self.name}: {self.total} seeds {where}", file=sys.stderr, flush=True)
+
     def done(self, seed: int) -> None:
+        """Say which seed finished, how many are done, and when the rest should be."""
         self.finished += 1
         if self.enabled:
             elapsed = time.perf_counter() - self.started
+            left = elapsed / self.finished * (self.total - self.finished)
             print(
-                f"{self.name}: seed {seed} done ({self.finished}/{self.total}, {elapsed:.0f} s)",
+                f"{self.name}: seed {seed} done ({self.finished}/{self.total}, {elapsed:.0f} s"
+                f", about {left:.0f} s left)",
                 file=sys.stderr,
                 flush=True,
             )
@@ -676,10 +691,69 @@ def run_over_seeds(
         runs[showcase_seed].logs,
         shown.figures,
         shown.replay,
-        {**(parameters or {}), "seed": showcase_seed, "seeds": chosen},
+        {**(parameters or {}), "seed": showcase_seed, "seeds": chosen, **shown.parameters},
         seed_cases,
         showcase_seed,
     )
+
+
+@dataclass(frozen=True)
+class SeededExperiment:
+    """An experiment judged over seeds: what a module of ``experiments/`` declares.
+
+    The module sets ``run = SeededExperiment(...).run``: the same signature and
+    behaviour for every experiment.
+
+    Attributes:
+        name: The experiment's name (its module's).
+        per_seed: Its per-seed run (module-level, so that it pickles).
+        claims: Its claims.
+        parameters: ``quick -> {name: value}``: the parameters a run states.
+        showcase: ``(showcase seed's run, quick) -> Showcase``, or None.
+    """
+
+    name: str
+    per_seed: PerSeed
+    claims: Sequence[SeedClaim]
+    parameters: Callable[[bool], Mapping[str, Any]]
+    showcase: Callable[[SeedRun, bool], Showcase] | None = None
+
+    def run(
+        self,
+        quick: bool = False,
+        progress: bool = False,
+        seed: int | None = None,
+        seeds: int | Sequence[int] | None = None,
+        workers: int | None = None,
+    ) -> Result:
+        """Run every case on every seed and judge the claims over the seeds.
+
+        Args:
+            quick: The shortened run (every claim still checked; the module docstring
+                says what it shortens), over :data:`QUICK_SEEDS` seeds by default
+                (:data:`FULL_SEEDS` otherwise).
+            progress: Progress lines (and bars when in-process) on stderr.
+            seed: The first seed (with a count) or the showcase seed.
+            seeds: A count or the seeds (:func:`resolve_seeds`).
+            workers: Processes for the seeds (default: the machine's cores).
+        """
+        showcase = self.showcase
+
+        def shown(run: SeedRun) -> Showcase:
+            return showcase(run, quick) if showcase is not None else Showcase()
+
+        return run_over_seeds(
+            self.name,
+            self.per_seed,
+            self.claims,
+            quick=quick,
+            seed=seed,
+            seeds=seeds,
+            workers=workers,
+            progress=progress,
+            parameters=self.parameters(quick),
+            showcase=shown,
+        )
 
 
 # ----------------------------------------------------------------- output

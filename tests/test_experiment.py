@@ -295,8 +295,10 @@ def test_a_failing_seed_raises_its_error_and_names_the_seed(capsys):
 
 def test_per_seed_lines_report_progress(capsys):
     run_seeds(synthetic_seed, [4, 5], quick=True, showcase=5, workers=1, progress=True, name="s")
-    lines = capsys.readouterr().err.splitlines()
-    assert lines[0].startswith("s: seed 5 done (1/2") and lines[1].startswith("s: seed 4 done (2/2")
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("s: ")]
+    assert lines[0] == "s: 2 seeds in this process"
+    assert lines[1].startswith("s: seed 5 done (1/2") and lines[2].startswith("s: seed 4 done (2/2")
+    assert lines[2].endswith("about 0 s left)")
 
 
 def test_a_metric_that_is_not_a_number_is_refused_naming_it():

@@ -37,12 +37,12 @@ import numpy as np
 import pinocchio as pin
 
 from interact.errors import ConfigurationError, ModelError
+from interact.sim.obstacles import Disk, Environment, HalfPlane, Polygon
 
 __all__ = ["ArmKernel", "ChainModel", "ObstacleArrays", "chain_aba", "chain_crba", "chain_rnea"]
 
 _REVOLUTE, _PRISMATIC = 0, 1
 _HALF_PLANE, _DISK, _POLYGON = 0, 1, 2
-_SCALAR_EDGES = 16  # obstacles.py searches polygons this small edge by edge (same here)
 
 
 @dataclass(frozen=True)
@@ -165,14 +165,12 @@ class ObstacleArrays:
     lengths2: np.ndarray
 
     @classmethod
-    def from_environment(cls, environment) -> ObstacleArrays:  # noqa: ANN001 - Environment
+    def from_environment(cls, environment: Environment) -> ObstacleArrays:
         """Encode an :class:`~interact.sim.obstacles.Environment`.
 
         Raises:
             ConfigurationError: An obstacle of another type than HalfPlane, Disk, Polygon.
         """
-        from interact.sim.obstacles import Disk, HalfPlane, Polygon
-
         kinds, parameters, boxes = [], [], []
         vertices, edges, lengths2 = [], [], []
         count = 0
@@ -1253,7 +1251,7 @@ class ArmKernel:
         contact_frame: int,
         sensor_frame: int,
         tool_inertia: pin.Inertia,
-        environment,  # noqa: ANN001 - Environment
+        environment: Environment,
         law: tuple[float, float, float, float, float],
         viscous: np.ndarray,
         coulomb: np.ndarray,

@@ -11,7 +11,6 @@ Assumption 4). The force acts at the contact point ``centre - r n``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,8 +43,7 @@ class ContactForce:
         return self.penetration > 0.0
 
 
-# (fx, fy, px, py, nx, ny, penetration): evaluate_xy's answer, floats.
-ContactTuple = tuple[float, float, float, float, float, float, float]
+_NO_CONTACT_FORCE = np.zeros(2)
 
 
 @dataclass(frozen=True)
@@ -84,37 +82,23 @@ class PenaltyContact:
             center: Wheel centre ``[x, y]`` (m), world.
             center_velocity: Its velocity ``[vx, vy]`` (m/s), world.
         """
-        fx, fy, px, py, nx, ny, penetration = self.evaluate_xy(
-            environment,
-            float(center[0]),
-            float(center[1]),
-            float(center_velocity[0]),
-            float(center_velocity[1]),
-        )
-        return ContactForce(np.array([fx, fy]), np.array([px, py]), np.array([nx, ny]), penetration)
-
-    def evaluate_xy(
-        self, environment: Environment, x: float, y: float, vx: float, vy: float
-    ) -> ContactTuple:
-        """:meth:`evaluate` on floats: ``(fx, fy, px, py, nx, ny, penetration)``.
-
-        Apart from every obstacle it returns zero force at the centre with the normal
-        ``(0, 1)`` and zero penetration.
-        """
-        radius = self.wheel_radius
-        nearest = environment.closest_xy(x, y, within=radius)
-        if nearest is None or nearest[0] >= radius:
-            return 0.0, 0.0, x, y, 0.0, 1.0, 0.0
-        distance, _, _, nx, ny = nearest
-        penetration = radius - distance
-        penetration_rate = -(nx * vx + ny * vy)
+        nearest = environment.closest(center, within=self.wheel_radius)
+        if nearest is None or nearest.distance >= self.wheel_radius:
+            return ContactForce(_NO_CONTACT_FORCE, center, np.array([0.0, 1.0]), 0.0)
+        normal = nearest.normal
+        penetration = self.wheel_radius - nearest.distance
+        penetration_rate = -float(normal @ center_velocity)
         normal_force = max(0.0, self.stiffness * penetration + self.damping * penetration_rate)
-        fx, fy = normal_force * nx, normal_force * ny
+        force = normal_force * normal
         if self.friction_coefficient > 0.0 and normal_force > 0.0:
-            tx, ty = -ny, nx
-            slip = tx * vx + ty * vy
-            tangential = (
-                self.friction_coefficient * normal_force * math.tanh(slip / self.slip_velocity)
+            tangent = np.array([-normal[1], normal[0]])
+            slip = float(tangent @ center_velocity)
+            force = (
+                force
+                - self.friction_coefficient
+                * normal_force
+                * np.tanh(slip / self.slip_velocity)
+                * tangent
             )
-            fx, fy = fx - tangential * tx, fy - tangential * ty
-        return fx, fy, x - radius * nx, y - radius * ny, nx, ny, penetration
+        point = center - self.wheel_radius * normal
+        return ContactForce(force, point, normal, penetration)

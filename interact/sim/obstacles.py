@@ -4,16 +4,10 @@ Every obstacle is a solid region of the paper's vertical plane ``(x, y)`` (world
 world z). Its one job is exact geometry: for a query point, the signed distance to the
 boundary (negative inside), the closest boundary point and the outward unit normal
 there. The tip wheel is a circle, so contact needs nothing else.
-
-Each shipped obstacle answers twice: :meth:`closest` with a :class:`SurfacePoint` of
-arrays (the API), and ``closest_xy(x, y)`` with a tuple of floats
-``(distance, px, py, nx, ny)``, what the simulator's physics step calls every 0.1 ms
-(no array is made). Both compute the same numbers.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -21,9 +15,6 @@ from typing import Protocol
 import numpy as np
 
 from interact.errors import ConfigurationError, check_positive
-
-# Polygons with up to this many edges are searched in plain floats (closest_xy).
-_SCALAR_EDGES = 16
 
 __all__ = [
     "Disk",
@@ -50,16 +41,8 @@ class SurfacePoint:
     normal: np.ndarray
 
 
-# (distance, closest x, closest y, normal x, normal y): closest_xy's answer.
-SurfaceTuple = tuple[float, float, float, float, float]
-
-
 class Obstacle(Protocol):
-    """A solid region of the plane with exact signed distance.
-
-    An obstacle may also offer ``closest_xy(x, y) -> SurfaceTuple``, the same answer
-    as floats; :class:`Environment` falls back to :meth:`closest` when it does not.
-    """
+    """A solid region of the plane with exact signed distance."""
 
     def closest(self, point: np.ndarray) -> SurfacePoint:
         """Return the boundary point nearest to ``point`` ``[x, y]`` (m)."""
@@ -97,14 +80,8 @@ class HalfPlane:
 
     def closest(self, point: np.ndarray) -> SurfacePoint:
         """Signed distance is ``n . (p - point)``; the normal is constant."""
-        distance, px, py, nx, ny = self.closest_xy(float(point[0]), float(point[1]))
-        return SurfacePoint(distance, np.array([px, py]), np.array([nx, ny]))
-
-    def closest_xy(self, x: float, y: float) -> SurfaceTuple:
-        """:meth:`closest` as floats ``(distance, px, py, nx, ny)``."""
-        nx, ny = float(self.normal[0]), float(self.normal[1])
-        distance = nx * (x - float(self.point[0])) + ny * (y - float(self.point[1]))
-        return distance, x - distance * nx, y - distance * ny, nx, ny
+        distance = float(self.normal @ (point - self.point))
+        return SurfacePoint(distance, point - distance * self.normal, self.normal)
 
     def outline(self) -> np.ndarray:
         """Return a long rectangle standing for the half-plane (``extent`` m each way)."""
@@ -133,16 +110,10 @@ class Disk:
 
     def closest(self, point: np.ndarray) -> SurfacePoint:
         """Distance ``|p - c| - r`` along the radial direction."""
-        distance, px, py, nx, ny = self.closest_xy(float(point[0]), float(point[1]))
-        return SurfacePoint(distance, np.array([px, py]), np.array([nx, ny]))
-
-    def closest_xy(self, x: float, y: float) -> SurfaceTuple:
-        """:meth:`closest` as floats ``(distance, px, py, nx, ny)``."""
-        cx, cy = float(self.center[0]), float(self.center[1])
-        ox, oy = x - cx, y - cy
-        norm = math.hypot(ox, oy)
-        nx, ny = (ox / norm, oy / norm) if norm > 1e-12 else (0.0, 1.0)
-        return norm - self.radius, cx + self.radius * nx, cy + self.radius * ny, nx, ny
+        offset = point - self.center
+        norm = float(np.hypot(offset[0], offset[1]))
+        normal = offset / norm if norm > 1e-12 else np.array([0.0, 1.0])
+        return SurfacePoint(norm - self.radius, self.center + self.radius * normal, normal)
 
     def outline(self) -> np.ndarray:
         """Return the circle sampled at 181 points."""
@@ -166,8 +137,8 @@ class Polygon:
     _starts: np.ndarray = field(init=False, repr=False)
     _edges: np.ndarray = field(init=False, repr=False)
     _lengths2: np.ndarray = field(init=False, repr=False)
-    _edge_floats: tuple = field(init=False, repr=False)
-    _box: tuple = field(init=False, repr=False)
+    _low: np.ndarray = field(init=False, repr=False)
+    _high: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         vertices = np.asarray(self.vertices, dtype=float)
@@ -183,24 +154,13 @@ class Polygon:
         object.__setattr__(self, "_starts", vertices)
         object.__setattr__(self, "_edges", edges)
         object.__setattr__(self, "_lengths2", lengths2)
-        floats = tuple(
-            ((float(a[0]), float(a[1])), (float(e[0]), float(e[1])), float(d))
-            for a, e, d in zip(vertices, edges, lengths2, strict=True)
-        )
-        object.__setattr__(self, "_edge_floats", floats)
-        low, high = vertices.min(axis=0), vertices.max(axis=0)
-        box = ((float(low[0]), float(low[1])), (float(high[0]), float(high[1])))
-        object.__setattr__(self, "_box", box)
+        object.__setattr__(self, "_low", vertices.min(axis=0))
+        object.__setattr__(self, "_high", vertices.max(axis=0))
 
     def farther_than(self, point: np.ndarray, distance: float) -> bool:
         """Return True if ``point`` is more than ``distance`` (m) outside the bounding box."""
-        return self.farther_than_xy(float(point[0]), float(point[1]), distance)
-
-    def farther_than_xy(self, x: float, y: float, distance: float) -> bool:
-        """:meth:`farther_than` for a point given as floats."""
-        (low_x, low_y), (high_x, high_y) = self._box
-        gap_x = max(low_x - x, x - high_x, 0.0)
-        gap_y = max(low_y - y, y - high_y, 0.0)
+        gap_x = max(self._low[0] - point[0], point[0] - self._high[0], 0.0)
+        gap_y = max(self._low[1] - point[1], point[1] - self._high[1], 0.0)
         return gap_x * gap_x + gap_y * gap_y > distance * distance
 
     @classmethod
@@ -236,48 +196,6 @@ class Polygon:
         bottom = float(np.min(ys)) - check_positive("depth", depth)
         surface = np.column_stack([xs, ys])
         return cls(np.vstack([[[x_min, bottom]], surface, [[x_max, bottom]]]))
-
-    def closest_xy(self, x: float, y: float) -> SurfaceTuple:
-        """:meth:`closest` as floats ``(distance, px, py, nx, ny)``.
-
-        A loop over the edges in plain floats for a few edges (a box: faster than the
-        arrays), the vectorised :meth:`closest` for a sampled profile.
-        """
-        if len(self._starts) > _SCALAR_EDGES:
-            surface = self.closest(np.array([x, y]))
-            return (
-                surface.distance,
-                float(surface.point[0]),
-                float(surface.point[1]),
-                float(surface.normal[0]),
-                float(surface.normal[1]),
-            )
-        best = math.inf
-        best_k, best_px, best_py = 0, 0.0, 0.0
-        crossings = 0
-        for k, ((ax, ay), (ex, ey), length2) in enumerate(self._edge_floats):
-            t = ((x - ax) * ex + (y - ay) * ey) / length2
-            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-            px, py = ax + t * ex, ay + t * ey
-            dx, dy = x - px, y - py
-            d2 = dx * dx + dy * dy
-            if d2 < best:
-                best, best_k, best_px, best_py = d2, k, px, py
-            if (ay > y) != (ay + ey > y) and x < ax + (y - ay) * ex / ey:
-                crossings += 1
-        inside = crossings % 2 == 1
-        distance = math.sqrt(best)
-        if distance > 1e-12:
-            nx, ny = (x - best_px) / distance, (y - best_py) / distance
-            if inside:
-                nx, ny = -nx, -ny
-        else:
-            (_, _), (ex, ey), length2 = self._edge_floats[best_k]
-            root = math.sqrt(length2)
-            nx, ny = ey / root, -ex / root
-            if self._signed_area() < 0.0:
-                nx, ny = -nx, -ny
-        return (-distance if inside else distance), best_px, best_py, nx, ny
 
     def closest(self, point: np.ndarray) -> SurfacePoint:
         """Closest point over all edges; inside by the even-odd crossing rule."""
@@ -317,35 +235,6 @@ class Polygon:
         return np.vstack([self.vertices, self.vertices[:1]])
 
 
-_Prefilter = Callable[[float, float, float], bool]
-_FloatQuery = tuple[_Prefilter | None, Callable[[float, float], SurfaceTuple]]
-
-
-def _float_query(obstacle: Obstacle) -> _FloatQuery:
-    """Return the (prefilter, closest_xy) pair of an obstacle, adapting one without them."""
-    prefilter = getattr(obstacle, "farther_than_xy", None)
-    closest_xy = getattr(obstacle, "closest_xy", None)
-    if closest_xy is None:
-
-        def closest_xy(x: float, y: float) -> SurfaceTuple:
-            surface = obstacle.closest(np.array([x, y]))
-            return (
-                float(surface.distance),
-                float(surface.point[0]),
-                float(surface.point[1]),
-                float(surface.normal[0]),
-                float(surface.normal[1]),
-            )
-
-        farther_than = getattr(obstacle, "farther_than", None)
-        if farther_than is not None:
-
-            def prefilter(x: float, y: float, within: float) -> bool:
-                return bool(farther_than(np.array([x, y]), within))
-
-    return prefilter, closest_xy
-
-
 @dataclass(frozen=True)
 class Environment:
     """The obstacles of a scene. Only the simulator holds one.
@@ -355,11 +244,9 @@ class Environment:
     """
 
     obstacles: tuple[Obstacle, ...] = ()
-    _queries: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
-        object.__setattr__(self, "_queries", tuple(_float_query(o) for o in self.obstacles))
 
     def closest(self, point: np.ndarray, within: float = np.inf) -> SurfacePoint | None:
         """Return the nearest boundary point over all obstacles, or None if there are none.
@@ -376,16 +263,5 @@ class Environment:
                 continue
             candidate = obstacle.closest(point)
             if best is None or candidate.distance < best.distance:
-                best = candidate
-        return best
-
-    def closest_xy(self, x: float, y: float, within: float = math.inf) -> SurfaceTuple | None:
-        """:meth:`closest` as floats ``(distance, px, py, nx, ny)``, or None."""
-        best: SurfaceTuple | None = None
-        for prefilter, closest in self._queries:
-            if prefilter is not None and prefilter(x, y, within):
-                continue
-            candidate = closest(x, y)
-            if best is None or candidate[0] < best[0]:
                 best = candidate
         return best

@@ -20,8 +20,10 @@ demo: $(STAMP)
 	$(BIN)/interact run capisani2012 --quick --progress --out results/capisani2012; \
 	status=$$?; [ $$status -eq 0 ] || [ $$status -eq 3 ]
 
+# One pytest worker per core; each test file stays on one worker (its experiment fixture
+# runs once), and the experiments' seed pools share the same cores.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

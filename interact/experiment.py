@@ -13,8 +13,9 @@ logs, from which the figures and the replay are drawn.
 ``run_seed(seed, *, quick, keep_logs, progress) -> SeedRun`` that builds everything from
 scratch and returns plain data: the metrics of each case, and the logs only when
 ``keep_logs``. :func:`run_over_seeds` calls it for every seed, in a pool of worker
-processes (``spawn``: nothing is shared between seeds, so the numbers do not depend on
-the worker count or on which worker ran which seed; ``workers=1`` runs in-process).
+processes (started fresh, from a fork server or by spawning: nothing is shared between
+seeds, so the numbers do not depend on the worker count or on which worker ran which
+seed; ``workers=1`` runs in-process).
 
 **Claims.** A :class:`SeedClaim` is a per-seed value (a function of that seed's case
 metrics), a comparison with a fixed bound, and the fraction ``p`` of seeds on which the
@@ -561,7 +562,7 @@ def run_seeds(
                 runs[seed] = _run_one(per_seed, seed, quick, seed == showcase, progress)
             report.done(seed)
     else:
-        context = multiprocessing.get_context("spawn")
+        context = _pool_context(per_seed)
         with ProcessPoolExecutor(max_workers=count, mp_context=context) as pool:
             pending: dict[Future[SeedRun], int] = {
                 pool.submit(_run_one, per_seed, seed, quick, seed == showcase, False): seed
@@ -579,6 +580,35 @@ def run_seeds(
                 pool.shutdown(wait=True, cancel_futures=True)
                 raise
     return {seed: runs[seed] for seed in seeds}
+
+
+def _pool_context(per_seed: PerSeed) -> multiprocessing.context.BaseContext:
+    """Return how seed pools start processes: a fork server where there is one, else spawn.
+
+    Both start every worker from a fresh interpreter, never from this process's state
+    (a seed's numbers do not depend on what ran before it). The fork server imports the
+    library (and the first experiment) once per session and forks each worker from
+    there, so a pool starts in milliseconds instead of paying the imports in every
+    worker.
+    """
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload([*_LIBRARY_MODULES, per_seed.__module__])
+    return context
+
+
+_LIBRARY_MODULES = [
+    "interact",
+    "interact.experiment",
+    "interact.sim",
+    "interact.sim.arm_kernel",
+    "interact.control",
+    "interact.estimation",
+    "interact.planning",
+    "interact.gripper",
+    "interact.fuzzy",
+]
 
 
 def _run_one(per_seed: PerSeed, seed: int, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:

@@ -68,7 +68,10 @@ class FrictionModel(Protocol):
 
     ``applied_force`` is the non-friction force on the body (N). Only :class:`Karnopp`
     reads it (its stick branch balances it); the other models accept and ignore it, so
-    that a plant drives every model through the same calls.
+    that a plant drives every model through the same calls. The shipped models also
+    offer ``step_values(state, velocity, dt, applied_force)``: :meth:`step` for one body
+    on floats (the state a tuple of ``n_states`` floats), unchecked, for a plant's hot
+    loop.
     """
 
     @property
@@ -102,6 +105,11 @@ class FrictionModel(Protocol):
     ) -> tuple[FloatArray, FloatArray]:
         """Advance by ``dt`` (s) with the velocity held; return (new state, mean force)."""
         ...
+
+
+def _sign(value: float) -> float:
+    """``sgn`` on a float, as ``numpy.sign`` (0 at 0, NaN at NaN)."""
+    return 1.0 if value > 0.0 else (-1.0 if value < 0.0 else value * 0.0)
 
 
 def _psi_series(x: Any) -> Any:
@@ -309,6 +317,12 @@ class CoulombViscous:
         """Return the empty state and the force at the held velocity."""
         return _stateless_step(self, state, velocity, dt, applied_force)
 
+    def step_values(
+        self, state: tuple[float, ...], velocity: float, dt: float, applied_force: float
+    ) -> tuple[tuple[float, ...], float]:
+        """:meth:`step` on floats: ``((), fc sgn(v) + fv v)``, unchecked."""
+        return (), self.fc * _sign(velocity) + self.fv * velocity
+
 
 @dataclass(frozen=True)
 class Karnopp:
@@ -378,6 +392,14 @@ class Karnopp:
     ) -> tuple[FloatArray, FloatArray]:
         """Return the empty state and eq 1 at the held velocity and applied force."""
         return _stateless_step(self, state, velocity, dt, applied_force)
+
+    def step_values(
+        self, state: tuple[float, ...], velocity: float, dt: float, applied_force: float
+    ) -> tuple[tuple[float, ...], float]:
+        """:meth:`step` on floats: ``((), F)`` of eq 1, unchecked."""
+        if abs(velocity) < self.v_min:
+            return (), min(max(applied_force, -self.fb), self.fb)  # eq 1, stick
+        return (), self.fc * _sign(velocity)  # eq 1, slip
 
 
 @dataclass(frozen=True)
@@ -455,6 +477,17 @@ class Dahl:
         phi, _ = _relaxation_weights(np, k, -k)
         new_f = limit + (f - limit) * np.exp(-k)
         return new_f[np.newaxis], limit + (f - limit) * phi
+
+    def step_values(
+        self, state: tuple[float, ...], velocity: float, dt: float, applied_force: float
+    ) -> tuple[tuple[float, ...], float]:
+        """:meth:`step` on floats (eq 3-4): ``((F_{i+1},), mean force)``, unchecked."""
+        (f,) = state
+        displacement = velocity * dt
+        limit = self.fc * _sign(displacement)
+        k = self.sigma * abs(displacement) / self.fc
+        phi, _ = _relaxation_weights(FLOAT_MATH, k, -k)
+        return (limit + (f - limit) * math.exp(-k),), limit + (f - limit) * phi
 
 
 @dataclass(frozen=True)
@@ -601,6 +634,17 @@ class LuGre(_Bristles):
         """
         v = np.asarray(velocity, dtype=float)
         return self._bristle_step(state, v, dt, self.stribeck(v))
+
+    def step_values(
+        self, state: tuple[float, ...], velocity: float, dt: float, applied_force: float
+    ) -> tuple[tuple[float, ...], float]:
+        """:meth:`step` on floats: ``((z(t + dt),), mean force)``, unchecked."""
+        u = velocity / self.vs
+        g = self.fc + (self.fs - self.fc) * math.exp(-(u * u))
+        new_z, mean_force = _bristle_kernel(
+            FLOAT_MATH, state[0], velocity, dt, g, self.sigma0, self.sigma1, self.sigma2
+        )
+        return (new_z,), mean_force
 
 
 @dataclass(frozen=True)

@@ -577,3 +577,25 @@ def test_simulate_block_rejects_bad_arguments(kwargs, name):
     assert info.value.name == name
     with pytest.raises(ConfigurationError):
         simulate_block(PAPER, [1.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        CoulombViscous(fc=1.7, fv=0.3),
+        Karnopp(fc=1.7, fb=2.0, v_min=1e-3),
+        Dahl(sigma=2.0e4, fc=1.7),
+        LuGre(sigma0=1e5, sigma1=316.0, sigma2=0.4, fc=1.0, fs=1.5, vs=1e-3),
+    ],
+)
+def test_the_float_step_equals_the_array_step(model):
+    rng = np.random.default_rng(3)
+    state = model.initial_state()
+    for _ in range(300):
+        velocity = float(rng.choice([0.0, 5e-4, -5e-4, 1e-2, -0.3, 1.2]) * rng.uniform(0.5, 2))
+        applied, dt = float(rng.normal(scale=2.0)), float(rng.uniform(1e-5, 1e-3))
+        new, force = model.step(state, velocity, dt, applied_force=applied)
+        new_values, force_value = model.step_values(tuple(state.tolist()), velocity, dt, applied)
+        assert force_value == pytest.approx(float(force), rel=1e-12, abs=1e-15)
+        assert new_values == pytest.approx(tuple(new.tolist()), rel=1e-12, abs=1e-18)
+        state = new

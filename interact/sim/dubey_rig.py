@@ -482,7 +482,6 @@ class DubeyRig(RigPlant):
             fc=coulomb, fb=coulomb * p.drive_static_ratio, v_min=p.drive_stick_rad_per_s
         )
         self.drive_damping = float(self._model.damping[self._iv_f])
-        self._no_state = self.drive_friction.initial_state()
         self._tip_id = self._model.getFrameId(FINGERTIP_FRAME)
         sensor_id = self._model.getFrameId(SENSOR_FRAME)
         pin.framesForwardKinematics(self._model, self._data, pin.neutral(self._model))
@@ -659,10 +658,7 @@ class DubeyRig(RigPlant):
         spring = p.spring_preload_nm + p.spring_stiffness_nm_per_rad * s.finger_angle
         contact = -float(jacobian[0]) * pad - float(jacobian[2]) * pad_friction
         applied = self._torque - spring + contact - float(gravity[self._iv_f])
-        _, friction = self.drive_friction.step(
-            self._no_state, s.finger_rate, h, applied_force=applied
-        )
-        s.drive_friction = float(friction)
+        _, s.drive_friction = self.drive_friction.step_values((), s.finger_rate, h, applied)
         rate = s.finger_rate + h * (
             applied - s.drive_friction - self.drive_damping * s.finger_rate
         ) / (self.finger_inertia)

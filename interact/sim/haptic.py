@@ -38,6 +38,7 @@ effort limit (the saturated force output, 15 N).
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -116,7 +117,7 @@ class Cogging:
 
     def force(self, position: float) -> float:
         """Cogging force (N, along +z) at slider position ``position`` (m)."""
-        return self.amplitude * float(np.sin(2.0 * np.pi * position / self.pitch + self.phase))
+        return self.amplitude * math.sin(2.0 * math.pi * position / self.pitch + self.phase)
 
 
 class HandTrajectory:
@@ -150,6 +151,8 @@ class HandTrajectory:
             raise ConfigurationError("times", times, "must be strictly increasing")
         self.times = t
         self.positions = x
+        self._time_list = np.asarray(t, dtype=float).tolist()
+        self._position_list = np.asarray(x, dtype=float).tolist()
 
     @classmethod
     def back_and_forth(
@@ -194,18 +197,18 @@ class HandTrajectory:
 
     def sample(self, t: float) -> tuple[float, float]:
         """Hand position (m) and velocity (m/s) at time ``t`` (s)."""
-        times = self.times
+        times, positions = self._time_list, self._position_list
         if t <= times[0]:
-            return float(self.positions[0]), 0.0
+            return positions[0], 0.0
         if t >= times[-1]:
-            return float(self.positions[-1]), 0.0
-        i = int(np.searchsorted(times, t, side="right")) - 1
+            return positions[-1], 0.0
+        i = bisect.bisect_right(times, t) - 1
         length = times[i + 1] - times[i]
         s = (t - times[i]) / length
-        move = self.positions[i + 1] - self.positions[i]
+        move = positions[i + 1] - positions[i]
         shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
         rate = 30.0 * s * s * (1.0 - s) * (1.0 - s) / length
-        return float(self.positions[i] + move * shape), float(move * rate)
+        return positions[i] + move * shape, move * rate
 
 
 @dataclass(frozen=True)
@@ -328,6 +331,8 @@ class HapticRig:
         self.data = robot.make_data()
         self.hand = hand
         self.friction: FrictionModel = friction if friction is not None else rig_friction()
+        step_values = getattr(self.friction, "step_values", None)
+        self._friction_step = step_values if step_values is not None else self._step_friction
         self.cogging = cogging
         self.physics_dt = check_positive("physics_dt", physics_dt)
         self.encoder = encoder or Encoders(np.array([ENCODER_RESOLUTION]), period=SAMPLE_PERIOD)
@@ -340,6 +345,9 @@ class HapticRig:
         jacobian = pin.computeFrameJacobian(self.model, self.data, zero, self.anchor_id, _LWA)
         self._anchor_axis = np.asarray(jacobian, dtype=float).reshape(6, 1)[:3, 0].copy()
         self._anchor_at_zero = self.data.oMf[self.anchor_id].translation.copy()
+        self._anchor_floats = self._anchor_at_zero.tolist()
+        self._axis_floats = self._anchor_axis.tolist()
+        self._pulley_floats = np.asarray(self.pulley_world, dtype=float).tolist()
         self._gravity = float(pin.computeGeneralizedGravity(self.model, self.data, zero)[0])
         self.force_limit = float(robot.torque_limits[0])
         self.stop_stiffness = check_positive("stop_stiffness", stop_stiffness)
@@ -388,7 +396,7 @@ class HapticRig:
         self._time = 0.0
         self._step_index = 0
         self._applied = 0.0
-        self._friction_state = self.friction.initial_state()
+        self._friction_state = tuple(self.friction.initial_state().tolist())
         self._friction_force = 0.0
         self._update_state()
         self._applied_cogging = self._cogging_force
@@ -447,7 +455,7 @@ class HapticRig:
         """
         hand_position, _ = self.hand.trajectory.sample(self._time)
         anchor = self._anchor_world
-        pull = self._tension * self._wire_direction
+        pull = [self._tension * d for d in self._wire_direction]
         return {
             "q": np.array([self._q]),
             "position": self._q,
@@ -469,12 +477,18 @@ class HapticRig:
 
     def _update_state(self) -> None:
         """Wire tension and its generalised force, and cogging, at the current state."""
-        self._anchor_world = self._anchor_at_zero + self._q * self._anchor_axis
-        towards_pulley = self.pulley_world - self._anchor_world
-        self._wire_direction = towards_pulley / math.sqrt(float(towards_pulley @ towards_pulley))
-        self._tension = self.hand.tension(self._time, self._q, self._v)
-        self._wire_force = self._tension * float(self._anchor_axis @ self._wire_direction)
-        self._cogging_force = self._cogging_at(self._q)
+        q = self._q
+        anchor = [a + q * e for a, e in zip(self._anchor_floats, self._axis_floats, strict=True)]
+        towards = [p - a for p, a in zip(self._pulley_floats, anchor, strict=True)]
+        length = math.sqrt(
+            towards[0] * towards[0] + towards[1] * towards[1] + towards[2] * towards[2]
+        )
+        direction = [d / length for d in towards]
+        self._anchor_world, self._wire_direction = anchor, direction
+        self._tension = self.hand.tension(self._time, q, self._v)
+        along = sum(e * d for e, d in zip(self._axis_floats, direction, strict=True))
+        self._wire_force = self._tension * along
+        self._cogging_force = self._cogging_at(q)
 
     def _stop_force(self) -> float:
         beyond = min(self._q - self._lower, 0.0) + max(self._q - self._upper, 0.0)
@@ -482,14 +496,20 @@ class HapticRig:
             return 0.0
         return -(self.stop_stiffness * beyond + self.stop_damping * self._v)
 
+    def _step_friction(
+        self, state: tuple[float, ...], velocity: float, dt: float, applied: float
+    ) -> tuple[tuple[float, ...], float]:
+        """Step a friction model that has no float step through its array ``step``."""
+        new, force = self.friction.step(np.array(state), velocity, dt, applied_force=applied)
+        return tuple(np.asarray(new, dtype=float).ravel().tolist()), float(force)
+
     def _physics_step(self) -> None:
         dt = self.physics_dt
         stop = self._stop_force()
         applied = self._applied + self._wire_force + self._cogging_force + stop
-        self._friction_state, mean_friction = self.friction.step(
-            self._friction_state, self._v, dt, applied_force=applied - self._gravity
+        self._friction_state, self._friction_force = self._friction_step(
+            self._friction_state, self._v, dt, applied - self._gravity
         )
-        self._friction_force = float(mean_friction)
         self._applied_cogging = self._cogging_force
         self._disturbance = -self._gravity - self._friction_force + self._cogging_force + stop
         tau = np.array([applied - self._friction_force])

@@ -72,22 +72,35 @@ Fair tuning (the same closed-loop rate for all laws, each law's amplitude from t
         alpha* = 0.5, which U_M = 5F meets. In contact the position law keeps acting
         per joint on the two joints the constraint leaves free (hybrid.py step 6).
 
-What the simulation shows (seed 0; metrics.json has every number): the identification,
-the compensation, the goal, the torque limits and the replanning hold in every run, and
-every hand-back rejoins the path. On the cylinder the paper's ranking holds in full,
-for the position error and the force error (second-order SM < first-order SM < PD).
-Over the plane both sliding modes beat PD, but the two tie on position (second-order
-SM 3-5 % behind) and first-order SM has the smaller force error (by 14-25 %).
-Second-order SM keeps the force within +-10 % of R_d throughout the sliding contact
-(worst 5-7 %). With the encoder velocity as chi_2 it did not (97-99 % of the samples,
-worst 14-19 %): along the normal that velocity is mostly quantisation noise (2.2 mm/s
-against 0.5 mm/s of true motion, worth 0.8 N in s_f), and a law that integrates the
-sign of s_f turns it into a random walk of its output (with exact encoders the same law
-stayed within 6 %); a low-pass on the rate instead adds lag the loop cannot take (50 Hz:
-93 % deviation). On seeds 1 and 2 (run once while writing this, not by the test) the
-ranking holds for the force in all eight cases and for the position in six (seed 1,
-trajectory 2, plane and cylinder: first-order SM 0.358 and 0.347 mm, second-order SM
-0.481 and 0.445 mm).
+What the simulation shows (quick seeds 0-4 and full seeds 0-19, one run of each while
+writing this; metrics.json has every seed's number): 21 of the 25 claims hold in both.
+On every seed: the compensated free-motion force (0.43-0.45 N RMS), the goal (worst run
+0.74-0.85 mm), finite torques, and every run meets its obstacle and hands back. On the
+cylinder the paper's ranking holds in full (second-order SM < first-order SM < PD on
+position and on force) on 85-100 % of the seeds, first-order SM / PD at 0.51-0.56 on
+position on every seed. Over the plane first-order SM beats PD on every seed; the two
+sliding modes are closer: on trajectory 1 second-order SM wins on position and force on
+19 of 20 seeds, on trajectory 2 on position on 12 of 20 only (ratio 0.59-3.1; quick:
+3 of 5), on force on 18 of 20 (quick: 3 of 5, ratio 0.28-2.08). There the chattering
+law meets the block's corners, and the run parts from any perturbation within
+milliseconds; one seed's ranking is not evidence either way. Second-order SM keeps the
+force within +-10 % of R_d in sliding contact on 19 of 20 seeds (worst deviation
+6.0-11.1 %), and 99.8-100 % of the samples on every seed. Besides that position
+ranking, three claims fail on the full run: the tip identification (bias, m and m l_g
+within 5 % on 10 of 20 seeds, worst 0.5-15.7 %; I within 10 % on 10 of 20, 1.2-25.5 %),
+whose three worst parameters come from the sensor's torque channel and move together
+with the seed (not yet pinned down; the 1 ms physics step makes them worse, which is
+why this experiment keeps 0.1 ms), and the torque limits: second-order SM over the
+plane demands up to 4.0x a joint's limit on seeds 13 and 19 (every other run stays
+within 0.69-0.97; the command is clipped to the limit). On seed 13, trajectory 2, that
+is the shoulder for the 52 ms between a ``path_crossed`` hand-back at 8.148 s and the
+rejoin: position control takes over while the tip still presses 27-29 N on the block.
+With the encoder velocity as chi_2 (an earlier version, seed 0) second-order SM did
+not keep the force within +-10 % (97-99 % of the samples, worst 14-19 %): along the
+normal that velocity is mostly quantisation noise (2.2 mm/s against 0.5 mm/s of true
+motion, worth 0.8 N in s_f), and a law that integrates the sign of s_f turns it into a
+random walk of its output (with exact encoders the same law stayed within 6 %); a
+low-pass on the rate instead adds lag the loop cannot take (50 Hz: 93 % deviation).
 The Coulomb feed-forward follows the velocity the laws' sliding surface asks for,
 ``J^-1 Sigma_p (Pdot_r + beta e)`` (``ContactSettings.friction_error_rate = beta``).
 On the reference velocity alone, as first built, the arm stalled after some hand-backs

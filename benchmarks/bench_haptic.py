@@ -42,8 +42,12 @@ def main() -> None:
     rig.apply(Command(np.array([1.36])))
     report("rig physics step (0.2 ms)", per_call_us(lambda: rig.advance(rig.physics_dt)))
     seen = Observation(0.0, {"position": np.array([0.03]), "load_cell": np.array([0.4])})
-    for scheme in (ForceLoop, StickSlipCompensation, DahlCompensation,
-                   MomentumObserverCompensation):
+    for scheme in (
+        ForceLoop,
+        StickSlipCompensation,
+        DahlCompensation,
+        MomentumObserverCompensation,
+    ):
         controller = scheme(robot, ConstantTension(0.4))
         controller.reset(seen)
         report(f"{scheme.__name__}.step", per_call_us(lambda c=controller: c.step(0.0, seen)))

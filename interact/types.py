@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -96,6 +96,9 @@ class Plant(Protocol):
         """Integrate the physics for ``duration`` seconds."""
         ...
 
-    def truth(self) -> dict[str, float | np.ndarray]:
-        """Return the true signals for the log and the metrics (never shown to controllers)."""
+    def truth(self) -> Mapping[str, Any]:
+        """Return the true signals for the log and the metrics (never shown to controllers).
+
+        A dict, or a :class:`~interact.signals.SignalRecord` (logged in one write).
+        """
         ...

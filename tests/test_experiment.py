@@ -356,5 +356,3 @@ def test_main_refuses_bad_seed_arguments_before_running(argv, words, tmp_path, c
     assert code == 2
     assert words in capsys.readouterr().err
     assert not (tmp_path / "metrics.json").exists()
-
-

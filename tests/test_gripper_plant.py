@@ -77,8 +77,14 @@ def test_a_firm_grip_holds_the_object_in_presliding():
 
 def test_eq1_free_finger_matches_the_closed_form_response():
     # No contact (theta0 far beyond the finger), no backlash, no delay: J w' + D w = tau.
-    plant = plant_with(contact_angle_rad=0.5, initial_contact_force_n=0.0, backlash_rad=0.0,
-                       output_delay_s=0.0, release_time_s=1.0, physics_step_s=1e-5)
+    plant = plant_with(
+        contact_angle_rad=0.5,
+        initial_contact_force_n=0.0,
+        backlash_rad=0.0,
+        output_delay_s=0.0,
+        release_time_s=1.0,
+        physics_step_s=1e-5,
+    )
     start = plant.truth()["finger_angle"]
     held(plant, 2.0, 0.1)
     t, tau, inertia, damping = 0.1, 2.0, 0.05, 1.0
@@ -149,8 +155,9 @@ def test_gravity_and_base_acceleration_drive_the_slip_through_pinocchio():
 
 
 def test_rig_sensors_sample_at_1_khz_quantise_and_omit_rates():
-    sensors = SlipSensors(period_s=1e-3, angle_resolution_rad=3.14e-7, slip_resolution_m=4e-5,
-                          rates=False)
+    sensors = SlipSensors(
+        period_s=1e-3, angle_resolution_rad=3.14e-7, slip_resolution_m=4e-5, rates=False
+    )
     plant = plant_with(release_time_s=0.0, sensors=sensors)
     first = plant.observe()
     assert set(first.signals) == {"finger_angle", "slip"}
@@ -178,8 +185,13 @@ def test_truth_carries_a_replayable_configuration_and_the_contact():
 
 @pytest.mark.parametrize(
     "field, value",
-    [("contact_stiffness_n_per_m", 0.0), ("backlash_rad", -1e-3), ("output_delay_s", float("nan")),
-     ("physics_step_s", 0.0), ("torque_limit_nm", -5.0)],
+    [
+        ("contact_stiffness_n_per_m", 0.0),
+        ("backlash_rad", -1e-3),
+        ("output_delay_s", float("nan")),
+        ("physics_step_s", 0.0),
+        ("torque_limit_nm", -5.0),
+    ],
 )
 def test_bad_parameters_raise_configuration_errors_naming_them(field, value):
     with pytest.raises(ConfigurationError, match=field):

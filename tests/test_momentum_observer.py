@@ -67,8 +67,13 @@ def test_with_gravity_modelled_a_joint_held_still_shows_no_residual(smart):
 
 def test_a_freely_swinging_arm_has_a_near_zero_residual(smart):
     # Exercises M, C^T qdot and g together: no external torque, a fast free swing.
-    sim = Simulator(smart, q0=np.radians([30.0, -40.0, 20.0]), viscous_friction=False,
-                    coulomb_friction=False, joint_stops=False)
+    sim = Simulator(
+        smart,
+        q0=np.radians([30.0, -40.0, 20.0]),
+        viscous_friction=False,
+        coulomb_friction=False,
+        joint_stops=False,
+    )
     observer = MomentumObserver(smart, 50.0)
     observer.reset(sim.q, sim.v)
     worst, peak_gravity = 0.0, 0.0
@@ -92,8 +97,14 @@ def _press(smart, force, seconds, friction, gap=0.0, kp=0.0, kd=0.0, average_ove
     """
     tip = smart.task_pose(Q_DOWN)
     table = HalfPlane([0.0, tip[1] - WHEEL - gap], [0.0, 1.0])
-    sim = Simulator(smart, Environment((table,)), q0=Q_DOWN, viscous_friction=friction,
-                    coulomb_friction=friction, contact=PenaltyContact(wheel_radius=WHEEL))
+    sim = Simulator(
+        smart,
+        Environment((table,)),
+        q0=Q_DOWN,
+        viscous_friction=friction,
+        coulomb_friction=friction,
+        contact=PenaltyContact(wheel_radius=WHEEL),
+    )
     observer = MomentumObserver(smart, 50.0)
     observation = sim.observe()
     observer.reset(observation["q"], observation["dq"])

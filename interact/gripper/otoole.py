@@ -45,12 +45,15 @@ from scipy.signal import butter
 from interact.errors import ConfigurationError, check_count, check_nonnegative, check_positive
 from interact.friction import FLOAT_MATH
 from interact.fuzzy import Constant, FuzzySystem, Triangular, Variable
+from interact.signals import SignalLayout, SignalRecord
 from interact.types import Command, Observation
 
 Values = Any
 """A float (one controller) or an array over the trials of a batch."""
 
 __all__ = [
+    "FSMC_DIAGNOSTICS",
+    "PD_DIAGNOSTICS",
     "TABLE1_RULES",
     "Conditioner",
     "FuzzySlidingModeController",
@@ -695,6 +698,28 @@ def _check_finite(name: str, value: float) -> float:
     return value
 
 
+#: The diagnostics of :class:`FuzzySlidingModeController` (``ctrl.*`` in a log): the
+#: observer's rest position (rad), the finger's error from it (rad), eq 11's ``s``, S11,
+#: the linear and switching torques (N m), the conditioned slip rate (m/s) and
+#: acceleration (m/s^2), and the front end's count of rejected samples.
+FSMC_DIAGNOSTICS = SignalLayout(
+    [
+        ("rest_position", ()),
+        ("position_error", ()),
+        ("sliding_variable", ()),
+        ("slip_rate_gain", ()),
+        ("u_linear", ()),
+        ("u_switching", ()),
+        ("slip_rate", ()),
+        ("slip_acceleration", ()),
+        ("sensor_faults", ()),
+    ]
+)
+
+#: The diagnostics of :class:`SlipPDController`: slip rate, slip acceleration, faults.
+PD_DIAGNOSTICS = SignalLayout([("slip_rate", ()), ("slip_acceleration", ()), ("sensor_faults", ())])
+
+
 class FuzzySlidingModeController:
     """The FSMC of seed 000: eq 11-13 with Table 3's gains, the fuzzy surface and eq 8.
 
@@ -797,20 +822,18 @@ class FuzzySlidingModeController:
             rest,
             gain,
         )
-        return Command(
-            np.array([u]),
-            {
-                "rest_position": rest,
-                "position_error": error,
-                "sliding_variable": s,
-                "slip_rate_gain": gain,
-                "u_linear": u_linear,
-                "u_switching": u_switching,
-                "slip_rate": front.slip_rate,
-                "slip_acceleration": front.slip_acceleration,
-                "sensor_faults": float(front.faults),
-            },
-        )
+        diagnostics = [
+            rest,
+            error,
+            s,
+            gain,
+            u_linear,
+            u_switching,
+            front.slip_rate,
+            front.slip_acceleration,
+            float(front.faults),
+        ]
+        return Command(np.array([u]), SignalRecord(FSMC_DIAGNOSTICS, np.array(diagnostics)))
 
 
 class SlipPDController:
@@ -859,9 +882,5 @@ class SlipPDController:
             front.slip_rate,
             front.slip_acceleration,
         )
-        diagnostics = {
-            "slip_rate": front.slip_rate,
-            "slip_acceleration": front.slip_acceleration,
-            "sensor_faults": float(front.faults),
-        }
-        return Command(np.array([u]), diagnostics)
+        diagnostics = [front.slip_rate, front.slip_acceleration, float(front.faults)]
+        return Command(np.array([u]), SignalRecord(PD_DIAGNOSTICS, np.array(diagnostics)))

@@ -64,6 +64,7 @@ from interact.errors import (
 )
 from interact.friction import FLOAT_MATH, NormalLoadLuGre, normal_load_lugre_step
 from interact.robot import Robot, load_robot
+from interact.signals import SignalLayout, SignalRecord
 from interact.sim.base_motion import BaseAcceleration
 from interact.sim.rig import RigPlant, check_rig_model
 from interact.sim.sensors import quantise
@@ -516,6 +517,7 @@ class GripperPlant(RigPlant):
             release_time=p.release_time_s,
         )
         self._tip_id = model.getFrameId(FINGERTIP_FRAME)
+        self._truth_layout = _truth_layout(model.nq)
         self._pending: deque[tuple[float, float]] = deque()
         self._constant_drive: float | None = None
         self.set_base_motion(base_acceleration, base_rotation)
@@ -545,36 +547,42 @@ class GripperPlant(RigPlant):
 
     # ------------------------------------------------------------- Plant protocol
 
-    def truth(self) -> dict[str, float | np.ndarray]:
+    def truth(self) -> SignalRecord:
         """Return the true signals for logs and metrics (never shown to a controller).
 
         ``q`` is the Pinocchio configuration ``[theta, x]`` (for replays); forces in N,
         angles in rad, ``contact_point``/``contact_force`` in the gripper's x-z plane
         (the force of the finger on the object: normal along +x, friction along z).
+        One :class:`~interact.signals.SignalRecord` (names as :func:`_truth_layout`).
         """
         s, c = self._state, self._constants
         normal = c.stiffness * max(c.contact_radius * (s.finger_angle - c.contact_angle), 0.0)
         q = np.zeros(self._model.nq)
         q[self._iq_finger], q[self._iq_slip] = s.finger_angle, s.slip
         pin.forwardKinematics(self._model, self._data, q)
-        tip = pin.updateFramePlacement(self._model, self._data, self._tip_id).translation
-        return {
-            "finger_angle": s.finger_angle,
-            "finger_rate": s.finger_rate,
-            "slip": s.slip,
-            "slip_rate": s.slip_rate,
-            "normal_force": normal,
-            "q": q,
-            "drive_angle": s.drive_angle,
-            "slip_acceleration": s.slip_acceleration,
-            "bristle_deflection": s.bristle,
-            "friction_force": s.friction_force,
-            "slip_drive_force": s.drive_force,
-            "applied_torque": s.torque,
-            "saturated": float(abs(s.torque) >= self.torque_limit),
-            "contact_point": tip[::2].copy(),
-            "contact_force": np.array([normal, s.friction_force]),
-        }
+        tip_x, _, tip_z = pin.updateFramePlacement(
+            self._model, self._data, self._tip_id
+        ).translation.tolist()
+        values = [
+            s.finger_angle,
+            s.finger_rate,
+            s.slip,
+            s.slip_rate,
+            normal,
+            *q.tolist(),
+            s.drive_angle,
+            s.slip_acceleration,
+            s.bristle,
+            s.friction_force,
+            s.drive_force,
+            s.torque,
+            float(abs(s.torque) >= self.torque_limit),
+            tip_x,
+            tip_z,
+            normal,
+            s.friction_force,
+        ]
+        return SignalRecord(self._truth_layout, np.array(values))
 
     # ------------------------------------------------------------------ the rig
 
@@ -618,3 +626,26 @@ class GripperPlant(RigPlant):
         }
         readings = self.sensors.read(self._time, truth)
         return {name: np.array(value) for name, value in readings.items()}
+
+
+def _truth_layout(nq: int) -> SignalLayout:
+    """Return the names and shapes of :meth:`GripperPlant.truth` (``q``: ``nq`` values)."""
+    return SignalLayout(
+        [
+            ("finger_angle", ()),
+            ("finger_rate", ()),
+            ("slip", ()),
+            ("slip_rate", ()),
+            ("normal_force", ()),
+            ("q", nq),
+            ("drive_angle", ()),
+            ("slip_acceleration", ()),
+            ("bristle_deflection", ()),
+            ("friction_force", ()),
+            ("slip_drive_force", ()),
+            ("applied_torque", ()),
+            ("saturated", ()),
+            ("contact_point", 2),
+            ("contact_force", 2),
+        ]
+    )

@@ -31,7 +31,8 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -205,7 +206,7 @@ class RigPlant(ABC):
                 self._sample()
 
     @abstractmethod
-    def truth(self) -> dict[str, float | np.ndarray]:
+    def truth(self) -> Mapping[str, Any]:
         """Return the true signals for logs and metrics (never shown to a controller)."""
 
     # ------------------------------------------------------------------ the rig

@@ -2,69 +2,143 @@
 
     interact list
     interact run NAME [--out DIR] [--quick] [--seed N] [--seeds N|A:B|A,B,..]
-                      [--workers N] [--no-replay] [--progress]
+                      [--workers N] [--no-replay] [--progress | --quiet]
+    interact run NAME --help
 
 Experiments are the modules of ``interact.experiments`` (the ``experiments/`` folder
 of the project) that define ``run`` and ``main``. Each claim is judged over seeds:
 ``--seeds`` is a count (from ``--seed``, default 0), a range ``A:B`` or a list (default
 5 with ``--quick``, 20 without), run in ``--workers`` processes (default: the machine's
 cores); ``--seed`` also names the seed whose logs, figures and replay are written.
+Progress lines go to stderr when it is a terminal (``--progress`` forces them,
+``--quiet`` silences them).
 Exit codes: 0 every claim holds, 3 some do not, 2 bad usage (refused before running).
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
+import importlib.util
+import os
 import pkgutil
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from types import ModuleType
 
-__all__ = ["discover_experiments", "main"]
+__all__ = ["discover_experiments", "experiment_summaries", "main"]
+
+_PACKAGE = "interact.experiments"
 
 
 def discover_experiments() -> dict[str, ModuleType]:
-    """Every experiment module by name (those with ``run`` and ``main``)."""
-    package = importlib.import_module("interact.experiments")
-    found: dict[str, ModuleType] = {}
-    for info in pkgutil.iter_modules(package.__path__):
-        if info.name.startswith("_"):
+    """Import and return every experiment module by name (those with ``run`` and ``main``)."""
+    return {name: _load(name) for name in experiment_summaries()}
+
+
+def experiment_summaries() -> dict[str, str]:
+    """Return every experiment's name and the first line of its docstring, sorted by name.
+
+    Read from the sources without importing them (``interact list`` stays fast): an
+    experiment is a module of ``interact.experiments`` whose top level binds both
+    ``run`` and ``main``.
+    """
+    spec = importlib.util.find_spec(_PACKAGE)
+    locations = list(spec.submodule_search_locations or []) if spec else []
+    found: dict[str, str] = {}
+    for info in pkgutil.iter_modules(locations):
+        if info.name.startswith("_") or info.ispkg:
             continue
-        module = importlib.import_module(f"interact.experiments.{info.name}")
-        if callable(getattr(module, "run", None)) and callable(getattr(module, "main", None)):
-            found[info.name] = module
-    return found
+        source = Path(info.module_finder.path) / f"{info.name}.py"  # type: ignore[union-attr]
+        if not source.is_file():
+            continue
+        tree = ast.parse(source.read_text(encoding="utf-8"), str(source))
+        if {"run", "main"} <= _top_level_names(tree):
+            doc = (ast.get_docstring(tree) or "").strip()
+            found[info.name] = _plain(doc.splitlines()[0]) if doc else ""
+    return dict(sorted(found.items()))
 
 
-def _first_line(module: ModuleType) -> str:
-    doc = (module.__doc__ or "").strip()
-    return doc.splitlines()[0] if doc else ""
+def _top_level_names(tree: ast.Module) -> set[str]:
+    names: set[str] = set()
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            names.add(node.name)
+        elif isinstance(node, ast.Assign):
+            names.update(t.id for t in node.targets if isinstance(t, ast.Name))
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            names.add(node.target.id)
+    return names
+
+
+def _load(name: str) -> ModuleType:
+    return importlib.import_module(f"{_PACKAGE}.{name}")
+
+
+def _plain(text: str) -> str:
+    """Help text without reStructuredText's inline-literal quotes."""
+    return text.replace("``", "")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``interact`` console script."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog="interact", description=__doc__.splitlines()[0])
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    except BrokenPipeError:
+        # The reader went away (``interact list | head``): stop quietly, as ls does.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+
+
+def _main(args: list[str]) -> int:
+    parser = argparse.ArgumentParser(
+        prog="interact",
+        description=_plain(__doc__ or ""),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="list the experiments")
-    run_parser = sub.add_parser("run", help="run an experiment", add_help=False)
-    run_parser.add_argument("name")
+    run_parser = sub.add_parser(
+        "run", help="run an experiment (interact run NAME --help for its options)", add_help=False
+    )
+    run_parser.add_argument("name", nargs="?")
     if not args:
         parser.print_help()
         return 2
-    known, rest = parser.parse_known_args(args)
-    experiments = discover_experiments()
+    try:
+        known, rest = parser.parse_known_args(args)
+    except SystemExit as stop:  # argparse's usage errors (2) and --help (0)
+        return int(stop.code or 0)
+    summaries = experiment_summaries()
     if known.command == "list":
-        width = max((len(name) for name in experiments), default=0)
-        for name, module in sorted(experiments.items()):
-            print(f"{name:<{width}}  {_first_line(module)}")
+        width = max((len(name) for name in summaries), default=0)
+        for name, line in summaries.items():
+            print(f"{name:<{width}}  {line}")
+        sys.stdout.flush()  # a closed pipe shows here, inside main's handler
         return 0
-    if known.name not in experiments:
-        names = ", ".join(sorted(experiments))
+    if known.name is None or known.name.startswith("-"):
+        asked = bool({"-h", "--help"} & {known.name, *rest})
+        return _run_usage(summaries, asked)
+    if known.name not in summaries:
+        names = ", ".join(summaries)
         print(f"interact: unknown experiment {known.name!r} (available: {names})", file=sys.stderr)
         return 2
-    return int(experiments[known.name].main(rest))
+    return int(_load(known.name).main(rest))
+
+
+def _run_usage(summaries: dict[str, str], asked: bool) -> int:
+    """``interact run`` without a name: say how to call it and list the names."""
+    stream = sys.stdout if asked else sys.stderr
+    usage = "usage: interact run NAME [options]  (its options: interact run NAME --help)"
+    print(usage, file=stream)
+    print("experiments:", file=stream)
+    width = max((len(name) for name in summaries), default=0)
+    for name, line in summaries.items():
+        print(f"  {name:<{width}}  {line}", file=stream)
+    return 0 if asked else 2
 
 
 if __name__ == "__main__":

@@ -80,6 +80,20 @@ class FisFormatError(InteractError, ValueError):
         super().__init__(f"{path}, line {line}: {reason}")
 
 
+class LogFormatError(InteractError, ValueError):
+    """A file given to :meth:`interact.Log.load` is not a log that ``Log.save`` wrote.
+
+    Attributes:
+        path: The file.
+        reason: What is wrong with it.
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{path}: {reason} (Log.load reads the .npz files of Log.save)")
+
+
 def check_number(name: str, value: float) -> float:
     """Return ``value`` as a float, or raise ConfigurationError naming ``name``.
 

@@ -821,8 +821,14 @@ def summary(result: Result) -> str:
         seeds = ""
         if claim.fraction_holding is not None:
             seeds = f" (holds on {100.0 * claim.fraction_holding:.0f} % of seeds)"
-        lines.append(f"  [{mark}] {claim.claim}: {claim.value:.4g} vs {claim.bound:.4g}{seeds}")
+        sign = _COMPARISON_SIGNS.get(claim.comparison or "", "vs")
+        lines.append(f"  [{mark}] {claim.claim}: {claim.value:.4g} {sign} {claim.bound:.4g}{seeds}")
     return "\n".join(lines)
+
+
+# How a claim line reads its comparison: the sign it must meet (a failing claim's value
+# is on the wrong side of it).
+_COMPARISON_SIGNS = {"at_most": "<=", "at_least": ">="}
 
 
 def experiment_main(
@@ -843,7 +849,9 @@ def experiment_main(
         crash exits with Python's usual 1.
     """
     parser = argparse.ArgumentParser(prog=f"interact run {name}", description=description)
-    parser.add_argument("--out", default=f"results/{name}", help="output folder")
+    parser.add_argument(
+        "--out", type=_out_argument, default=f"results/{name}", help="output folder"
+    )
     parser.add_argument("--quick", action="store_true", help="shortened run, every claim checked")
     parser.add_argument(
         "--seed",
@@ -865,21 +873,55 @@ def experiment_main(
         help="processes for the seeds (default: the machine's cores; 1: in this process)",
     )
     parser.add_argument("--no-replay", action="store_true", help="skip the HTML replay")
-    parser.add_argument("--progress", action="store_true", help="progress lines on stderr")
+    shown = parser.add_mutually_exclusive_group()
+    shown.add_argument(
+        "--progress",
+        action="store_true",
+        help="progress lines on stderr (the default when stderr is a terminal)",
+    )
+    shown.add_argument("--quiet", action="store_true", help="no progress lines")
     for flag, options in (extra_arguments or {}).items():
         parser.add_argument(flag, **options)
     try:
         arguments = vars(parser.parse_args(argv))
         out = arguments.pop("out")
         replay = not arguments.pop("no_replay")
+        quiet = arguments.pop("quiet")
+        arguments["progress"] = arguments["progress"] or (not quiet and sys.stderr.isatty())
         _resolve_seed_arguments(parser, run, arguments)
     except SystemExit as stop:  # argparse's usage errors (2) and --help (0)
         return int(stop.code or 0)
     result = run(**arguments)
     write_result(result, out, replay=replay)
     print(summary(result))
-    print(f"results written to {out}")
-    return ALL_CLAIMS_HOLD if result.all_claims_hold else SOME_CLAIMS_FAIL
+    written = "metrics.json, figures, logs" + (", replay.html" if replay else "")
+    print(f"results written to {out} ({written})")
+    if result.all_claims_hold:
+        return ALL_CLAIMS_HOLD
+    print(
+        f"exit code {SOME_CLAIMS_FAIL}: the run finished and wrote its results, but some "
+        "claims do not hold (the FAIL lines; the experiment's docstring says why)"
+    )
+    return SOME_CLAIMS_FAIL
+
+
+def _out_argument(text: str) -> str:
+    """Check ``--out`` before anything runs: a folder that exists or can be created."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("is empty: give a folder, e.g. results/NAME")
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a file, not a folder: give a folder")
+    existing = path.absolute()
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} lies under the file {str(existing)!r}")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: the folder {str(existing)!r} is not writable; give another --out"
+        )
+    return text
 
 
 def _resolve_seed_arguments(

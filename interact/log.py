@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import io
 import json
+import zipfile
+import zlib
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -26,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from interact._io import atomic_write_bytes, atomic_write_text
-from interact.errors import ConfigurationError, SignalError
+from interact.errors import ConfigurationError, LogFormatError, SignalError
 from interact.signals import SignalLayout, SignalRecord
 
 __all__ = ["Log", "peak", "rms", "settling_time"]
@@ -223,15 +225,64 @@ class Log:
 
     @classmethod
     def load(cls, path: str | Path) -> Log:
-        """Read a log written by :meth:`save` (no pickle involved)."""
-        with np.load(Path(path), allow_pickle=False) as archive:
-            log = cls(json.loads(str(archive[_META_KEY])))
-            time = archive[_TIME_KEY]
-            log._used = log._capacity = len(time)
-            log._time = np.array(time, dtype=float)
-            for name in archive.files:
-                if name not in (_TIME_KEY, _META_KEY):
-                    log._columns[name] = np.array(archive[name], dtype=float)
+        """Read a log written by :meth:`save` (no pickle involved).
+
+        Anything else is refused with :class:`~interact.errors.LogFormatError` before
+        more memory is allocated than the file can hold: each array's declared size is
+        checked against the archive's own sizes first.
+
+        Raises:
+            FileNotFoundError: No file at ``path``.
+            LogFormatError: Not an ``.npz`` archive, no or bad metadata, no time stamps,
+                an array that is not numeric, larger than the file can hold, or a series
+                whose length differs from the time stamps'.
+        """
+        path = Path(path)
+        label = str(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no log file at {label!r}")
+        if not zipfile.is_zipfile(path):
+            raise LogFormatError(label, "not an .npz archive")
+        try:
+            with zipfile.ZipFile(path) as archive:
+                arrays = {
+                    info.filename.removesuffix(".npy"): _read_member(archive, info, label)
+                    for info in archive.infolist()
+                }
+        except (
+            zipfile.BadZipFile,
+            zlib.error,
+            EOFError,
+            OSError,
+            ValueError,
+            NotImplementedError,  # a compression method zipfile lacks
+            RuntimeError,  # an encrypted entry
+        ) as error:
+            if isinstance(error, LogFormatError):
+                raise
+            raise LogFormatError(label, f"a damaged archive ({error})") from None
+        meta, time = arrays.pop(_META_KEY, None), arrays.pop(_TIME_KEY, None)
+        if meta is None or meta.dtype.kind != "U" or meta.shape != ():
+            raise LogFormatError(label, f"no {_META_KEY!r} text entry")
+        try:
+            metadata = json.loads(str(meta))
+        except json.JSONDecodeError as error:
+            raise LogFormatError(label, f"{_META_KEY!r} is not JSON ({error})") from None
+        if not isinstance(metadata, dict):
+            raise LogFormatError(label, f"{_META_KEY!r} is not a JSON object")
+        if time is None or time.ndim != 1 or time.dtype.kind not in "fiub":
+            raise LogFormatError(label, f"no numeric 1-D {_TIME_KEY!r} series")
+        log = cls(metadata)
+        log._used = log._capacity = len(time)
+        log._time = np.array(time, dtype=float)
+        for name, values in arrays.items():
+            if values.dtype.kind not in "fiub" or values.ndim == 0:
+                raise LogFormatError(label, f"series {name!r} is not a numeric array")
+            if len(values) != len(time):
+                raise LogFormatError(
+                    label, f"series {name!r} has {len(values)} rows for {len(time)} time stamps"
+                )
+            log._columns[name] = np.array(values, dtype=float)
         return log
 
     def to_csv(self, path: str | Path, names: Iterable[str] | None = None) -> Path:
@@ -251,6 +302,43 @@ class Log:
         np.savetxt(buffer, table, delimiter=",", fmt="%.9g")
         atomic_write_text(Path(path), buffer.getvalue())
         return Path(path)
+
+
+def _read_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, label: str) -> np.ndarray:
+    """One ``.npy`` entry of a log archive, its declared size checked before reading.
+
+    The ``.npy`` header declares the array's shape; the archive's directory gives the
+    entry's size, and deflate inflates at most ~1032:1, so an entry whose header
+    declares more bytes than it holds, or that claims to inflate beyond deflate's
+    bound, is refused before anything is allocated.
+    """
+    if not info.filename.endswith(".npy"):
+        raise LogFormatError(label, f"entry {info.filename!r} is not an .npy array")
+    if info.file_size > _DEFLATE_MAX_RATIO * max(info.compress_size, 1):
+        raise LogFormatError(label, f"entry {info.filename!r} claims an impossible size")
+    with archive.open(info) as stream:
+        version = np.lib.format.read_magic(stream)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(stream)
+        else:
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(stream)
+        if dtype.hasobject:
+            raise LogFormatError(label, f"entry {info.filename!r} holds Python objects")
+        declared = int(np.prod(shape, dtype=object)) * dtype.itemsize
+        if declared > info.file_size:
+            raise LogFormatError(
+                label,
+                f"entry {info.filename!r} declares {declared} bytes in {info.file_size}",
+            )
+        data = stream.read(declared)
+    if len(data) != declared:
+        raise LogFormatError(label, f"entry {info.filename!r} is truncated")
+    array = np.frombuffer(data, dtype=dtype)
+    return array.reshape(shape, order="F" if fortran else "C")
+
+
+# Deflate's largest compression ratio (a long run of one byte): about 1032 to 1.
+_DEFLATE_MAX_RATIO = 1100
 
 
 def _json_default(value: Any) -> Any:

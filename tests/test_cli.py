@@ -87,6 +87,93 @@ def test_bad_seed_flags_are_refused_with_exit_code_2(flags, words, tmp_path, cap
     assert not (tmp_path / "metrics.json").exists()
 
 
+@pytest.mark.parametrize(
+    "out, words",
+    [
+        ("", "is empty"),
+        ("{file}", "is a file"),
+        ("{file}/below", "lies under the file"),
+        ("{locked}/results", "is not writable"),
+    ],
+)
+def test_a_bad_out_folder_is_refused_before_anything_runs(out, words, tmp_path, capsys):
+    (tmp_path / "a_file").write_text("x")
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    if words == "is not writable" and os.access(locked, os.W_OK):
+        pytest.skip("running as a user who may write anywhere (root)")
+    path = out.format(file=tmp_path / "a_file", locked=locked)
+    assert main(["run", "hold_and_press", "--quick", "--out", path]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and words in err and "Traceback" not in err
+    assert not list(tmp_path.rglob("metrics.json"))
+
+
+def test_run_without_a_name_says_how_and_lists_the_experiments(capsys):
+    assert main(["run"]) == 2
+    err = capsys.readouterr().err
+    assert "interact run NAME" in err and "capisani2012" in err
+    assert main(["run", "--help"]) == 0
+    assert "hold_and_press" in capsys.readouterr().out
+
+
+def test_an_experiments_help_lists_its_flags(capsys):
+    assert main(["run", "hold_and_press", "--help"]) == 0
+    out = capsys.readouterr().out
+    for flag in ("--out", "--quick", "--seeds", "--workers", "--quiet"):
+        assert flag in out
+
+
+def test_help_has_no_markup_and_list_reads_the_docstrings_without_importing(capsys):
+    assert main(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert "interact run NAME" in out and "``" not in out
+    code = (
+        "import sys; from interact.cli import main; main(['list']); "
+        "print(sorted(m for m in sys.modules if m.startswith('interact.experiments.')))"
+    )
+    listed = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert "capisani2012    Capisani & Ferrara 2012" in listed
+    assert listed.strip().endswith("[]")  # no experiment module was imported
+
+
+def test_list_into_a_closed_pipe_is_quiet():
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader has gone, as after `interact list | head -0`
+    try:
+        lister = subprocess.run(
+            [
+                sys.executable,
+                "-c",
+                "from interact.cli import main; raise SystemExit(main(['list']))",
+            ],
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+    finally:
+        os.close(write_end)
+    assert lister.returncode == 0, lister.stderr
+    assert lister.stderr == ""
+
+
+def test_a_failing_run_explains_its_exit_code(capsys, tmp_path, monkeypatch):
+    from interact.experiment import SOME_CLAIMS_FAIL, Claim, experiment_main, summary
+
+    class Failing:
+        experiment, all_claims_hold = "demo", False
+        claims = (Claim.at_most("x is small", 2.0, 1.0), Claim.at_least("y is big", 3.0, 1.0))
+
+    monkeypatch.setattr("interact.experiment.write_result", lambda *a, **k: None)
+    code = experiment_main("demo", lambda **kw: Failing(), ["--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert code == SOME_CLAIMS_FAIL and f"exit code {SOME_CLAIMS_FAIL}" in out
+    assert "x is small: 2 <= 1" in summary(Failing()) and "y is big: 3 >= 1" in out
+
+
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory):
     out = tmp_path_factory.mktemp("wheel")

@@ -782,6 +782,21 @@ MALFORMED = {
         len(SEED_000_FIS.splitlines()) + 2,
         "twice",
     ),
+    "set_wholly_outside_the_range": (
+        SEED_000_FIS.replace("MF3='high':'trimf',[0.5 1 1]", "MF3='high':'trimf',[1.5 2 2]", 1),
+        line_of(SEED_000_FIS, "MF3='high':'trimf',[0.5 1 1]"),
+        "zero over the whole Range [0 1]",
+    ),
+    "gaussian_set_far_outside_the_range": (
+        SEED_000_FIS.replace("MF3='high':'trimf',[0.5 1 1]", "MF3='high':'gaussmf',[0.01 50]", 1),
+        line_of(SEED_000_FIS, "MF3='high':'trimf',[0.5 1 1]"),
+        "can never fire",
+    ),
+    "a_400_kb_rule_line_is_not_echoed_whole": (
+        SEED_000_FIS.replace("1 2, 1 (1) : 1", "1 2, 1 (1) : 1" + " 7" * 200_000),
+        line_of(SEED_000_FIS, "1 2, 1 (1) : 1"),
+        "(400014 characters)",
+    ),
 }
 
 
@@ -795,6 +810,35 @@ def test_malformed_fis_raises_fis_format_error_at_the_right_line(text, line, rea
     assert error.value.path == str(path)
     assert reason in str(error.value)
     assert str(error.value).startswith(f"{path}, line {line}:")
+    assert len(str(error.value)) < 400
+
+
+def test_a_fis_file_that_is_not_utf8_names_its_path_and_line(tmp_path):
+    path = tmp_path / "latin1.fis"
+    path.write_bytes(SEED_000_FIS.replace("'slip_rate'", "'glissement_\xe0'").encode("latin-1"))
+    with pytest.raises(FisFormatError, match="not UTF-8") as error:
+        load_fis(path)
+    assert error.value.line == line_of(SEED_000_FIS, "Name='slip_rate'")
+    assert error.value.path == str(path)
+
+
+@settings(max_examples=200, deadline=2000)
+@given(
+    cut=st.integers(min_value=0, max_value=len(SEED_000_FIS)),
+    junk=st.text(max_size=40),
+    lines=st.lists(st.integers(min_value=0, max_value=40), max_size=3),
+)
+def test_any_mangled_fis_text_loads_or_raises_fis_format_error(cut, junk, lines):
+    """Splice junk into a valid file and drop lines: a system or the named error, no other."""
+    kept = [line for i, line in enumerate(SEED_000_FIS.splitlines()) if i not in lines]
+    text = "\n".join(kept)
+    text = text[:cut] + junk + text[cut:]
+    try:
+        system = loads_fis(text)
+    except FisFormatError as error:
+        assert len(str(error)) < 400
+        return
+    assert system.inputs and system.outputs
 
 
 # -- evaluation contract ---------------------------------------------------------------

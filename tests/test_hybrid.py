@@ -16,6 +16,7 @@ from interact.planning.time_law import TrapezoidalSpeed
 from interact.sim.arm import Simulator
 from interact.sim.obstacles import Environment, Polygon
 from interact.sim.sensors import ForceTorqueSensor
+from interact.types import Observation
 
 TRUE_TIP = np.array([0.9, -1.4, 0.03, 0.25, 3.1e-4 + 0.25 * 0.037**2, 0.25 * 0.037])
 POINTS = (
@@ -100,6 +101,18 @@ def test_faulty_force_samples_never_reach_the_torque(smart):
     assert np.all(np.isfinite(log["cmd.effort"]))
     assert controller.faults >= 25
     assert np.linalg.norm(log["true.tip_pose"][-1, :2] - path.pose(1.0)[:2]) < 2e-3
+
+
+@pytest.mark.parametrize("size", [2, 6])
+def test_a_wrench_of_the_wrong_shape_is_refused_by_name(smart, size):
+    controller, path, _ = _controller(smart)
+    q0 = smart.solve_task_pose(path.pose(0.0), np.radians([138.0, -84.0, 105.0]))
+    observation = Simulator(smart, q0=q0).observe()
+    controller.reset(observation)
+    signals = {**observation.signals, "wrench": np.zeros(size)}
+    bad = Observation(observation.time, signals, frozenset({"wrench"}))
+    with pytest.raises(ConfigurationError, match=r"wrench.*\(3,\)"):
+        controller.step(observation.time, bad)
 
 
 def test_the_coulomb_feed_forward_follows_the_velocity_the_sliding_surface_asks_for(smart):

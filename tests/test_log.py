@@ -1,12 +1,15 @@
 """The log: series, metrics, save/load without pickle, CSV; the run loop."""
 
+import io
 import json
 import zipfile
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from interact import Command, ControllerError, Log, SignalError, run
+from interact import Command, ControllerError, Log, LogFormatError, SignalError, run
 from interact.log import peak, rms, settling_time
 from interact.sim.arm import Simulator
 
@@ -95,3 +98,87 @@ def test_run_rejects_a_controller_that_returns_no_command(smart):
 
     with pytest.raises(ControllerError, match="not a Command"):
         run(Simulator(smart, q0=np.radians([120.0, -60.0, 120.0])), Broken(smart), 0.01)
+
+
+# ------------------------------------------------------------------ hostile files
+
+
+def _archive(path, entries):
+    """Write an npz by hand: name -> array, or name -> raw bytes of the member."""
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, value in entries.items():
+            if isinstance(value, bytes):
+                archive.writestr(name, value)
+            else:
+                buffer = io.BytesIO()
+                np.lib.format.write_array(buffer, np.asarray(value), allow_pickle=False)
+                archive.writestr(name, buffer.getvalue())
+    return path
+
+
+def _npy_header(shape, dtype="<f8"):
+    buffer = io.BytesIO()
+    header = {"descr": dtype, "fortran_order": False, "shape": shape}
+    np.lib.format.write_array_header_1_0(buffer, header)  # magic string included
+    return buffer.getvalue()
+
+
+TIME = np.arange(3.0)
+META = np.array(json.dumps({"seed": 1}))
+
+
+@pytest.mark.parametrize(
+    "entries, words",
+    [
+        ({"time.npy": TIME, "x.npy": np.ones(3)}, "no '__meta__'"),
+        ({"time.npy": TIME, "__meta__.npy": np.array("{not json")}, "is not JSON"),
+        ({"time.npy": TIME, "__meta__.npy": np.array("[1, 2]")}, "not a JSON object"),
+        ({"__meta__.npy": META, "x.npy": np.ones(3)}, "no numeric 1-D 'time'"),
+        ({"time.npy": TIME, "__meta__.npy": META, "x.npy": np.ones(5)}, "5 rows for 3"),
+        ({"time.npy": TIME, "__meta__.npy": META, "x.npy": np.array(["a", "b", "c"])}, "numeric"),
+        ({"time.npy": TIME, "__meta__.npy": META, "x.npy": _npy_header((10**11,))}, "declares"),
+        ({"time.npy": TIME, "__meta__.npy": META, "notes.txt": b"hello"}, "not an .npy"),
+        ({"time.npy": TIME, "__meta__.npy": META, "x.npy": b"\x93NUMPY garbage"}, "damaged"),
+    ],
+)
+def test_load_refuses_a_malformed_archive_with_a_named_error(entries, words, tmp_path):
+    path = _archive(tmp_path / "bad.npz", entries)
+    with pytest.raises(LogFormatError, match=words) as caught:
+        Log.load(path)
+    assert str(path) in str(caught.value)
+
+
+def test_load_refuses_files_that_are_not_archives(tmp_path):
+    np.save(tmp_path / "plain.npy", np.ones(3))
+    (tmp_path / "noise.npz").write_bytes(np.random.default_rng(0).bytes(4096))
+    for name in ("plain.npy", "noise.npz"):
+        with pytest.raises(LogFormatError, match="not an .npz archive"):
+            Log.load(tmp_path / name)
+    with pytest.raises(FileNotFoundError, match="no log file"):
+        Log.load(tmp_path / "absent.npz")
+
+
+def test_load_refuses_pickled_objects(tmp_path):
+    path = tmp_path / "pickled.npz"
+    np.savez(path, time=TIME, __meta__=META, x=np.array([{"a": 1}] * 3, dtype=object))
+    with pytest.raises(LogFormatError, match="Python objects"):
+        Log.load(path)
+
+
+@settings(max_examples=150, deadline=2000)
+@given(data=st.binary(max_size=600), cut=st.integers(min_value=0, max_value=2000))
+def test_any_bytes_load_as_a_log_or_raise_the_named_error(data, cut, tmp_path_factory):
+    """Random bytes, and a real log cut short or with random bytes spliced in."""
+    folder = tmp_path_factory.mktemp("fuzz")
+    log = Log({"seed": 3})
+    for k in range(4):
+        log.append(0.1 * k, {"x": np.array([k, 2.0 * k])})
+    genuine = log.save(folder / "real").read_bytes()
+    for blob in (data, genuine[:cut], genuine[:cut] + data + genuine[cut + len(data) :]):
+        path = folder / "candidate.npz"
+        path.write_bytes(blob)
+        try:
+            loaded = Log.load(path)
+        except LogFormatError:
+            continue
+        assert len(loaded["x"]) == len(loaded.time)

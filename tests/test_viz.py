@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -404,6 +405,39 @@ def test_the_replay_runs_in_headless_chromium_without_network(replay_file: Path)
     titles = set(re.findall(r'<li class="title">([^<]*)</li>', dom))
     assert {"smart3s2", "link3_0", "obstacles", "2_polygon", "forces", "Animations"} <= titles
     assert 'property-name">play<' in dom
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
+def test_the_replay_draws_the_scene_in_headless_chromium(replay_file: Path, tmp_path: Path):
+    """A screenshot of the page shows a drawn scene, and the page references no network."""
+    text = replay_file.read_text(encoding="utf-8")
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text), "a remote resource"
+    shot = tmp_path / "replay.png"
+    subprocess.run(
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--enable-unsafe-swiftshader",
+            "--host-resolver-rules=MAP * ~NOTFOUND",
+            "--virtual-time-budget=3000",
+            "--window-size=800,600",
+            f"--screenshot={shot}",
+            replay_file.as_uri(),
+        ],
+        capture_output=True,
+        timeout=180,
+        check=True,
+    )
+    pixels = plt.imread(shot)[..., :3]
+    assert pixels.shape[:2] == (600, 800)
+    # meshcat's background is a smooth vertical gradient: the scene is what differs
+    # from the row's own median colour.
+    drawn = np.abs(pixels - np.median(pixels, axis=1, keepdims=True)).max(axis=2) > 0.1
+    scene = drawn[:, :560]  # left of the control panel
+    assert scene.mean() > 0.01, "nothing drawn"
 
 
 def test_an_outline_with_too_few_vertices_is_refused():

@@ -280,7 +280,12 @@ class HybridForceMotionController:
         chi_rate_velocity = self._tip_velocity(task)  # step 5
         fresh = "wrench" in observation.fresh
         if fresh:  # step 2
-            self._update_contact(observation["wrench"].tolist(), q, dq, ddq, task.pose[2])
+            wrench = observation["wrench"]
+            if wrench.shape != (3,):
+                raise ConfigurationError(
+                    "wrench", wrench.shape, "must have shape (3,): [f_x, f_y, tau] (N, N, N m)"
+                )
+            self._update_contact(wrench.tolist(), q, dq, ddq, task.pose[2])
         reference, rate = self._replan(t, task)  # step 3
         hybrid = reference.mode.hybrid
         switched = hybrid != self._was_hybrid

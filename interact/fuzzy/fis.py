@@ -50,6 +50,8 @@ from os import PathLike
 from pathlib import Path
 from typing import NoReturn
 
+import numpy as np
+
 from interact.errors import ConfigurationError, FisFormatError
 from interact.fuzzy.defuzz import DEFUZZ_METHODS
 from interact.fuzzy.membership import (
@@ -121,7 +123,7 @@ class _Reader:
                 if header is None:
                     self.fail(
                         number,
-                        f"unknown section {line} (expected [System], [InputN], "
+                        f"unknown section {_excerpt(line)} (expected [System], [InputN], "
                         "[OutputN] or [Rules])",
                     )
                 name = header.group(1)
@@ -135,7 +137,9 @@ class _Reader:
             else:
                 entry = _ENTRY.fullmatch(line)
                 if entry is None:
-                    self.fail(number, f"expected Key=value in [{current.name}], got {line!r}")
+                    self.fail(
+                        number, f"expected Key=value in [{current.name}], got {_excerpt(line)}"
+                    )
                 key, value = entry.groups()
                 if key in current.entries:
                     self.fail(number, f"{key} appears twice in [{current.name}]")
@@ -158,20 +162,20 @@ class _Reader:
         value, line = self.value(section, key)
         match = _QUOTED.fullmatch(value)
         if match is None:
-            self.fail(line, f"{key} must be a quoted string like '{value}', got {value}")
+            self.fail(line, f"{key} must be a quoted string like 'text', got {_excerpt(value)}")
         return match.group(1), line
 
     def count(self, section: _Section, key: str) -> tuple[int, int]:
         value, line = self.value(section, key)
         if _COUNT.fullmatch(value) is None:
-            self.fail(line, f"{key} must be a whole number, got {value}")
+            self.fail(line, f"{key} must be a whole number, got {_excerpt(value)}")
         return int(value), line
 
     def numbers(self, text: str, line: int, what: str) -> list[float]:
         try:
             return [float(token) for token in text.replace(",", " ").split()]
         except ValueError:
-            self.fail(line, f"{what} must be numbers, got [{text}]")
+            self.fail(line, f"{what} must be numbers, got [{_excerpt(text)}]")
 
     def method(self, section: _Section, key: str, choices: tuple[str, ...]) -> str:
         value, line = self.quoted(section, key)
@@ -189,7 +193,7 @@ class _Reader:
         vector = _VECTOR.fullmatch(range_text)
         bounds = self.numbers(vector.group(1), range_line, "Range") if vector else []
         if len(bounds) != 2:
-            self.fail(range_line, f"Range must read [lo hi], got {range_text}")
+            self.fail(range_line, f"Range must read [lo hi], got {_excerpt(range_text)}")
         n_mfs, count_line = self.count(section, "NumMFs")
         sugeno_output = kind == "sugeno" and name.startswith("Output")
         types = SUGENO_OUTPUT_TYPES if sugeno_output else MEMBERSHIP_TYPES
@@ -202,7 +206,7 @@ class _Reader:
             text, line = section.entries[key]
             mf = _MF.fullmatch(text)
             if mf is None:
-                self.fail(line, f"{key} must read 'name':'type',[params], got {text}")
+                self.fail(line, f"{key} must read 'name':'type',[params], got {_excerpt(text)}")
             term, mf_type, params = mf.groups()
             if mf_type not in types:
                 self.fail(
@@ -225,6 +229,16 @@ class _Reader:
                 self.fail(line, f"unexpected key {key} in [{name}] (NumMFs={n_mfs})")
         if not terms:
             self.fail(count_line, f"NumMFs must be at least 1 in [{name}]")
+        for term, function in terms.items():
+            if isinstance(function, MembershipFunction) and not _fires_within(
+                function, bounds[0], bounds[1]
+            ):
+                line = section.entries[f"MF{list(terms).index(term) + 1}"][1]
+                self.fail(
+                    line,
+                    f"set {term!r} is zero over the whole Range [{bounds[0]:g} {bounds[1]:g}] "
+                    f"of [{name}], so it can never fire: move it inside or widen Range",
+                )
         try:
             check_name("Name", var_name)
         except ConfigurationError as error:
@@ -239,15 +253,18 @@ class _Reader:
     ) -> Rule:
         match = _RULE.fullmatch(text)
         if match is None:
-            self.fail(line, f"a rule must read like '1 2, 3 (1) : 1', got {text!r}")
+            self.fail(line, f"a rule must read like '1 2, 3 (1) : 1', got {_excerpt(text)}")
         ante_text, cons_text, weight_text, connective = match.groups()
         antecedent = self.indices(ante_text, line, inputs, "input", negatable=True)
         consequent = self.indices(cons_text, line, outputs, "output", negatable=False)
         if connective not in _CONNECTIVES:
-            self.fail(line, f"the connective after ':' must be 1 (AND) or 2 (OR), got {connective}")
+            self.fail(
+                line,
+                f"the connective after ':' must be 1 (AND) or 2 (OR), got {_excerpt(connective)}",
+            )
         weights = self.numbers(weight_text, line, "the rule weight")
         if len(weights) != 1:
-            self.fail(line, f"the rule weight must be one number, got ({weight_text})")
+            self.fail(line, f"the rule weight must be one number, got ({_excerpt(weight_text)})")
         try:
             return Rule(tuple(antecedent), tuple(consequent), _CONNECTIVES[connective], weights[0])  # type: ignore[arg-type]
         except ConfigurationError as error:
@@ -261,7 +278,7 @@ class _Reader:
             self.fail(
                 line,
                 f"a rule needs one whole number per {role} ({len(variables)}), got "
-                f"{text.strip()!r}",
+                f"{_excerpt(text.strip())}",
             )
         clauses = []
         for variable, token in zip(variables, tokens, strict=True):
@@ -280,6 +297,30 @@ class _Reader:
         if not clauses:
             self.fail(line, f"a rule needs at least one {role} set (all are 0)")
         return clauses
+
+
+def _excerpt(text: str, limit: int = 60) -> str:
+    """``text`` quoted for an error message, cut to ``limit`` characters if longer."""
+    if len(text) <= limit:
+        return repr(text)
+    return f"{text[:limit]!r}... ({len(text)} characters)"
+
+
+def _fires_within(function: MembershipFunction, lo: float, hi: float) -> bool:
+    """Whether ``function`` is above zero somewhere in ``[lo, hi]``.
+
+    Piecewise-linear sets are decided exactly from their vertices (the set is above
+    zero strictly between its first and last vertex, and at any vertex of positive
+    degree); smooth ones on a fine grid of the range.
+    """
+    if lo >= hi:
+        return True  # the Range check reports this
+    vertices = function.vertices
+    if vertices is not None:
+        inside = any(lo <= x <= hi and mu > 0.0 for x, mu in vertices)
+        return inside or (vertices[0][0] < hi and vertices[-1][0] > lo)
+    grid = np.linspace(lo, hi, 2001)
+    return bool(np.max(function(grid)) > 0.0)
 
 
 def loads_fis(text: str, *, path: str = "<string>", resolution: int | None = None) -> FuzzySystem:
@@ -370,7 +411,16 @@ def load_fis(path: str | PathLike[str], *, resolution: int | None = None) -> Fuz
         FisFormatError: The file is not a valid ``.fis``; ``.line`` says where.
         OSError: The file cannot be read.
     """
-    text = Path(path).read_text(encoding="utf-8-sig")
+    data = Path(path).read_bytes()
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        line = data[: error.start].count(b"\n") + 1
+        raise FisFormatError(
+            str(path),
+            line,
+            f"not UTF-8 text (byte 0x{data[error.start]:02x}); save the file as UTF-8",
+        ) from None
     return loads_fis(text, path=str(path), resolution=resolution)
 
 

@@ -50,8 +50,6 @@ from os import PathLike
 from pathlib import Path
 from typing import NoReturn
 
-import numpy as np
-
 from interact.errors import ConfigurationError, FisFormatError
 from interact.fuzzy.defuzz import DEFUZZ_METHODS
 from interact.fuzzy.membership import (
@@ -311,7 +309,9 @@ def _fires_within(function: MembershipFunction, lo: float, hi: float) -> bool:
 
     Piecewise-linear sets are decided exactly from their vertices (the set is above
     zero strictly between its first and last vertex, and at any vertex of positive
-    degree); smooth ones on a fine grid of the range.
+    degree). The smooth ones (Gaussian, bell, sigmoid) are largest over the range at
+    their centre clipped into it or at an end of the range (a sigmoid), so those
+    points decide them, however narrow the set.
     """
     if lo >= hi:
         return True  # the Range check reports this
@@ -319,8 +319,11 @@ def _fires_within(function: MembershipFunction, lo: float, hi: float) -> bool:
     if vertices is not None:
         inside = any(lo <= x <= hi and mu > 0.0 for x, mu in vertices)
         return inside or (vertices[0][0] < hi and vertices[-1][0] > lo)
-    grid = np.linspace(lo, hi, 2001)
-    return bool(np.max(function(grid)) > 0.0)
+    points = [lo, hi]
+    center = getattr(function, "center", None)
+    if center is not None:
+        points.append(min(max(float(center), lo), hi))
+    return any(function.at(x) > 0.0 for x in points)
 
 
 def loads_fis(text: str, *, path: str = "<string>", resolution: int | None = None) -> FuzzySystem:

@@ -1,9 +1,10 @@
-"""Control: the laws (eq 32-39), inverse dynamics (eq 23-24) and the hybrid scheme of seed 004."""
+"""Control: seed 004's laws, inverse dynamics and hybrid scheme; a safety layer."""
 
 from interact.control.hybrid import ContactSettings, HybridForceMotionController
 from interact.control.inverse_dynamics import InverseDynamicsResult, TaskInverseDynamics
 from interact.control.joint_pd import JointPDGravity
 from interact.control.laws import PD, FirstOrderSlidingMode, Law, SuboptimalSlidingMode
+from interact.control.safety import SafetyLayer
 
 __all__ = [
     "PD",
@@ -13,6 +14,7 @@ __all__ = [
     "InverseDynamicsResult",
     "JointPDGravity",
     "Law",
+    "SafetyLayer",
     "SuboptimalSlidingMode",
     "TaskInverseDynamics",
 ]

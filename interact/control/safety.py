@@ -1,0 +1,202 @@
+"""A safety layer around any controller: finite, limited, rate-limited commands.
+
+:class:`SafetyLayer` wraps a :class:`~interact.types.Controller` and checks every
+command it returns before the plant sees it, in this order:
+
+1. **Watchdog.** Each watched signal (say ``"wrench"`` or ``"q"``) must have been
+   sampled anew within its ``stale_after`` time (s). The time is counted from the last
+   observation that named it in ``fresh``. While any watched signal is stale, or the
+   inner controller raised, the layer is in *safe mode*. The inner controller is not
+   stepped, and the command is the fallback's (below). The layer leaves safe mode on
+   the first period in which every watched signal is fresh again. It then resets the
+   inner controller on that observation, so that the controller restarts from the
+   present and not from its state before the fault.
+2. **Finite.** A command with any NaN or infinity is replaced by the last safe
+   command.
+3. **Torque limit.** Each component is clipped to ``[-limit, limit]``.
+4. **Rate limit.** Each component moves at most ``rate_limit * dt`` from the last
+   command sent (``dt`` the time since the previous step).
+
+The fallback, in safe mode, is ``fallback.step`` when a fallback controller is given,
+for example :class:`~interact.control.joint_pd.JointPDGravity` holding the pose. It
+runs on the same observation and passes through steps 2-4 itself. Without a fallback,
+the fallback is the last safe command.
+
+Every period the layer adds its own diagnostics (``safety.*``) to the command's:
+``safety.mode`` (0 normal, 1 safe mode), ``safety.replaced`` (1 if step 2 replaced the
+command), ``safety.clipped``, ``safety.rate_limited`` (components changed by steps 3
+and 4), and ``safety.interventions``, the running count of periods in which the layer
+changed anything. :attr:`SafetyLayer.events` lists ``(t, what)`` for every change of
+mode and every replaced command.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from interact.errors import ConfigurationError, check_positive
+from interact.types import Command, Controller, Observation
+
+__all__ = ["SafetyLayer"]
+
+
+class SafetyLayer:
+    """Wrap ``controller`` so that no non-finite or out-of-limit command leaves it.
+
+    Args:
+        controller: The controller to guard.
+        torque_limits: Per-component limits (the plant's units, N m for the arm), > 0.
+        rate_limits: Per-component largest change per second (N m/s), > 0; None for
+            none. libfranka's Panda limit is 1000 N m/s.
+        stale_after: Signal name -> the largest time (s) since its last fresh sample
+            before the layer goes to safe mode. Empty for no watchdog.
+        fallback: The controller that commands in safe mode; None to hold the last
+            safe command.
+        catch_errors: Also go to safe mode when the controller raises (the error is in
+            :attr:`events`). Off by default: a programming error should stop a
+            simulation.
+
+    Raises:
+        ConfigurationError: Non-positive or non-finite limits, mismatched sizes, a
+            non-positive stale time.
+    """
+
+    def __init__(
+        self,
+        controller: Controller,
+        torque_limits: ArrayLike,
+        rate_limits: ArrayLike | None = None,
+        stale_after: Mapping[str, float] | None = None,
+        fallback: Controller | None = None,
+        catch_errors: bool = False,
+    ):
+        self.controller = controller
+        self.torque_limits = _positive_vector("torque_limits", torque_limits)
+        self.rate_limits = (
+            None
+            if rate_limits is None
+            else _positive_vector("rate_limits", rate_limits, len(self.torque_limits))
+        )
+        self.stale_after = {
+            name: check_positive(f"stale_after[{name!r}]", float(limit))
+            for name, limit in (stale_after or {}).items()
+        }
+        self.fallback = fallback
+        self.catch_errors = catch_errors
+        self.events: list[tuple[float, str]] = []
+        self._last = np.zeros(len(self.torque_limits))
+        self._last_time: float | None = None
+        self._fresh_at: dict[str, float] = {}
+        self._safe_mode = False
+        self.interventions = 0
+
+    @property
+    def in_safe_mode(self) -> bool:
+        """Whether the last step ran the fallback."""
+        return self._safe_mode
+
+    def reset(self, observation: Observation) -> None:
+        """Reset the controller, the fallback and the watchdog on ``observation``."""
+        self.controller.reset(observation)
+        if self.fallback is not None:
+            self.fallback.reset(observation)
+        self.events = []
+        self._last = np.zeros(len(self.torque_limits))
+        self._last_time = None
+        self._fresh_at = {name: observation.time for name in self.stale_after}
+        self._safe_mode = False
+        self.interventions = 0
+
+    def step(self, t: float, observation: Observation) -> Command:
+        """Return the inner controller's command for ``t``, checked and limited."""
+        for name in self.stale_after:
+            if name in observation.fresh:
+                self._fresh_at[name] = t
+        stale = [n for n, limit in self.stale_after.items() if t - self._fresh_at[n] > limit]
+        command: Command | None = None
+        if not stale:
+            if self._safe_mode:
+                self._leave_safe_mode(t, observation)
+            command = self._inner(t, observation)
+        if command is None:
+            if not self._safe_mode:
+                self._safe_mode = True
+                self.events.append((t, f"safe mode: {', '.join(stale) or 'controller error'}"))
+            command = self._fallback_command(t, observation)
+        effort, flags = self._limited(t, command.effort)
+        changed = self._safe_mode or any(flags.values())
+        self.interventions += int(changed)
+        diagnostics: dict[str, Any] = dict(command.diagnostics)
+        diagnostics.update(
+            {
+                "safety.mode": float(self._safe_mode),
+                "safety.replaced": float(flags["replaced"]),
+                "safety.clipped": float(flags["clipped"]),
+                "safety.rate_limited": float(flags["rate_limited"]),
+                "safety.interventions": float(self.interventions),
+            }
+        )
+        return Command(effort, diagnostics)
+
+    # ------------------------------------------------------------------ parts
+
+    def _inner(self, t: float, observation: Observation) -> Command | None:
+        """Return the controller's command, or None if it raised and errors are caught."""
+        try:
+            return self.controller.step(t, observation)
+        except Exception as error:
+            if not self.catch_errors:
+                raise
+            self.events.append((t, f"controller raised {type(error).__name__}: {error}"))
+            return None
+
+    def _leave_safe_mode(self, t: float, observation: Observation) -> None:
+        self._safe_mode = False
+        self.events.append((t, "normal mode"))
+        self.controller.reset(observation)
+
+    def _fallback_command(self, t: float, observation: Observation) -> Command:
+        if self.fallback is None:
+            return Command(self._last.copy())
+        try:
+            return self.fallback.step(t, observation)
+        except Exception as error:
+            self.events.append((t, f"fallback raised {type(error).__name__}: {error}"))
+            return Command(self._last.copy())
+
+    def _limited(self, t: float, effort: Any) -> tuple[np.ndarray, dict[str, int]]:
+        """Apply steps 2-4 to ``effort``; return it and what each step changed."""
+        try:
+            values = np.asarray(effort, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            values = np.full(1, np.nan)
+        flags = {"replaced": 0, "clipped": 0, "rate_limited": 0}
+        if values.shape != self._last.shape or not np.all(np.isfinite(values)):
+            self.events.append((t, f"replaced a command {np.array2string(values)}"))
+            values = self._last.copy()
+            flags["replaced"] = 1
+        clipped = np.clip(values, -self.torque_limits, self.torque_limits)
+        flags["clipped"] = int(np.count_nonzero(clipped != values))
+        if self.rate_limits is not None and self._last_time is not None:
+            step = self.rate_limits * max(t - self._last_time, 0.0)
+            limited = np.clip(clipped, self._last - step, self._last + step)
+            flags["rate_limited"] = int(np.count_nonzero(limited != clipped))
+            clipped = limited
+        self._last = clipped
+        self._last_time = t
+        return clipped.copy(), flags
+
+
+def _positive_vector(name: str, values: ArrayLike, size: int | None = None) -> np.ndarray:
+    vector = np.asarray(values, dtype=float).reshape(-1)
+    if vector.size == 0 or (size is not None and vector.size != size):
+        wanted = f"{size} values" if size is not None else "at least one value"
+        raise ConfigurationError(name, vector.shape, f"needs {wanted}")
+    if not all(math.isfinite(v) and v > 0.0 for v in vector.tolist()):
+        raise ConfigurationError(name, vector.tolist(), "every value must be finite and > 0")
+    return vector

@@ -3,13 +3,15 @@
 ``Simulator`` is the SMART3-S2 (or any fixed-base arm) touching obstacles in its plane;
 the gripper and finger rigs of seeds 000-003 have their own plants. Every plant follows
 the :class:`~interact.types.Plant` protocol, so :func:`interact.run` drives them all; the
-three one-motor rigs share :class:`RigPlant`.
+three one-motor rigs share :class:`RigPlant`. :class:`FaultyPlant` puts sensor faults
+between any plant and its controller.
 """
 
 from interact.sim.arm import FAST_PHYSICS_DT, REFERENCE_PHYSICS_DT, Simulator
 from interact.sim.base_motion import BaseMotion
 from interact.sim.contact import ContactForce, PenaltyContact
 from interact.sim.dubey_rig import DubeyRig
+from interact.sim.faults import FAULT_KINDS, Fault, FaultyPlant
 from interact.sim.gripper_plant import GripperPlant
 from interact.sim.haptic import HapticRig
 from interact.sim.joint_friction import CoulombFrictionSolver
@@ -20,6 +22,7 @@ from interact.sim.underactuated_finger import UnderactuatedFinger
 
 __all__ = [
     "FAST_PHYSICS_DT",
+    "FAULT_KINDS",
     "REFERENCE_PHYSICS_DT",
     "BaseMotion",
     "ContactForce",
@@ -28,6 +31,8 @@ __all__ = [
     "DubeyRig",
     "Encoders",
     "Environment",
+    "Fault",
+    "FaultyPlant",
     "ForceTorqueSensor",
     "GripperPlant",
     "HalfPlane",

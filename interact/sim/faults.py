@@ -1,0 +1,311 @@
+"""Sensor faults injected between any plant and its controller.
+
+:class:`FaultyPlant` wraps a plant. It passes ``apply``, ``advance``, ``truth`` and
+``time`` through untouched and corrupts what ``observe`` returns, as a failing sensor,
+cable or driver would. The truth the log records stays the plant's. Each
+:class:`Fault` acts on one signal from ``start`` for ``duration`` seconds. Faults that
+hit samples act on the samples the plant reports as fresh; ``rate`` is the probability
+that a fresh sample is hit, and ``size`` is in the signal's own units unless said
+otherwise:
+
+``nan``, ``inf``
+    The hit sample reads NaN (or +inf) in every component.
+``dropout``
+    From a hit sample on, ``size`` samples are lost: the controller keeps the last
+    delivered reading, and the signal is not in ``fresh``.
+``spike``
+    One random component of the hit sample is offset by ``+-size``.
+``bias_drift``
+    Every reading is offset by ``size * (t - start)`` in every component (``size`` in
+    units per second, ``rate`` unused).
+``stuck``
+    From the first hit sample on, the reading freezes for ``size`` seconds while
+    still reported fresh (a frozen driver).
+``delay``
+    Every reading is the one the sensor gave ``size`` seconds before (the first one
+    until then; ``rate`` unused).
+``jitter``
+    Each fresh sample is delivered late by a random whole number of plant
+    observations, up to ``size`` seconds; until it arrives the last delivered reading
+    is held (``rate`` unused).
+``quantisation``
+    Every reading is rounded to a step of ``size`` (``rate`` unused).
+``direction_jump``
+    The hit sample's force, its first two components, turns by ``size`` rad with its
+    magnitude kept. For a planar wrench ``[f_x, f_y, tau]``: a sudden jump of the
+    measured contact direction.
+
+Everything random comes from one ``numpy`` generator seeded by ``seed``, so a faulty
+run is repeatable.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, Literal, get_args
+
+import numpy as np
+
+from interact.errors import ConfigurationError, check_nonnegative
+from interact.types import Command, Observation, Plant
+
+__all__ = ["FAULT_KINDS", "Fault", "FaultyPlant"]
+
+FaultKind = Literal[
+    "nan",
+    "inf",
+    "dropout",
+    "spike",
+    "bias_drift",
+    "stuck",
+    "delay",
+    "jitter",
+    "quantisation",
+    "direction_jump",
+]
+FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
+"""Every fault kind, in the module docstring's order."""
+
+_SAMPLE_KINDS = {"nan", "inf", "dropout", "spike", "stuck", "direction_jump"}
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One fault of one signal (see the module docstring for each kind).
+
+    Attributes:
+        kind: One of :data:`FAULT_KINDS`.
+        signal: The observation's signal name (``"wrench"``, ``"q"``...).
+        rate: Probability that a fresh sample is hit, in [0, 1].
+        size: The fault's size, >= 0 (units per kind; see the module docstring).
+        start: When the fault begins (s of plant time).
+        duration: How long it lasts (s); ``inf`` for the rest of the run.
+
+    Raises:
+        ConfigurationError: An unknown kind, a rate outside [0, 1], a negative size,
+            start or duration.
+    """
+
+    kind: FaultKind
+    signal: str
+    rate: float = 1.0
+    size: float = 0.0
+    start: float = 0.0
+    duration: float = math.inf
+
+    def __post_init__(self) -> None:
+        if self.kind not in FAULT_KINDS:
+            raise ConfigurationError("kind", self.kind, f"must be one of {', '.join(FAULT_KINDS)}")
+        if not 0.0 <= self.rate <= 1.0:
+            raise ConfigurationError("rate", self.rate, "is a probability per sample, in [0, 1]")
+        check_nonnegative("size", self.size)
+        check_nonnegative("start", self.start)
+        if not self.duration >= 0.0:
+            raise ConfigurationError("duration", self.duration, "must be >= 0 (inf: no end)")
+        if not self.signal:
+            raise ConfigurationError("signal", self.signal, "must name an observed signal")
+
+    def active(self, t: float) -> bool:
+        """Whether the fault acts at plant time ``t``."""
+        return self.start <= t < self.start + self.duration
+
+
+class _FaultState:
+    """What one fault remembers between observations."""
+
+    def __init__(self) -> None:
+        self.history: deque[tuple[float, np.ndarray]] = deque()
+        self.held: np.ndarray | None = None
+        self.lost = 0
+        self.recovering = False
+        self.stuck_until = -math.inf
+        self.stuck_value: np.ndarray | None = None
+        self.pending: deque[tuple[int, np.ndarray]] = deque()
+        self.count = 0
+
+
+class FaultyPlant:
+    """``plant`` with ``faults`` acting on what it observes.
+
+    Args:
+        plant: Any plant.
+        faults: The faults, applied in order (two faults may act on one signal).
+        seed: Seed of the faults' random draws.
+
+    Attributes:
+        hits: Per fault (in order), how many samples it changed so far.
+
+    Raises:
+        ConfigurationError: A fault of a signal the plant does not observe.
+    """
+
+    def __init__(self, plant: Plant, faults: list[Fault] | tuple[Fault, ...], seed: int = 0):
+        self.plant = plant
+        self.faults = tuple(faults)
+        signals = plant.observe().signals
+        for fault in self.faults:
+            if fault.signal not in signals:
+                raise ConfigurationError(
+                    "signal", fault.signal, f"is not observed (the plant has {sorted(signals)})"
+                )
+            if fault.kind == "direction_jump" and np.size(signals[fault.signal]) < 2:
+                raise ConfigurationError(
+                    "signal", fault.signal, "a direction jump needs a force of 2 or more values"
+                )
+        self.seed = seed
+        self._rng = np.random.default_rng(seed)
+        self._states = [_FaultState() for _ in self.faults]
+        self._last_time: float | None = None
+        self._period = 0.0
+        self.hits = [0] * len(self.faults)
+
+    def __getattr__(self, name: str) -> Any:
+        """Return the plant's attribute: everything else (``environment``, ...) is its."""
+        return getattr(self.plant, name)
+
+    @property
+    def time(self) -> float:
+        """Plant time (s)."""
+        return self.plant.time
+
+    def apply(self, command: Command) -> None:
+        """Hand ``command`` to the plant."""
+        self.plant.apply(command)
+
+    def advance(self, duration: float) -> None:
+        """Advance the plant by ``duration`` s."""
+        self.plant.advance(duration)
+
+    def truth(self) -> Any:
+        """Return the plant's true signals, uncorrupted."""
+        return self.plant.truth()
+
+    def observe(self) -> Observation:
+        """Return the plant's observation with every active fault applied."""
+        observation = self.plant.observe()
+        t = observation.time
+        if self._last_time is not None and t > self._last_time:
+            self._period = t - self._last_time  # the caller's observation period
+        self._last_time = t
+        signals = dict(observation.signals)
+        fresh = set(observation.fresh)
+        for index, (fault, state) in enumerate(zip(self.faults, self._states, strict=True)):
+            value = np.array(signals[fault.signal], dtype=float)
+            is_fresh = fault.signal in fresh
+            changed, value, keep_fresh = self._corrupt(fault, state, t, value, is_fresh)
+            self.hits[index] += int(changed)
+            signals[fault.signal] = value
+            if not keep_fresh:
+                fresh.discard(fault.signal)
+        return Observation(t, signals, frozenset(fresh))
+
+    # ------------------------------------------------------------------ faults
+
+    def _hit(self, fault: Fault) -> bool:
+        return fault.rate > 0.0 and bool(self._rng.random() < fault.rate)
+
+    def _corrupt(
+        self, fault: Fault, state: _FaultState, t: float, value: np.ndarray, fresh: bool
+    ) -> tuple[bool, np.ndarray, bool]:
+        """Return (whether it changed the reading, the reading, whether it stays fresh)."""
+        kind = fault.kind
+        if kind == "delay":
+            return self._delayed(fault, state, t, value, fresh)
+        if kind == "jitter":
+            return self._jittered(fault, state, value, fresh)
+        if not fault.active(t):
+            if fresh:
+                state.held = value
+            return False, value, fresh
+        if kind == "bias_drift":
+            return True, value + fault.size * (t - fault.start), fresh
+        if kind == "quantisation":
+            step = fault.size
+            rounded = np.round(value / step) * step if step > 0.0 else value
+            return bool(np.any(rounded != value)), rounded, fresh
+        if kind == "stuck":
+            return self._stuck(fault, state, t, value, fresh)
+        if kind == "dropout":
+            return self._dropped(fault, state, value, fresh)
+        if not fresh or kind not in _SAMPLE_KINDS or not self._hit(fault):
+            return False, value, fresh
+        hit = value.copy()
+        if kind == "nan":
+            hit[...] = np.nan
+        elif kind == "inf":
+            hit[...] = np.inf
+        elif kind == "spike":
+            component = int(self._rng.integers(hit.size))
+            hit.reshape(-1)[component] += fault.size * (1.0 if self._rng.random() < 0.5 else -1.0)
+        elif kind == "direction_jump":
+            c, s = math.cos(fault.size), math.sin(fault.size)
+            flat = hit.reshape(-1)
+            fx, fy = float(flat[0]), float(flat[1])
+            flat[0], flat[1] = c * fx - s * fy, s * fx + c * fy
+        return True, hit, fresh
+
+    def _dropped(
+        self, fault: Fault, state: _FaultState, value: np.ndarray, fresh: bool
+    ) -> tuple[bool, np.ndarray, bool]:
+        """Lose ``size`` samples from a hit on (the hit sample is the first lost).
+
+        The last delivered reading is held meanwhile, and the sample after a dropout
+        always gets through (the link recovers before it can fail again).
+        """
+        if state.held is None:  # nothing delivered yet: this reading gets through
+            if fresh:
+                state.held = value
+            return False, value, fresh
+        if not fresh:
+            return bool(np.any(state.held != value)), state.held, False
+        if state.lost == 0 and not state.recovering and self._hit(fault):
+            state.lost = max(int(round(fault.size)), 1)
+        if state.lost > 0:
+            state.lost -= 1
+            state.recovering = state.lost == 0
+            return True, state.held, False
+        state.recovering = False
+        state.held = value
+        return False, value, True
+
+    def _stuck(
+        self, fault: Fault, state: _FaultState, t: float, value: np.ndarray, fresh: bool
+    ) -> tuple[bool, np.ndarray, bool]:
+        if t < state.stuck_until and state.stuck_value is not None:
+            return bool(np.any(state.stuck_value != value)), state.stuck_value, fresh
+        if fresh and self._hit(fault):
+            state.stuck_until = t + fault.size
+            state.stuck_value = value
+        return False, value, fresh
+
+    def _delayed(
+        self, fault: Fault, state: _FaultState, t: float, value: np.ndarray, fresh: bool
+    ) -> tuple[bool, np.ndarray, bool]:
+        state.history.append((t, value))
+        while len(state.history) > 1 and state.history[1][0] <= t - fault.size + 1e-9:
+            state.history.popleft()
+        if not fault.active(t):
+            return False, value, fresh
+        delayed = state.history[0][1]
+        return bool(np.any(delayed != value)), delayed, fresh
+
+    def _jittered(
+        self, fault: Fault, state: _FaultState, value: np.ndarray, fresh: bool
+    ) -> tuple[bool, np.ndarray, bool]:
+        """Deliver each fresh sample after a random count of observations."""
+        state.count += 1
+        if fresh:
+            period = self._period
+            most = int(fault.size / period + 1e-9) if period > 0.0 else 0
+            lag = int(self._rng.integers(most + 1)) if most > 0 else 0
+            state.pending.append((state.count + lag, value))
+        arrived = None
+        while state.pending and state.pending[0][0] <= state.count:
+            arrived = state.pending.popleft()[1]
+        if arrived is not None:
+            state.held = arrived
+            return bool(np.any(arrived != value)), arrived, True
+        held = state.held if state.held is not None else value
+        return bool(np.any(held != value)), held, False

@@ -848,7 +848,12 @@ def experiment_main(
         results, but some claims do not hold; 2: bad usage, refused before running. A
         crash exits with Python's usual 1.
     """
-    parser = argparse.ArgumentParser(prog=f"interact run {name}", description=description)
+    parser = argparse.ArgumentParser(
+        prog=f"interact run {name}",
+        description=description,
+        epilog=_help_epilog(run),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument(
         "--out", type=_out_argument, default=f"results/{name}", help="output folder"
     )
@@ -903,6 +908,20 @@ def experiment_main(
         "claims do not hold (the FAIL lines; the experiment's docstring says why)"
     )
     return SOME_CLAIMS_FAIL
+
+
+def _help_epilog(run: Callable[..., Result]) -> str | None:
+    """Return the closing text of ``--help``: a full run's parameters, the claims."""
+    experiment = getattr(run, "__self__", None)
+    if not isinstance(experiment, SeededExperiment):
+        return None
+    lines = ["parameters (full run; --quick shortens some, metrics.json has each run's):"]
+    for key, value in experiment.parameters(False).items():
+        text = json.dumps(value, default=str)
+        lines.append(f"  {key} = {text if len(text) <= 60 else text[:57] + '...'}")
+    lines.append(f"claims ({len(experiment.claims)}, each judged over the seeds):")
+    lines += [f"  - {claim.text}" for claim in experiment.claims]
+    return "\n".join(lines)
 
 
 def _out_argument(text: str) -> str:

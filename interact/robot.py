@@ -11,6 +11,7 @@ for robots that move in the world x-z plane with joints about +y.
 from __future__ import annotations
 
 import importlib.resources
+import math
 import xml.etree.ElementTree as ElementTree
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -555,6 +556,67 @@ def _check_urdf_file(path: Path) -> None:
         raise ModelError(
             f"URDF file {str(path)!r} has root element <{root.tag}>, expected <robot>", str(path)
         )
+    _check_urdf_numbers(root, path)
+
+
+# The numeric attributes of URDF elements that the dynamics read. The URDF parser drops
+# an element whose number does not parse (an unparsable <mass> leaves a massless link)
+# and only prints a warning, so they are checked here first.
+_NUMERIC_ATTRIBUTES = {
+    "mass": ("value",),
+    "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
+    "origin": ("xyz", "rpy"),
+    "axis": ("xyz",),
+    "limit": ("lower", "upper", "effort", "velocity"),
+    "dynamics": ("damping", "friction"),
+}
+
+
+def _check_urdf_numbers(root: ElementTree.Element, path: Path) -> None:
+    """Refuse a URDF number that is not finite, naming the element and its owner."""
+    for owner in root:
+        for element in owner.iter():
+            for attribute in _NUMERIC_ATTRIBUTES.get(element.tag, ()):
+                text = element.get(attribute)
+                if text is None:
+                    continue
+                try:
+                    values = [float(token) for token in text.split()]
+                except ValueError:
+                    values = [math.nan]
+                if not values or not all(math.isfinite(v) for v in values):
+                    raise ModelError(
+                        f"URDF file {str(path)!r}: <{element.tag} {attribute}={text[:40]!r}> "
+                        f"in {owner.tag} {owner.get('name')!r} is not a finite number",
+                        str(path),
+                    )
+
+
+def _check_inertias(model: pin.Model, path: Path) -> None:
+    """Refuse a body that no physical object has (the URDF parser accepts them all).
+
+    That is: a negative or non-finite mass, a centre of mass or rotational inertia that
+    is not finite, or an inertia that is not positive semi-definite.
+    """
+    for joint, inertia in zip(list(model.names)[1:], list(model.inertias)[1:], strict=True):
+        rotational = np.asarray(inertia.inertia)
+        finite = (
+            math.isfinite(inertia.mass)
+            and np.all(np.isfinite(inertia.lever))
+            and np.all(np.isfinite(rotational))
+        )
+        scale = max(float(np.max(np.abs(rotational))), 1.0) if finite else 1.0
+        if (
+            not finite
+            or inertia.mass < 0.0
+            or np.linalg.eigvalsh(rotational).min() < -1e-12 * scale
+        ):
+            raise ModelError(
+                f"URDF {str(path)!r}: the body moved by joint {joint!r} is not physical "
+                f"(mass {inertia.mass:g} kg, inertia diagonal {np.diag(rotational).tolist()}); "
+                "it needs a finite mass >= 0 and a finite positive semi-definite inertia",
+                str(path),
+            )
 
 
 def _build(path: Path, name: str, package_dirs: Sequence[Path], lock: Sequence[str]) -> Robot:
@@ -563,6 +625,7 @@ def _build(path: Path, name: str, package_dirs: Sequence[Path], lock: Sequence[s
         model = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as error:
         raise ModelError(f"Pinocchio could not build {str(path)!r}: {error}", str(path)) from error
+    _check_inertias(model, path)
     if lock:
         missing = [j for j in lock if not model.existJointName(j)]
         if missing:

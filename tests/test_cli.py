@@ -118,11 +118,16 @@ def test_run_without_a_name_says_how_and_lists_the_experiments(capsys):
     assert "hold_and_press" in capsys.readouterr().out
 
 
-def test_an_experiments_help_lists_its_flags(capsys):
+def test_an_experiments_help_lists_its_flags_parameters_and_claims(capsys):
     assert main(["run", "hold_and_press", "--help"]) == 0
     out = capsys.readouterr().out
     for flag in ("--out", "--quick", "--seeds", "--workers", "--quiet"):
         assert flag in out
+    from interact.experiments import hold_and_press
+
+    assert "table_height_m = -0.46" in out
+    assert f"claims ({len(hold_and_press.CLAIMS)}, each judged over the seeds)" in out
+    assert all(claim.text in out for claim in hold_and_press.CLAIMS)
 
 
 def test_help_has_no_markup_and_list_reads_the_docstrings_without_importing(capsys):

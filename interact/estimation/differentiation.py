@@ -160,11 +160,23 @@ def savgol_derivatives(
         window_s: Window length (s); made odd in samples.
         order: Polynomial order (>= 2 for a second derivative).
     """
-    if order < 2:
-        raise ConfigurationError("order", order, "must be >= 2 to give a second derivative")
-    window = int(round(window_s / period)) | 1
-    if window <= order:
-        raise ConfigurationError("window_s", window_s, f"must span more than {order} samples")
+    if not isinstance(order, int) or isinstance(order, bool) or order < 2:
+        raise ConfigurationError("order", order, "must be an integer >= 2 (a second derivative)")
+    check_positive("period", period)
+    check_positive("window_s", window_s)
+    signal = np.asarray(signal, dtype=float)
+    if signal.ndim not in (1, 2) or not np.all(np.isfinite(signal)):
+        raise ConfigurationError("signal", signal.shape, "must be (N,) or (N, k) finite samples")
+    samples = window_s / period
+    if samples > len(signal):
+        raise ConfigurationError(
+            "window_s", window_s, f"spans {samples:.0f} samples; the signal has {len(signal)}"
+        )
+    window = int(round(samples)) | 1
+    if window <= order or window > len(signal):
+        raise ConfigurationError(
+            "window_s", window_s, f"must span more than {order} samples and fit in the signal"
+        )
     smooth = savgol_filter(signal, window, order, deriv=0, axis=0)
     first = savgol_filter(signal, window, order, deriv=1, delta=period, axis=0)
     second = savgol_filter(signal, window, order, deriv=2, delta=period, axis=0)

@@ -231,10 +231,17 @@ def identify_tip_dynamics(wrenches: np.ndarray, motion: TipMotion) -> TipDynamic
     wrenches = np.asarray(wrenches, dtype=float)
     if wrenches.ndim != 2 or wrenches.shape[1] != 3 or len(wrenches) < 6:
         raise ConfigurationError("wrenches", wrenches.shape, "must be (N, 3) with N >= 6")
+    lengths = {np.size(v) for v in (motion.phi, motion.phid, motion.phidd)}
+    if np.shape(motion.acceleration) != (len(wrenches), 2) or lengths != {len(wrenches)}:
+        raise ConfigurationError(
+            "motion", sorted(lengths), f"needs one sample per wrench ({len(wrenches)})"
+        )
     regressor = tip_regressor(motion).reshape(-1, 6)
     target = wrenches.reshape(-1)
     valid = np.isfinite(target) & np.all(np.isfinite(regressor), axis=1)
     regressor, target = regressor[valid], target[valid]
+    if len(target) < 6:
+        raise ConfigurationError("wrenches", len(target), "need >= 6 finite readings")
     scale = np.linalg.norm(regressor, axis=0)
     if np.any(scale == 0.0):
         raise ConfigurationError("motion", "no excitation", "every parameter needs excitation")

@@ -1,7 +1,14 @@
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from interact.robot import Robot, load_robot
+
+# Property tests explore the same examples on every run and machine, so that CI does
+# not turn on a lucky draw; run with --hypothesis-seed=N (and a profile without
+# derandomize) to explore further.
+settings.register_profile("interact", derandomize=True)
+settings.load_profile("interact")
 
 
 @pytest.fixture(scope="session")

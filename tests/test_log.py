@@ -181,4 +181,5 @@ def test_any_bytes_load_as_a_log_or_raise_the_named_error(data, cut, tmp_path_fa
             loaded = Log.load(path)
         except LogFormatError:
             continue
-        assert len(loaded["x"]) == len(loaded.time)
+        # A splice may rename an entry (names carry no checksum): whatever loads is whole.
+        assert all(len(loaded[name]) == len(loaded.time) for name in loaded.names)

@@ -219,3 +219,44 @@ def test_advance_takes_every_whole_number_of_physics_steps(smart):
     sim.advance(1.5e-4)
     sim.advance(1e-3)
     assert sim.time == pytest.approx(1.15e-3, rel=1e-12)
+
+
+ARM_TOOL_FRAMES = {
+    "panda": "panda_hand_tcp",
+    "ur3": "tool0",
+    "ur5": "tool0",
+    "ur10": "tool0",
+    "z1": "gripperMover",
+    "double_pendulum": "link2",
+}
+
+
+@pytest.mark.parametrize("name", ["smart3s2", *ARM_TOOL_FRAMES])
+def test_the_simulator_builds_and_steps_on_every_supported_arm(name):
+    """Every arm of the library and of example-robot-data: built, 0.2 s of free fall."""
+    from interact import load_robot
+
+    robot = load_robot(name)
+    frames = {} if name == "smart3s2" else dict.fromkeys(("contact_frame", "sensor_frame"))
+    frames = {key: ARM_TOOL_FRAMES.get(name) for key in frames}
+    sim = Simulator(robot, Environment(), q0=robot.neutral(), **frames)
+    energy = sim.energy()
+    sim.apply(Command(np.zeros(robot.nv)))
+    sim.advance(0.2)
+    truth = sim.truth()
+    assert np.all(np.isfinite(truth["q"])) and np.all(np.isfinite(truth["dq"]))
+    assert sim.energy() <= energy + 1e-6  # friction and stops only take energy out
+
+
+def test_a_urdf_without_limits_gets_no_end_stops_and_no_saturation():
+    from interact import load_robot
+
+    robot = load_robot("double_pendulum")  # its URDF: effort 0, a zero-width range
+    assert np.all(robot.torque_limits == 0.0)
+    sim = Simulator(
+        robot, Environment(), q0=robot.neutral(), contact_frame="link2", sensor_frame="link2"
+    )
+    sim.apply(Command(np.array([0.01, -0.01])))
+    assert sim.truth()["torque"].tolist() == [0.01, -0.01]
+    sim.advance(0.5)
+    assert np.max(np.abs(sim.truth()["q"])) > 0.1  # it swings through 0 freely

@@ -124,10 +124,11 @@ class Simulator:
         force_sensor: The wrist sensor; default ``ForceTorqueSensor()``.
         viscous_friction: Apply the model's viscous joint friction ``Fv qdot``.
         coulomb_friction: Apply the model's Coulomb joint friction (with sticking).
-        saturate: Clip commanded torques at the model's effort limits.
+        saturate: Clip commanded torques at the model's effort limits (a joint whose
+            URDF declares 0 has none).
         joint_stops: Mechanical end stops at the position limits: a stiff spring and
             damper (``stop_stiffness`` N m/rad, ``stop_damping`` N m s/rad) acting only
-            beyond a limit.
+            beyond a limit (none on a joint whose URDF range has zero width).
 
     Raises:
         ModelError: A frame is missing or q0 has the wrong size.
@@ -177,11 +178,17 @@ class Simulator:
             robot.coulomb_friction if coulomb_friction else np.zeros(robot.nv)
         )
         self.saturate = saturate
-        self.torque_limits = robot.torque_limits
+        # A URDF that declares no limit gives 0 (effort) or a zero-width range
+        # (position): those joints get no saturation and no end stops.
+        limits = robot.torque_limits
+        self.torque_limits = np.where(limits > 0.0, limits, np.inf)
         self.joint_stops = joint_stops
         self.stop_stiffness = check_positive("stop_stiffness", stop_stiffness)
         self.stop_damping = check_positive("stop_damping", stop_damping)
-        self._lower, self._upper = robot.position_limits
+        lower, upper = robot.position_limits
+        declared = upper > lower
+        self._lower = np.where(declared, lower, -np.inf)
+        self._upper = np.where(declared, upper, np.inf)
         self._pitch_offset = _pitch_offset(robot, contact_frame)
         law = self.contact_law
         self._kernel = ArmKernel(

@@ -4,6 +4,7 @@ from interact.control.hybrid import ContactSettings, HybridForceMotionController
 from interact.control.inverse_dynamics import InverseDynamicsResult, TaskInverseDynamics
 from interact.control.joint_pd import JointPDGravity
 from interact.control.laws import PD, FirstOrderSlidingMode, Law, SuboptimalSlidingMode
+from interact.control.qp_inverse_dynamics import QPInverseDynamics
 from interact.control.safety import SafetyLayer
 
 __all__ = [
@@ -14,6 +15,7 @@ __all__ = [
     "InverseDynamicsResult",
     "JointPDGravity",
     "Law",
+    "QPInverseDynamics",
     "SafetyLayer",
     "SuboptimalSlidingMode",
     "TaskInverseDynamics",

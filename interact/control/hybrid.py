@@ -54,6 +54,7 @@ import numpy as np
 from interact.control._small import inverse3, matvec3
 from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.control.laws import Law
+from interact.control.qp_inverse_dynamics import QPInverseDynamics
 from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
 from interact.estimation.contact import ContactDetector, DirectionRate, contact_from_wrench
 from interact.estimation.differentiation import FilteredDerivative, InputObserver
@@ -138,6 +139,9 @@ class HybridForceMotionController:
         sensor_frame: The force sensor's frame.
         law_space: ``"joint"`` (the laws act per joint, step 6) or ``"task"`` (per task
             coordinate x, y, phi).
+        inverse_dynamics: Step 7's layer: the analytic eq 23-24 (default) or
+            :class:`~interact.control.qp_inverse_dynamics.QPInverseDynamics` (the same
+            under torque, rate and joint limits).
 
     Diagnostics (``Command.diagnostics``, a :class:`~interact.signals.SignalRecord`):
     ``torque_demand`` (N m, before the limits), ``hybrid`` (0/1), ``mode`` (the index of
@@ -162,6 +166,7 @@ class HybridForceMotionController:
         frame: str = "tip",
         sensor_frame: str = "sensor",
         law_space: str = "joint",
+        inverse_dynamics: TaskInverseDynamics | QPInverseDynamics | None = None,
     ):
         self.robot = robot
         self.tip = tip
@@ -181,7 +186,9 @@ class HybridForceMotionController:
             )
         self.task_map = robot.planar_task_map(frame)
         self.tip_motion = TipMotionMap(robot, sensor_frame)
-        self.inverse_dynamics = TaskInverseDynamics(robot)
+        self.inverse_dynamics = (
+            inverse_dynamics if inverse_dynamics is not None else TaskInverseDynamics(robot)
+        )
         s = self.settings
         self.detector = ContactDetector(s.r_low, s.r_high, s.samples)
         self.direction_rate = DirectionRate(s.force_period, s.direction_cutoff_hz)
@@ -221,6 +228,8 @@ class HybridForceMotionController:
     def reset(self, observation: Observation) -> None:
         """Start the a-priori path from the beginning; clear estimators and laws."""
         self.replanner.reset()
+        if isinstance(self.inverse_dynamics, QPInverseDynamics):
+            self.inverse_dynamics.reset()
         self.position_law.reset()
         self.force_law.reset()
         self.detector.reset()

@@ -1,0 +1,234 @@
+"""Inverse dynamics as a QP with torque, torque-rate and joint limits (qpsolvers).
+
+:class:`QPInverseDynamics` has the interface of
+:class:`~interact.control.inverse_dynamics.TaskInverseDynamics`, and
+:class:`~interact.control.hybrid.HybridForceMotionController` takes either one
+(``inverse_dynamics=``). It starts from the analytic solution of eq 23-24, the joint
+acceleration ``qddot_a`` and torque ``tau_a``. The torque is affine in the joint
+acceleration, ``tau = B(q) qddot + b`` with ``b = tau_a - B qddot_a`` (the Coriolis,
+gravity, friction and ``p J^T f_cd`` terms of eq 23 at the present state). The QP then
+looks for the acceleration closest to the analytic one in the task's metric:
+
+    min  (qddot - qddot_a)^T (J^T J + mu I) (qddot - qddot_a)
+    s.t. tau_min <= B qddot + b <= tau_max                  torque limits
+         |B qddot + b - tau_prev| <= rate_limit * period     torque-rate limit
+         q + qdot T + qddot T^2 / 2 within [q_min, q_max]    position limits, horizon T
+         |qdot + qddot period| <= qdot_max                   velocity limits
+
+With no bound active the optimum is ``qddot_a`` itself, so the torque is eq 23's (a
+test checks this to the solver's tolerance). With bounds active, the task-space error
+is the smallest the bounds allow, where clipping the torque would distort the
+direction of the task acceleration. ``mu`` (small) keeps the cost positive definite
+at a singularity.
+
+If the bounds contradict one another, or the solver fails, the command is the
+analytic torque clipped to the torque limits: the documented safe command. It is
+counted in :attr:`QPInverseDynamics.fallbacks`, with the reason in
+:attr:`QPInverseDynamics.last_status`. The solver is any one qpsolvers has installed
+(``solver=``; OSQP by default, at tight tolerances).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import qpsolvers
+from scipy import sparse
+
+from interact.control.inverse_dynamics import TaskInverseDynamics
+from interact.errors import ConfigurationError, check_positive
+from interact.robot import Robot, TaskValues
+
+__all__ = ["QPInverseDynamics"]
+
+_OSQP_SETTINGS = {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": False, "max_iter": 20000}
+
+
+class QPInverseDynamics:
+    """Eq 23-24 under torque, torque-rate, joint position and velocity limits.
+
+    Args:
+        robot: The controller's nominal model.
+        analytic: The analytic inverse dynamics it starts from (default: a fresh
+            :class:`TaskInverseDynamics` of ``robot``).
+        torque_limits: |tau| bound per joint (N m); default the model's effort limits.
+        rate_limit: |dtau/dt| bound per joint (N m/s), or None.
+        period: The control period (s), for the rate and velocity limits.
+        horizon: ``T`` (s) over which the position limits must hold.
+        use_joint_limits: Bound the acceleration by the model's position and velocity
+            limits (a joint whose URDF declares none is left free).
+        regularisation: ``mu`` (1/s^4 scale of the cost), > 0.
+        solver: A qpsolvers backend name (``qpsolvers.available_solvers``).
+
+    Raises:
+        ConfigurationError: An unknown solver or non-positive limits.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        analytic: TaskInverseDynamics | None = None,
+        torque_limits: Sequence[float] | np.ndarray | None = None,
+        rate_limit: Sequence[float] | np.ndarray | None = None,
+        period: float = 1e-3,
+        horizon: float = 0.05,
+        use_joint_limits: bool = True,
+        regularisation: float = 1e-6,
+        solver: str = "osqp",
+    ):
+        if solver not in qpsolvers.available_solvers:
+            raise ConfigurationError(
+                "solver", solver, f"is not installed (available: {qpsolvers.available_solvers})"
+            )
+        self.robot = robot
+        self.analytic = analytic if analytic is not None else TaskInverseDynamics(robot)
+        limits = robot.torque_limits if torque_limits is None else torque_limits
+        self.torque_limits = _positive("torque_limits", limits, robot.nv)
+        self.rate_limit = (
+            None if rate_limit is None else _positive("rate_limit", rate_limit, robot.nv)
+        )
+        self.period = check_positive("period", period)
+        self.horizon = check_positive("horizon", horizon)
+        self.use_joint_limits = use_joint_limits
+        self.regularisation = check_positive("regularisation", regularisation)
+        self.solver = solver
+        self.data = robot.make_data()
+        lower, upper = robot.position_limits
+        declared = upper > lower
+        self._lower = np.where(declared, lower, -np.inf)
+        self._upper = np.where(declared, upper, np.inf)
+        velocity = robot.velocity_limits
+        self._velocity = np.where(velocity > 0.0, velocity, np.inf)
+        self._previous: np.ndarray | None = None
+        self.fallbacks = 0
+        self.last_status = "not run"
+
+    @property
+    def friction_velocity(self) -> float:
+        """Return the analytic layer's ``v_s`` (rad/s)."""
+        return self.analytic.friction_velocity
+
+    def reset(self) -> None:
+        """Forget the previous torque (the rate limit starts afresh)."""
+        self._previous = None
+        self.fallbacks = 0
+        self.last_status = "not run"
+
+    def inverse_values(
+        self, jacobian: Sequence[Sequence[float]]
+    ) -> tuple[list[list[float]], float]:
+        """Return ``J^-1`` (damped near singularities), as the analytic layer gives it."""
+        return self.analytic.inverse_values(jacobian)
+
+    def torque_values(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        task: TaskValues,
+        y: Sequence[float],
+        inverse_jacobian: Sequence[Sequence[float]],
+        contact_force: tuple[float, float] | None = None,
+        friction_velocity: Sequence[float] | None = None,
+    ) -> tuple[list[float], list[float]]:
+        """Return the QP's torque (N m) and ``qddot`` (rad/s^2) as lists (see the module)."""
+        torque_a, ddq_a = self.analytic.torque_values(
+            q, dq, task, y, inverse_jacobian, contact_force, friction_velocity
+        )
+        tau_a, qdd_a = np.array(torque_a), np.array(ddq_a)
+        if not (np.all(np.isfinite(tau_a)) and np.all(np.isfinite(qdd_a))):
+            self.last_status = "non-finite analytic solution"
+            return torque_a, ddq_a  # the caller's own fallback handles it
+        mass = pin.crba(self.robot.model, self.data, q)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        bias = tau_a - mass @ qdd_a
+        low, high = self._torque_bounds()
+        lb, ub = self._acceleration_bounds(q, dq)
+        jacobian = np.array(task.jacobian)
+        cost = jacobian.T @ jacobian + self.regularisation * np.eye(len(qdd_a))
+        linear = -cost @ qdd_a
+        rows = np.vstack([mass, -mass])
+        limits = np.concatenate([high - bias, bias - low])
+        with warnings.catch_warnings():
+            # OSQP 1.0 announces a change of its raise_error default on every solve;
+            # a failure is handled below either way.
+            warnings.filterwarnings("ignore", "The default value of raise_error")
+            solution = qpsolvers.solve_qp(
+                sparse.csc_matrix(cost),
+                linear,
+                sparse.csc_matrix(rows),
+                limits,
+                lb=lb,
+                ub=ub,
+                solver=self.solver,
+                **self._settings(),
+            )
+        if (
+            solution is None
+            or not np.all(np.isfinite(solution))
+            or not self._feasible(solution, mass, bias, low, high, lb, ub)
+        ):
+            self.fallbacks += 1
+            self.last_status = "infeasible or failed: the analytic torque, clipped"
+            return self._accept(np.clip(tau_a, low, high), qdd_a)
+        self.last_status = "solved"
+        return self._accept(mass @ solution + bias, solution)
+
+    # ------------------------------------------------------------------ parts
+
+    def _torque_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        low, high = -self.torque_limits, self.torque_limits.copy()
+        if self.rate_limit is not None and self._previous is not None:
+            step = self.rate_limit * self.period
+            low = np.maximum(low, self._previous - step)
+            high = np.minimum(high, self._previous + step)
+        return low, high
+
+    def _acceleration_bounds(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        lb, ub = np.full(len(dq), -np.inf), np.full(len(dq), np.inf)
+        if not self.use_joint_limits:
+            return lb, ub
+        t, h = self.horizon, self.period
+        with np.errstate(invalid="ignore"):
+            lb = np.maximum(2.0 * (self._lower - q - dq * t) / (t * t), (-self._velocity - dq) / h)
+            ub = np.minimum(2.0 * (self._upper - q - dq * t) / (t * t), (self._velocity - dq) / h)
+        # qpsolvers wants finite bounds: a free direction gets a bound no torque reaches.
+        return np.nan_to_num(lb, nan=-1e12, neginf=-1e12), np.nan_to_num(ub, nan=1e12, posinf=1e12)
+
+    def _feasible(
+        self,
+        qdd: np.ndarray,
+        mass: np.ndarray,
+        bias: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+        lb: np.ndarray,
+        ub: np.ndarray,
+    ) -> bool:
+        """Whether the solver's answer meets the bounds (to its tolerance)."""
+        tau = mass @ qdd + bias
+        slack = 1e-6 * (1.0 + np.abs(self.torque_limits))
+        return bool(
+            np.all(tau >= low - slack)
+            and np.all(tau <= high + slack)
+            and np.all(qdd >= lb - 1e-6 * (1.0 + np.abs(lb)))
+            and np.all(qdd <= ub + 1e-6 * (1.0 + np.abs(ub)))
+        )
+
+    def _accept(self, torque: np.ndarray, qdd: np.ndarray) -> tuple[list[float], list[float]]:
+        self._previous = torque.copy()
+        return torque.tolist(), qdd.tolist()
+
+    def _settings(self) -> dict[str, Any]:
+        return dict(_OSQP_SETTINGS) if self.solver == "osqp" else {}
+
+
+def _positive(name: str, values: Sequence[float] | np.ndarray, size: int) -> np.ndarray:
+    vector = np.asarray(values, dtype=float).reshape(-1)
+    if vector.size != size or not all(math.isfinite(v) and v > 0.0 for v in vector.tolist()):
+        raise ConfigurationError(name, vector.tolist(), f"needs {size} finite values > 0")
+    return vector

@@ -379,19 +379,23 @@ def test_panda_meshes_resolve_from_the_robot_package_dirs():
 
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+# Headless, offline: every host name resolves to nothing.
+HEADLESS = [
+    str(CHROMIUM),
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--enable-unsafe-swiftshader",
+    "--host-resolver-rules=MAP * ~NOTFOUND",
+]
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
 def test_the_replay_runs_in_headless_chromium_without_network(replay_file: Path):
     dom = subprocess.run(
         [
-            CHROMIUM,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--enable-unsafe-swiftshader",
-            "--host-resolver-rules=MAP * ~NOTFOUND",
+            *HEADLESS,
             "--virtual-time-budget=2000",
             "--dump-dom",
             replay_file.as_uri(),
@@ -415,13 +419,7 @@ def test_the_replay_draws_the_scene_in_headless_chromium(replay_file: Path, tmp_
     shot = tmp_path / "replay.png"
     subprocess.run(
         [
-            CHROMIUM,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--enable-unsafe-swiftshader",
-            "--host-resolver-rules=MAP * ~NOTFOUND",
+            *HEADLESS,
             "--virtual-time-budget=3000",
             "--window-size=800,600",
             f"--screenshot={shot}",

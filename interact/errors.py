@@ -8,8 +8,11 @@ message says both what was wrong and how to fix it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from typing import Any
+
+import numpy as np
 
 
 class InteractError(Exception):
@@ -121,6 +124,21 @@ def check_positive(name: str, value: float) -> float:
     if not (value > 0.0 and value < float("inf")):
         raise ConfigurationError(name, value, "must be a finite number > 0")
     return value
+
+
+def check_positive_vector(name: str, values: Any, size: int | None = None) -> np.ndarray:
+    """Return ``values`` as a flat float vector of finite entries > 0 (``size`` of them).
+
+    Raises:
+        ConfigurationError: Empty, the wrong size, or an entry that is not finite and > 0.
+    """
+    vector = np.asarray(values, dtype=float).reshape(-1)
+    if vector.size == 0 or (size is not None and vector.size != size):
+        wanted = f"{size} values" if size is not None else "at least one value"
+        raise ConfigurationError(name, vector.shape, f"needs {wanted}")
+    if not all(math.isfinite(v) and v > 0.0 for v in vector.tolist()):
+        raise ConfigurationError(name, vector.tolist(), "every value must be finite and > 0")
+    return vector
 
 
 def check_nonnegative(name: str, value: float) -> float:

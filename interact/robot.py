@@ -178,6 +178,28 @@ class Robot:
         return self.model.effortLimit.copy()
 
     @property
+    def declared_position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """:attr:`position_limits`, with ``-inf, inf`` where the URDF declares none.
+
+        A URDF without a range gives a zero-width one (``[0, 0]``).
+        """
+        lower, upper = self.position_limits
+        declared = upper > lower
+        return np.where(declared, lower, -np.inf), np.where(declared, upper, np.inf)
+
+    @property
+    def declared_velocity_limits(self) -> np.ndarray:
+        """:attr:`velocity_limits`, ``inf`` where the URDF declares none (0)."""
+        limits = self.velocity_limits
+        return np.where(limits > 0.0, limits, np.inf)
+
+    @property
+    def declared_torque_limits(self) -> np.ndarray:
+        """:attr:`torque_limits`, ``inf`` where the URDF declares none (0)."""
+        limits = self.torque_limits
+        return np.where(limits > 0.0, limits, np.inf)
+
+    @property
     def viscous_friction(self) -> np.ndarray:
         """Viscous joint friction ``Fv`` (N m s/rad), from the URDF ``<dynamics damping>``."""
         return self.model.damping.copy()

@@ -64,6 +64,8 @@ def text_metric_seed(seed, *, quick, keep_logs, progress):
 CLAIMS = [
     SeedClaim.at_most("a.x stays below 2 (units)", lambda c: c["a"]["x"], 2.0),
     SeedClaim.at_least("a.x exceeds b.x (difference)", lambda c: c["a"]["x"] - c["b"]["x"], 0.0),
+    # Synthetic, not a paper's: the seed numbers 0-5 never reach 1e6, so this claim fails
+    # by construction on every run and machine. It checks how a failing claim is reported.
     SeedClaim.at_least("an impossible claim (seed)", lambda c: c["a"]["seed"], 1e6, EVERY_SEED),
 ]
 
@@ -240,6 +242,7 @@ def test_claims_are_judged_on_per_seed_values_and_a_failing_one_is_reported(in_p
     difference = a_x - in_process.across_seeds("b", "x")
     assert below.seed_values == tuple(a_x) and exceeds.seed_values == tuple(difference)
     assert exceeds.fraction_holding == pytest.approx(np.mean(difference >= 0.0))
+    # Fails by construction (the seed numbers are 0-5), whatever the machine or the run.
     assert impossible.holds is False and impossible.fraction_holding == 0.0
     assert impossible.value == 0.0  # the worst (smallest) seed
     assert not in_process.all_claims_hold

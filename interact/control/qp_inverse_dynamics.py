@@ -30,18 +30,16 @@ counted in :attr:`QPInverseDynamics.fallbacks`, with the reason in
 
 from __future__ import annotations
 
-import math
 import warnings
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 import qpsolvers
 from scipy import sparse
 
 from interact.control.inverse_dynamics import TaskInverseDynamics
-from interact.errors import ConfigurationError, check_positive
+from interact.errors import ConfigurationError, check_positive, check_positive_vector
 from interact.robot import Robot, TaskValues
 
 __all__ = ["QPInverseDynamics"]
@@ -88,22 +86,17 @@ class QPInverseDynamics:
         self.robot = robot
         self.analytic = analytic if analytic is not None else TaskInverseDynamics(robot)
         limits = robot.torque_limits if torque_limits is None else torque_limits
-        self.torque_limits = _positive("torque_limits", limits, robot.nv)
-        self.rate_limit = (
-            None if rate_limit is None else _positive("rate_limit", rate_limit, robot.nv)
-        )
+        self.torque_limits = check_positive_vector("torque_limits", limits, robot.nv)
+        self.rate_limit = None
+        if rate_limit is not None:
+            self.rate_limit = check_positive_vector("rate_limit", rate_limit, robot.nv)
         self.period = check_positive("period", period)
         self.horizon = check_positive("horizon", horizon)
         self.use_joint_limits = use_joint_limits
         self.regularisation = check_positive("regularisation", regularisation)
         self.solver = solver
-        self.data = robot.make_data()
-        lower, upper = robot.position_limits
-        declared = upper > lower
-        self._lower = np.where(declared, lower, -np.inf)
-        self._upper = np.where(declared, upper, np.inf)
-        velocity = robot.velocity_limits
-        self._velocity = np.where(velocity > 0.0, velocity, np.inf)
+        self._lower, self._upper = robot.declared_position_limits
+        self._velocity = robot.declared_velocity_limits
         self._previous: np.ndarray | None = None
         self.fallbacks = 0
         self.last_status = "not run"
@@ -143,8 +136,7 @@ class QPInverseDynamics:
         if not (np.all(np.isfinite(tau_a)) and np.all(np.isfinite(qdd_a))):
             self.last_status = "non-finite analytic solution"
             return torque_a, ddq_a  # the caller's own fallback handles it
-        mass = pin.crba(self.robot.model, self.data, q)
-        mass = np.triu(mass) + np.triu(mass, 1).T
+        mass = self.robot.mass_matrix(q)
         bias = tau_a - mass @ qdd_a
         low, high = self._torque_bounds()
         lb, ub = self._acceleration_bounds(q, dq)
@@ -225,10 +217,3 @@ class QPInverseDynamics:
 
     def _settings(self) -> dict[str, Any]:
         return dict(_OSQP_SETTINGS) if self.solver == "osqp" else {}
-
-
-def _positive(name: str, values: Sequence[float] | np.ndarray, size: int) -> np.ndarray:
-    vector = np.asarray(values, dtype=float).reshape(-1)
-    if vector.size != size or not all(math.isfinite(v) and v > 0.0 for v in vector.tolist()):
-        raise ConfigurationError(name, vector.tolist(), f"needs {size} finite values > 0")
-    return vector

@@ -32,14 +32,13 @@ mode and every replaced command.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from interact.errors import ConfigurationError, check_positive
+from interact.errors import check_positive, check_positive_vector
 from interact.types import Command, Controller, Observation
 
 __all__ = ["SafetyLayer"]
@@ -76,11 +75,11 @@ class SafetyLayer:
         catch_errors: bool = False,
     ):
         self.controller = controller
-        self.torque_limits = _positive_vector("torque_limits", torque_limits)
+        self.torque_limits = check_positive_vector("torque_limits", torque_limits)
         self.rate_limits = (
             None
             if rate_limits is None
-            else _positive_vector("rate_limits", rate_limits, len(self.torque_limits))
+            else check_positive_vector("rate_limits", rate_limits, len(self.torque_limits))
         )
         self.stale_after = {
             name: check_positive(f"stale_after[{name!r}]", float(limit))
@@ -190,13 +189,3 @@ class SafetyLayer:
         self._last = clipped
         self._last_time = t
         return clipped.copy(), flags
-
-
-def _positive_vector(name: str, values: ArrayLike, size: int | None = None) -> np.ndarray:
-    vector = np.asarray(values, dtype=float).reshape(-1)
-    if vector.size == 0 or (size is not None and vector.size != size):
-        wanted = f"{size} values" if size is not None else "at least one value"
-        raise ConfigurationError(name, vector.shape, f"needs {wanted}")
-    if not all(math.isfinite(v) and v > 0.0 for v in vector.tolist()):
-        raise ConfigurationError(name, vector.tolist(), "every value must be finite and > 0")
-    return vector

@@ -178,17 +178,12 @@ class Simulator:
             robot.coulomb_friction if coulomb_friction else np.zeros(robot.nv)
         )
         self.saturate = saturate
-        # A URDF that declares no limit gives 0 (effort) or a zero-width range
-        # (position): those joints get no saturation and no end stops.
-        limits = robot.torque_limits
-        self.torque_limits = np.where(limits > 0.0, limits, np.inf)
+        # A joint whose URDF declares no limit gets no saturation and no end stops.
+        self.torque_limits = robot.declared_torque_limits
         self.joint_stops = joint_stops
         self.stop_stiffness = check_positive("stop_stiffness", stop_stiffness)
         self.stop_damping = check_positive("stop_damping", stop_damping)
-        lower, upper = robot.position_limits
-        declared = upper > lower
-        self._lower = np.where(declared, lower, -np.inf)
-        self._upper = np.where(declared, upper, np.inf)
+        self._lower, self._upper = robot.declared_position_limits
         self._pitch_offset = _pitch_offset(robot, contact_frame)
         law = self.contact_law
         self._kernel = ArmKernel(

@@ -289,11 +289,27 @@ def _ordinal(k: int) -> str:
 
 @dataclass(frozen=True)
 class Replay:
-    """What a 3-D replay needs: the robot, the log of one case and its obstacles."""
+    """What a 3-D replay needs: the robot, the log of one case and its obstacles.
+
+    Attributes:
+        robot: The robot drawn (an :class:`~interact.robot.Robot`).
+        log: The case's log.
+        environment: Its obstacles, or None.
+        q_signal: The robot's configuration series (a mounted plant's arm:
+            ``"true.arm.q"``).
+        force_signals: ``(contact point, contact force)`` series in the world x-z plane,
+            or None for no force arrow (a mounted plant's arm:
+            ``("true.arm.contact_point", "true.arm.contact_force")``).
+        attachments: Robots carried by ``robot``, posed from their signals
+            (:class:`interact.viz.Attachment`, e.g. ``Attachment.mounted(rig_robot)``).
+    """
 
     robot: Any
     log: Log
     environment: Any = None
+    q_signal: str = "true.q"
+    force_signals: tuple[str, str] | None = ("true.contact_point", "true.contact_force")
+    attachments: tuple[Any, ...] = ()
 
 
 @dataclass
@@ -808,6 +824,9 @@ def write_result(result: Result, out_dir: str | Path, replay: bool = True) -> Pa
             result.replay.log,
             out / "replay.html",
             environment=result.replay.environment,
+            q_signal=result.replay.q_signal,
+            force_signals=result.replay.force_signals,
+            attachments=result.replay.attachments,
         )
     return out
 

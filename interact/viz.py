@@ -3,10 +3,12 @@
 :class:`Viewer` draws a :class:`~interact.robot.Robot` with Pinocchio's
 ``MeshcatVisualizer`` (the URDF's visual geometry), the simulator's obstacles as thin
 prisms extruded across the arm's vertical plane (the paper's ``(x, y)`` is world
-``(x, z)``), and the contact force as an arrow. It shows one configuration
-(:meth:`Viewer.display`), steps through a :class:`~interact.log.Log` in real time
-(:meth:`Viewer.replay`), or hands the whole log to the browser as a meshcat animation
-(:meth:`Viewer.animate`). :func:`export_replay_html` records that animation with a
+``(x, z)``), and the contact force as an arrow; robots it carries (a gripper rig on
+its tip: :class:`Attachment`) are posed at their logged base placements and
+configurations. It shows one configuration (:meth:`Viewer.display`), steps through a
+:class:`~interact.log.Log` in real time (:meth:`Viewer.replay`), or hands the whole log
+to the browser as a meshcat animation (:meth:`Viewer.animate`).
+:func:`export_replay_html` records that animation with a
 :class:`SceneRecorder` instead of a server and writes one self-contained HTML file:
 meshcat's bundled three.js viewer inlined, plus the scene's msgpack commands in base64,
 replayed in order when the page loads. It needs no server and no network to open.
@@ -58,6 +60,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_FORCE_SCALE",
+    "Attachment",
     "ExtrudedOutline",
     "MissingDependencyError",
     "SceneRecorder",
@@ -179,7 +182,94 @@ def _transform(
     return matrix
 
 
+# ------------------------------------------------------------------ attachments
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """A robot carried by the replayed one (a rig on the arm's tip), posed from a log.
+
+    The carried robot's base is its Pinocchio model's world frame (``universe``, the
+    URDF's root link). At each frame the base is placed in the world at the logged
+    placement ``(position, rotation)`` and the robot's joints at the logged
+    configuration: a geometry object of the robot is drawn at ``B * oMg(q)``, with
+    ``B = SE3(rotation, position)`` and ``oMg(q)`` Pinocchio's placement of the object
+    in the base frame.
+
+    Attributes:
+        robot: The carried :class:`~interact.robot.Robot` (its URDF's visual geometry is
+            drawn, under its own meshcat node).
+        q_signal: Its Pinocchio configuration series, ``(N, robot.nq)`` (rad for revolute
+            joints, m for prismatic ones), in the robot's own model.
+        position_signal: The base frame's origin in world coordinates, ``(N, 3)`` (m).
+        rotation_signal: The base frame's axes in world coordinates (column ``j`` is base
+            axis ``j``), ``(N, 3, 3)``, or ``(N, 9)`` row-major; each a rotation matrix.
+    """
+
+    robot: Robot
+    q_signal: str
+    position_signal: str
+    rotation_signal: str
+
+    def __post_init__(self) -> None:
+        for name in ("q_signal", "position_signal", "rotation_signal"):
+            value = getattr(self, name)
+            if not isinstance(value, str) or not value:
+                raise ConfigurationError(name, value, "must be a signal name (a non-empty str)")
+
+    @classmethod
+    def mounted(cls, robot: Robot, effector_name: str = "gripper") -> Attachment:
+        """Return the rig of a :class:`~interact.sim.mounted.MountedPlant` run's log.
+
+        Its configuration is ``"true.<effector_name>.q"`` and its base placement the
+        plant's ``"true.mount.position"`` and ``"true.mount.rotation"``.
+
+        Args:
+            robot: The rig's robot (``plant.end_effector.robot``).
+            effector_name: The plant's ``effector_name``.
+        """
+        return cls(robot, f"true.{effector_name}.q", "true.mount.position", "true.mount.rotation")
+
+
+def _check_attachments(attachments: Sequence[Attachment]) -> tuple[Attachment, ...]:
+    chosen = tuple(attachments)
+    for attachment in chosen:
+        if not isinstance(attachment, Attachment):
+            raise ConfigurationError(
+                "attachments", attachment, "must be a sequence of interact.viz.Attachment"
+            )
+    return chosen
+
+
+def _attachment_node(attachment: Attachment, index: int) -> str:
+    """Return the meshcat root node of the ``index``-th attachment."""
+    return f"{attachment.robot.name}_{index}"
+
+
+# Largest deviation of a logged base rotation R from R^T R = I (or of det R from 1).
+_ROTATION_TOLERANCE = 1e-6
+
+
 # ------------------------------------------------------------------ log sampling
+
+
+@dataclass(frozen=True)
+class _AttachmentFrames:
+    """An attachment's samples at the frames of a :class:`_Frames`.
+
+    Attributes:
+        configurations: ``(K, nq)`` the attached robot's configuration.
+        positions: ``(K, 3)`` its base's world origin (m).
+        rotations: ``(K, 3, 3)`` its base's axes in the world.
+    """
+
+    configurations: np.ndarray
+    positions: np.ndarray
+    rotations: np.ndarray
+
+    def base(self, k: int) -> pin.SE3:
+        """Return the base's world placement at frame ``k``."""
+        return pin.SE3(self.rotations[k], self.positions[k])
 
 
 @dataclass(frozen=True)
@@ -191,12 +281,14 @@ class _Frames:
         configurations: ``(K, nq)`` the logged q nearest to each frame time.
         contact_points: ``(K, 2)`` world-plane ``[x, z]`` (m), or None.
         contact_forces: ``(K, 2)`` world-plane ``[Fx, Fz]`` (N), or None.
+        attachments: Each attachment's samples, in the order of the attachments.
     """
 
     times: np.ndarray
     configurations: np.ndarray
     contact_points: np.ndarray | None
     contact_forces: np.ndarray | None
+    attachments: tuple[_AttachmentFrames, ...] = ()
 
 
 def _frame_times(start: float, stop: float, rate: float) -> np.ndarray:
@@ -229,13 +321,15 @@ def _sample_log(
     rate: float,
     q_signal: str,
     force_signals: tuple[str, str] | None,
+    attachments: Sequence[Attachment] = (),
 ) -> _Frames:
     """Check the log's signals and pick the samples nearest to frames at ``rate`` (Hz).
 
     Raises:
         SignalError: A named signal is not in the log.
         ConfigurationError: An empty log, times going backwards, a signal of the wrong
-            width, or a non-finite configuration at a replayed sample.
+            width, a non-finite configuration or base placement at a replayed sample,
+            or a base rotation that is not a rotation matrix.
     """
     rate = check_positive("fps", rate)
     if len(log) == 0:
@@ -257,8 +351,11 @@ def _sample_log(
         raise ConfigurationError(
             q_signal, f"non-finite at t={when:g} s", "must be finite at every replayed sample"
         )
+    carried = tuple(
+        _sample_attachment(log, attachment, rows) for attachment in _check_attachments(attachments)
+    )
     if force_signals is None:
-        return _Frames(times, configurations, None, None)
+        return _Frames(times, configurations, None, None, carried)
     if len(force_signals) != 2 or not all(isinstance(n, str) for n in force_signals):
         raise ConfigurationError(
             "force_signals", force_signals, "must be (point_signal, force_signal) or None"
@@ -271,7 +368,60 @@ def _sample_log(
                 name, values.shape, "must have shape (N, 2): world-plane [x, z] values"
             )
         planar.append(values[rows])
-    return _Frames(times, configurations, planar[0], planar[1])
+    return _Frames(times, configurations, planar[0], planar[1], carried)
+
+
+def _sample_attachment(log: Log, attachment: Attachment, rows: np.ndarray) -> _AttachmentFrames:
+    """Check an attachment's signals and take their samples at ``rows``."""
+    count = len(log)
+    robot = attachment.robot
+    q = log[attachment.q_signal]
+    position = log[attachment.position_signal]
+    rotation = log[attachment.rotation_signal]
+    if q.shape != (count, robot.nq):
+        raise ConfigurationError(
+            attachment.q_signal,
+            q.shape,
+            f"must have shape (N, {robot.nq}) for attached robot {robot.name!r} (nq={robot.nq})",
+        )
+    if position.shape != (count, 3):
+        raise ConfigurationError(
+            attachment.position_signal,
+            position.shape,
+            "must have shape (N, 3): the attached robot's base origin in the world (m)",
+        )
+    if rotation.shape not in ((count, 3, 3), (count, 9)):
+        raise ConfigurationError(
+            attachment.rotation_signal,
+            rotation.shape,
+            "must have shape (N, 3, 3) or (N, 9) (row-major): the attached robot's base "
+            "axes in the world",
+        )
+    sampled = _AttachmentFrames(q[rows], position[rows], rotation.reshape(count, 3, 3)[rows].copy())
+    for name, values in (
+        (attachment.q_signal, sampled.configurations),
+        (attachment.position_signal, sampled.positions),
+        (attachment.rotation_signal, sampled.rotations.reshape(len(rows), 9)),
+    ):
+        bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))
+        if bad.size:
+            when = float(log.time[rows[bad[0]]])
+            raise ConfigurationError(
+                name, f"non-finite at t={when:g} s", "must be finite at every replayed sample"
+            )
+    gram = np.einsum("kji,kjl->kil", sampled.rotations, sampled.rotations) - np.eye(3)
+    error = np.maximum(
+        np.abs(gram).max(axis=(1, 2)), np.abs(np.linalg.det(sampled.rotations) - 1.0)
+    )
+    bad = np.flatnonzero(error > _ROTATION_TOLERANCE)
+    if bad.size:
+        when = float(log.time[rows[bad[0]]])
+        raise ConfigurationError(
+            attachment.rotation_signal,
+            f"not a rotation at t={when:g} s",
+            "must be a rotation matrix (R^T R = I, det R = 1) at every replayed sample",
+        )
+    return sampled
 
 
 # ------------------------------------------------------------------ recording
@@ -413,7 +563,7 @@ def _visual_model(robot: Robot) -> pin.GeometryModel:
 
 
 class Viewer:
-    """A meshcat scene of a robot, its obstacles and the contact force.
+    """A meshcat scene of a robot, the robots it carries, its obstacles and the contact force.
 
     Args:
         robot: The robot to draw (its URDF's visual geometry).
@@ -425,10 +575,15 @@ class Viewer:
             :class:`SceneRecorder`); ``zmq_url`` and ``open`` are then ignored.
         force_scale: Arrow length per newton of contact force (m/N), > 0.
         obstacle_depth: Thickness of the obstacle prisms along world y (m), > 0.
+        attachments: Robots carried by ``robot`` (a gripper rig on its tip), each drawn
+            from its URDF's visual geometry under the meshcat node
+            ``"<attachment robot name>_<index>"``, first at its neutral configuration
+            with its base at the world origin; replays pose them from their signals.
 
     Raises:
-        ModelError: The robot's visual geometry cannot be loaded (e.g. a missing mesh).
-        ConfigurationError: A non-positive scale or depth.
+        ModelError: A robot's visual geometry cannot be loaded (e.g. a missing mesh).
+        ConfigurationError: A non-positive scale or depth, or an attachment that is not
+            an :class:`Attachment`.
     """
 
     def __init__(
@@ -440,10 +595,13 @@ class Viewer:
         visualizer: meshcat.Visualizer | None = None,
         force_scale: float = DEFAULT_FORCE_SCALE,
         obstacle_depth: float = 0.2,
+        attachments: Sequence[Attachment] = (),
     ):
         self._robot = robot
         self._force_scale = check_positive("force_scale", force_scale)
         depth = check_positive("obstacle_depth", obstacle_depth)
+        self._attachments = _check_attachments(attachments)
+        rig_models = [_visual_model(attachment.robot) for attachment in self._attachments]
         if visualizer is None:
             visualizer = meshcat.Visualizer(zmq_url=zmq_url)
             if open:
@@ -452,6 +610,14 @@ class Viewer:
         self._viz = MeshcatVisualizer(robot.model, None, _visual_model(robot))
         self._viz.initViewer(viewer=visualizer)
         self._viz.loadViewerModel(rootNodeName=robot.name)
+        self._rigs: list[MeshcatVisualizer] = []
+        for index, (attachment, visual) in enumerate(
+            zip(self._attachments, rig_models, strict=True)
+        ):
+            rig = MeshcatVisualizer(attachment.robot.model, None, visual)
+            rig.initViewer(viewer=visualizer)
+            rig.loadViewerModel(rootNodeName=_attachment_node(attachment, index))
+            self._rigs.append(rig)
         obstacles = environment.obstacles if environment is not None else ()
         for index, obstacle in enumerate(obstacles):
             node = visualizer[f"obstacles/{index}_{type(obstacle).__name__.lower()}"]
@@ -468,11 +634,18 @@ class Viewer:
         self._arrow["head"].set_transform(_transform([0.0, 0.9, 0.0], [0, 0, 0, 1], [1, 1, 1]))
         self.show_force(np.zeros(2), np.zeros(2))
         self.display(robot.neutral())
+        for index, attachment in enumerate(self._attachments):
+            self.display_attachment(index, attachment.robot.neutral(), np.zeros(3), np.eye(3))
 
     @property
     def visualizer(self) -> meshcat.Visualizer:
         """The ``meshcat.Visualizer`` drawn into (to add objects or open the page)."""
         return self._vis
+
+    @property
+    def attachments(self) -> tuple[Attachment, ...]:
+        """The carried robots, in the order given."""
+        return self._attachments
 
     def display(self, q: np.ndarray) -> None:
         """Place the robot at configuration ``q`` (size nq).
@@ -481,6 +654,29 @@ class Viewer:
             ModelError: ``q`` has the wrong size or is not finite.
         """
         self._viz.display(self._robot.check_configuration(q))
+
+    def display_attachment(
+        self, index: int, q: np.ndarray, position: np.ndarray, rotation: np.ndarray
+    ) -> None:
+        """Place attachment ``index`` at configuration ``q``, its base at a world placement.
+
+        Args:
+            index: The attachment's position in :attr:`attachments`.
+            q: Its configuration (size its robot's nq).
+            position: Its base's origin in the world (m), 3 values.
+            rotation: Its base's axes in the world, 3x3 (or 9 values, row-major).
+
+        Raises:
+            ModelError: ``q`` has the wrong size or is not finite.
+            ConfigurationError: No attachment ``index``, or a placement of the wrong shape
+                or not finite.
+        """
+        if not 0 <= index < len(self._rigs):
+            raise ConfigurationError(
+                "index", index, f"must name one of the {len(self._rigs)} attachments"
+            )
+        q = self._attachments[index].robot.check_configuration(q)
+        self._place_rig(index, q, _base_placement(position, rotation))
 
     def show_force(self, point_xz: np.ndarray, force_xz: np.ndarray) -> None:
         """Draw the contact force ``[Fx, Fz]`` (N) as an arrow from ``[x, z]`` (m).
@@ -513,6 +709,7 @@ class Viewer:
         fps: float = 30.0,
         q_signal: str = "true.q",
         force_signals: tuple[str, str] | None = _DEFAULT_FORCE_SIGNALS,
+        attachments: Sequence[Attachment] | None = None,
     ) -> None:
         """Send the log to the browser as one meshcat animation (play, pause, scrub).
 
@@ -526,12 +723,24 @@ class Viewer:
             q_signal: The configuration series.
             force_signals: ``(contact point, contact force)`` series, each ``(N, 2)`` in
                 the world x-z plane (m, N); None draws no force arrow.
+            attachments: Where the carried robots' signals are: None for
+                :attr:`attachments`; otherwise one :class:`Attachment` per carried robot,
+                of the same robots (same names and nq) in the same order.
 
         Raises:
             SignalError: A named signal is not in the log.
-            ConfigurationError: Wrong signal widths, NaN configurations, an empty log.
+            ConfigurationError: Wrong signal widths, NaN configurations or placements,
+                an empty log, attachments other than the viewer's robots.
         """
-        frames = _sample_log(log, self._robot.nq, self._robot.name, fps, q_signal, force_signals)
+        frames = _sample_log(
+            log,
+            self._robot.nq,
+            self._robot.name,
+            fps,
+            q_signal,
+            force_signals,
+            self._matching(attachments),
+        )
         self._send_animation(frames, fps)
 
     def replay(
@@ -541,6 +750,7 @@ class Viewer:
         q_signal: str = "true.q",
         force_signals: tuple[str, str] | None = _DEFAULT_FORCE_SIGNALS,
         fps: float = 30.0,
+        attachments: Sequence[Attachment] | None = None,
     ) -> None:
         """Step the scene through the log in real time (blocks until the end).
 
@@ -550,7 +760,15 @@ class Viewer:
         """
         speed = check_positive("speed", speed)
         rate = check_positive("fps", fps) / speed
-        frames = _sample_log(log, self._robot.nq, self._robot.name, rate, q_signal, force_signals)
+        frames = _sample_log(
+            log,
+            self._robot.nq,
+            self._robot.name,
+            rate,
+            q_signal,
+            force_signals,
+            self._matching(attachments),
+        )
         start = time.monotonic()
         for k, t in enumerate(frames.times):
             delay = start + (t - frames.times[0]) / speed - time.monotonic()
@@ -558,40 +776,75 @@ class Viewer:
                 time.sleep(delay)
             self._show_frame(frames, k)
 
+    def _matching(self, attachments: Sequence[Attachment] | None) -> tuple[Attachment, ...]:
+        """``attachments`` (or the viewer's, for None), checked to be the loaded robots."""
+        if attachments is None:
+            return self._attachments
+        chosen = _check_attachments(attachments)
+        loaded = [(a.robot.name, a.robot.nq) for a in self._attachments]
+        if [(a.robot.name, a.robot.nq) for a in chosen] != loaded:
+            raise ConfigurationError(
+                "attachments",
+                [a.robot.name for a in chosen],
+                f"must carry the robots this Viewer was built with, in order: "
+                f"{[name for name, _ in loaded]}",
+            )
+        return chosen
+
     def _show_frame(self, frames: _Frames, k: int) -> None:
         self.display(frames.configurations[k])
+        for index, carried in enumerate(frames.attachments):
+            self._place_rig(index, carried.configurations[k], carried.base(k))
         if frames.contact_points is not None and frames.contact_forces is not None:
             self.show_force(frames.contact_points[k], frames.contact_forces[k])
         else:
             self.show_force(np.zeros(2), np.zeros(2))
+
+    def _rig_placements(self, index: int, q: np.ndarray, base: pin.SE3) -> list[pin.SE3]:
+        """World placement ``base * oMg(q)`` of each visual object of attachment ``index``."""
+        rig = self._rigs[index]
+        pin.forwardKinematics(rig.model, rig.data, q)
+        pin.updateGeometryPlacements(rig.model, rig.data, rig.visual_model, rig.visual_data)
+        return [base * placement for placement in rig.visual_data.oMg]
+
+    def _place_rig(self, index: int, q: np.ndarray, base: pin.SE3) -> None:
+        """Set the transform of each visual object of attachment ``index`` (mesh scale kept).
+
+        The attachment's root node stays at the identity, so a node's transform is its
+        world placement, as for the robot's own nodes (Pinocchio's ``display``).
+        """
+        rig = self._rigs[index]
+        placements = self._rig_placements(index, q, base)
+        for visual, placement in zip(rig.visual_model.geometryObjects, placements, strict=True):
+            node = self._vis[rig.getViewerNodeName(visual, pin.GeometryType.VISUAL)]
+            node.set_transform(placement.homogeneous @ np.diag([*visual.meshScale, 1.0]))
 
     def _send_animation(self, frames: _Frames, fps: float) -> None:
         """Keyframes of every visual geometry object (and the arrow) at each frame.
 
         Key times are in frames (three.js divides them by the clip's ``fps``). Poses come
         from Pinocchio's ``updateGeometryPlacements``; the mesh scale stays the one of the
-        static transform, which the animation (position and quaternion only) keeps.
+        static transform, which the animation (position and quaternion only) keeps. An
+        attachment's objects are keyframed at their world placements ``B * oMg(q)`` (its
+        root node stays at the identity), like the robot's.
         """
         self._show_frame(frames, 0)
         model, data = self._viz.model, self._viz.data
         geometry, geometry_data = self._viz.visual_model, self._viz.visual_data
         key_times = ((frames.times - frames.times[0]) * fps).tolist()
-        count = geometry.ngeoms
-        positions: list[list[list[float]]] = [[] for _ in range(count)]
-        quaternions: list[list[list[float]]] = [[] for _ in range(count)]
+        animation = Animation(default_framerate=fps)
+        robot_poses: list[list[pin.SE3]] = []
         for q in frames.configurations:
             pin.forwardKinematics(model, data, q)
             pin.updateGeometryPlacements(model, data, geometry, geometry_data)
-            for i in range(count):
-                placement = geometry_data.oMg[i]
-                positions[i].append(placement.translation.tolist())
-                quaternions[i].append(pin.Quaternion(placement.rotation).coeffs().tolist())
-        animation = Animation(default_framerate=fps)
-        for i, visual in enumerate(geometry.geometryObjects):
-            node = self._vis[self._viz.getViewerNodeName(visual, pin.GeometryType.VISUAL)]
-            animation.clips[node.path] = _clip(
-                fps, key_times, position=positions[i], quaternion=quaternions[i]
-            )
+            robot_poses.append([placement.copy() for placement in geometry_data.oMg])
+        self._add_geometry_clips(animation, self._viz, robot_poses, fps, key_times)
+        for index, carried in enumerate(frames.attachments):
+            rig_poses = [
+                self._rig_placements(index, q, carried.base(k))
+                for k, q in enumerate(carried.configurations)
+            ]
+            self._add_geometry_clips(animation, self._rigs[index], rig_poses, fps, key_times)
         if frames.contact_points is not None and frames.contact_forces is not None:
             poses = [
                 _arrow_pose(p, f, self._force_scale)
@@ -603,15 +856,60 @@ class Viewer:
             )
         self._vis.set_animation(animation, play=True, repetitions=1)
 
-    def _frame_bounds(self, configurations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper corners (m) of the world box holding every frame origin."""
+    def _add_geometry_clips(
+        self,
+        animation: Animation,
+        viz: MeshcatVisualizer,
+        poses: list[list[pin.SE3]],
+        fps: float,
+        key_times: list[float],
+    ) -> None:
+        """One clip per visual object of ``viz``: ``poses[frame][object]`` (world)."""
+        for i, visual in enumerate(viz.visual_model.geometryObjects):
+            node = self._vis[viz.getViewerNodeName(visual, pin.GeometryType.VISUAL)]
+            animation.clips[node.path] = _clip(
+                fps,
+                key_times,
+                position=[frame[i].translation.tolist() for frame in poses],
+                quaternion=[pin.Quaternion(frame[i].rotation).coeffs().tolist() for frame in poses],
+            )
+
+    def _frame_bounds(self, frames: _Frames) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper corners (m) of the world box holding every frame origin.
+
+        The robot's frames and each attachment's (placed at its base) at every frame.
+        """
         model, data = self._viz.model, self._viz.data
         points: list[np.ndarray] = []
-        for q in np.atleast_2d(configurations):
+        for q in np.atleast_2d(frames.configurations):
             pin.framesForwardKinematics(model, data, q)
             points.extend(frame.translation.copy() for frame in data.oMf)
+        for index, carried in enumerate(frames.attachments):
+            rig = self._rigs[index]
+            for k, q in enumerate(carried.configurations):
+                pin.framesForwardKinematics(rig.model, rig.data, q)
+                base = carried.base(k)
+                points.extend((base * frame).translation.copy() for frame in rig.data.oMf)
         stacked = np.array(points)
         return stacked.min(axis=0), stacked.max(axis=0)
+
+
+def _base_placement(position: np.ndarray, rotation: np.ndarray) -> pin.SE3:
+    """``SE3(rotation, position)`` of an attachment's base, checked."""
+    translation = np.asarray(position, dtype=float)
+    matrix = np.asarray(rotation, dtype=float)
+    if translation.shape != (3,) or not np.all(np.isfinite(translation)):
+        raise ConfigurationError("position", translation, "must be 3 finite values (m)")
+    if matrix.shape == (9,):
+        matrix = matrix.reshape(3, 3)
+    if matrix.shape != (3, 3) or not np.all(np.isfinite(matrix)):
+        raise ConfigurationError("rotation", matrix, "must be a finite 3x3 (or 9 values)")
+    deviation = max(
+        float(np.abs(matrix.T @ matrix - np.eye(3)).max()), abs(np.linalg.det(matrix) - 1.0)
+    )
+    if deviation > _ROTATION_TOLERANCE:
+        raise ConfigurationError("rotation", matrix, "must be a rotation matrix")
+    return pin.SE3(matrix, translation)
 
 
 _JS_TYPES = {"position": "vector3", "quaternion": "quaternion", "scale": "vector3"}
@@ -640,13 +938,15 @@ def export_replay_html(
     q_signal: str = "true.q",
     force_signals: tuple[str, str] | None = _DEFAULT_FORCE_SIGNALS,
     force_scale: float = DEFAULT_FORCE_SCALE,
+    attachments: Sequence[Attachment] = (),
 ) -> Path:
     """Write an animated replay of ``log`` as one self-contained HTML file.
 
-    The scene (robot, obstacles, force arrow, camera framing the motion) and a meshcat
-    animation sampled at ``fps`` are recorded with a :class:`SceneRecorder`, without a
-    server, and written atomically with meshcat's viewer inlined: the file opens in a
-    browser with no server and no network, and the same inputs give the same bytes.
+    The scene (robot, carried robots, obstacles, force arrow, camera framing the
+    motion) and a meshcat animation sampled at ``fps`` are recorded with a
+    :class:`SceneRecorder`, without a server, and written atomically with meshcat's
+    viewer inlined: the file opens in a browser with no server and no network, and the
+    same inputs give the same bytes.
 
     Args:
         robot: The robot of the run.
@@ -654,26 +954,32 @@ def export_replay_html(
         path: The HTML file to write (its folder is created).
         environment: The obstacles to draw, or None.
         fps: Animation frames per second of log time (Hz), > 0.
-        q_signal: The configuration series.
+        q_signal: The configuration series (a mounted plant's arm: ``"true.arm.q"``).
         force_signals: ``(contact point, contact force)`` series, ``(N, 2)`` each in the
             world x-z plane (m, N); None draws no force arrow.
         force_scale: Arrow length per newton (m/N), > 0.
+        attachments: Robots carried by ``robot``, each posed at every frame from its
+            logged base placement and configuration (:class:`Attachment`).
 
     Returns:
         The path written.
 
     Raises:
-        SignalError: A named signal is not in the log.
-        ConfigurationError: Wrong signal widths, NaN configurations, an empty log,
-            non-positive ``fps`` or ``force_scale``.
-        ModelError: The robot's visual geometry cannot be loaded.
+        SignalError: A named signal (of the robot or an attachment) is not in the log.
+        ConfigurationError: Wrong signal widths, NaN configurations or placements, an
+            empty log, non-positive ``fps`` or ``force_scale``.
+        ModelError: A robot's visual geometry cannot be loaded.
     """
-    frames = _sample_log(log, robot.nq, robot.name, fps, q_signal, force_signals)
+    frames = _sample_log(log, robot.nq, robot.name, fps, q_signal, force_signals, attachments)
     recorder = SceneRecorder()
     viewer = Viewer(
-        robot, environment, visualizer=meshcat.Visualizer(window=recorder), force_scale=force_scale
+        robot,
+        environment,
+        visualizer=meshcat.Visualizer(window=recorder),
+        force_scale=force_scale,
+        attachments=attachments,
     )
-    low, high = viewer._frame_bounds(frames.configurations)
+    low, high = viewer._frame_bounds(frames)
     viewer.look_at((low + high) / 2.0, max(1.0, 1.5 * float(np.linalg.norm(high - low))))
     viewer._send_animation(frames, fps)
     path = Path(path)

@@ -8,6 +8,8 @@ from interact import ConfigurationError, ModelError, load_robot
 from interact.sim import Disk, Environment, HalfPlane, Polygon, Simulator
 from interact.sim.arm_kernel import ChainModel, chain_aba, chain_crba, chain_rnea
 from interact.sim.contact import PenaltyContact
+from interact.sim.sensors import ForceTorqueSensor
+from interact.types import Command
 
 ROBOTS = ("smart3s2", "panda", "ur5")
 
@@ -102,3 +104,39 @@ def test_an_obstacle_the_kernel_does_not_know_is_refused(smart):
 
     with pytest.raises(ConfigurationError, match="HalfPlane, Disk and Polygon"):
         Simulator(smart, Environment((Blob(),)), q0=np.radians([120.0, -60.0, 120.0]))
+
+
+def test_a_step_under_external_wrenches_is_pinocchios_aba_with_f_ext(smart, rng):
+    sim = Simulator(
+        smart, q0=np.radians([120.0, -60.0, 120.0]), coulomb_friction=False, joint_stops=False
+    )
+    model, data = smart.model, smart.make_data()
+    q, v = sim.q, sim.v
+    wrenches = rng.normal(size=(smart.nv, 6))
+    sim.external_wrenches[:] = wrenches
+    tau = np.array([40.0, -20.0, 5.0])
+    sim.apply(Command(tau))
+    sim.advance(sim.physics_dt)
+    fext = pin.StdVec_Force()
+    fext.append(pin.Force.Zero())
+    for wrench in wrenches:
+        fext.append(pin.Force(wrench))
+    ddq = pin.aba(model, data, q, v, tau - smart.viscous_friction * v, fext)
+    np.testing.assert_allclose((sim.v - v) / sim.physics_dt, ddq, rtol=1e-9, atol=1e-9)
+
+
+def test_the_sensor_reads_an_external_wrench_on_its_joint_as_part_of_the_tool(smart):
+    q0 = np.radians([120.0, -60.0, 120.0])
+    sensor = ForceTorqueSensor(bias=(0.0, 0.0, 0.0), noise_std=(0.0, 0.0, 0.0))
+    sim = Simulator(smart, q0=q0, force_sensor=sensor)
+    before = sim.truth()["tool_wrench"]
+    joint = smart.model.frames[smart.frame_id("sensor")].parentJoint
+    force = np.array([0.0, 0.0, -10.0])  # 10 N down along the joint's z, at its origin
+    sim.external_wrenches[joint - 1, :3] = force
+    sim.external_wrenches[joint - 1, 3:] = 0.0
+    sim.reset(q0)
+    after = sim.truth()["tool_wrench"]
+    placement = smart.model.frames[smart.frame_id("sensor")].placement
+    expected = placement.actInv(pin.Force(force, np.zeros(3)))
+    planar = np.array([expected.linear[0], expected.linear[1], expected.angular[2]])
+    np.testing.assert_allclose(after - before, planar, atol=1e-9)

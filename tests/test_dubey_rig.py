@@ -18,6 +18,7 @@ from interact.sim.dubey_rig import (
     face_friction,
     steel_bar,
 )
+from interact.sim.rig import prismatic_axis
 
 G = 9.81
 LEVER = 0.0561
@@ -247,3 +248,73 @@ def test_bad_settings_are_rejected_with_the_parameter_named():
     with pytest.raises(ConfigurationError, match="robot"):
         DubeyRig(load_robot("otoole_gripper"))
     assert isinstance(face_friction(0.26, 0.27), NormalLoadLuGre)
+
+
+# ------------------------------------------------------------- for a carrier
+
+
+def test_held_object_at_rest_is_the_bar_on_the_slip_joint_at_the_reference_point():
+    robot = load_robot("dubey_finger")
+    rig = DubeyRig(robot, brass_bar())
+    held = rig.held_object()
+    assert held.mass == rig.object_mass == pytest.approx(0.075)
+    # The URDF's slip joint moves the bar along -z: the slip is positive downwards.
+    down = np.array([0.0, 0.0, -1.0])
+    np.testing.assert_allclose(prismatic_axis(robot.model, "slip_joint"), down, atol=1e-15)
+    np.testing.assert_allclose(held.axis, down, atol=1e-15)
+    assert np.linalg.norm(held.axis) == pytest.approx(1.0, abs=1e-15)
+    # At zero slip the bar's centre is the reference point of the rotation terms.
+    np.testing.assert_allclose(held.centre, [0.0038, 0.0, -LEVER], atol=1e-12)
+    np.testing.assert_array_equal(held.centre, rig.reference_point)
+    assert held.held and held.slip_acceleration == 0.0
+    np.testing.assert_array_equal(rig.configuration(), rig.truth()["q"])
+    assert rig.payload_model().nq == 0
+    assert not DubeyRig(robot, None).held_object().held  # no object: nothing to carry
+
+
+def test_held_object_follows_the_slip_and_is_lost_past_the_grip_length():
+    p = RigParameters(release_duration_s=0.1)
+    rig = DubeyRig(grasped=steel_bar(), parameters=p)
+    h = rig.physics_step_s
+    reference = rig.reference_point
+    # Motor off: the finger stays open, the hand lets go and the bar slides out.
+    for _ in range(2000):
+        before = rig.truth()["slip_rate"]
+        rig.advance(h)
+        truth, held = rig.truth(), rig.held_object()
+        np.testing.assert_allclose(
+            held.centre - reference, truth["slip"] * held.axis, rtol=0.0, atol=1e-12
+        )
+        if truth["dropped"]:
+            break
+        assert held.held
+        assert held.slip_acceleration == pytest.approx((truth["slip_rate"] - before) / h)
+    assert truth["slip"] > p.grip_length_m and not held.held
+    assert held.centre[2] < reference[2] - p.grip_length_m  # it moved down
+    assert 0.5 * G < abs(truth["slip_rate"] - before) / h <= G  # falling almost freely
+    rig.advance(0.01)
+    assert not rig.held_object().held and rig.held_object().slip_acceleration == 0.0
+
+
+def test_a_uniformly_rotating_base_loads_the_bar_at_its_centre():
+    w, m = 4.0, 0.063
+    parameters = RigParameters(release_time_s=100.0)  # the hand holds it; the finger is open
+    about_z = DubeyRig(grasped=steel_bar(), parameters=parameters)
+    r = about_z.reference_point
+    about_z.set_base_motion((0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, w))
+    expected = np.array([0.0, 0.0, -G]) + w**2 * np.array([r[0], r[1], 0.0])
+    np.testing.assert_allclose(about_z.effective_gravity, expected, rtol=0.0, atol=1e-12)
+    truth = hold(about_z, 0.0, 0.01)
+    # The centrifugal push along the normal presses the bar on the sensor: m w^2 r_x.
+    assert truth["finger_force"] == 0.0
+    assert truth["support_force"] == pytest.approx(m * w**2 * r[0], rel=1e-9)
+    assert truth["gravity_load"] == pytest.approx(m * G, rel=1e-12)
+    # About x the centrifugal term at r_z < 0 pulls along the slip: m (g + w^2 |r_z|).
+    about_x = DubeyRig(grasped=steel_bar(), parameters=parameters)
+    about_x.set_base_motion((0.0, 0.0, 0.0), angular_velocity=(w, 0.0, 0.0))
+    np.testing.assert_allclose(
+        about_x.effective_gravity, [0.0, 0.0, -G + w**2 * r[2]], rtol=0.0, atol=1e-12
+    )
+    truth = hold(about_x, 0.0, 0.01)
+    assert truth["gravity_load"] == pytest.approx(m * (G - w**2 * r[2]), rel=1e-9)
+    assert truth["hand_support"] == pytest.approx(truth["gravity_load"])

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from interact.control._small import (
+    cross3,
     inverse3,
     inverse_and_det3,
     matmul3,
@@ -45,3 +46,9 @@ def test_a_diagonal_matrix_and_a_singular_one():
     assert smallest_singular_value3(singular) == pytest.approx(0.0, abs=1e-7)
     with pytest.raises(ZeroDivisionError):
         inverse3([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [1.0, 2.0, 3.0]])
+
+
+def test_cross3_is_numpys_cross(rng):
+    for _ in range(50):
+        a, b = rng.normal(size=3), rng.normal(size=3)
+        np.testing.assert_allclose(cross3(a.tolist(), b.tolist()), np.cross(a, b), atol=1e-14)

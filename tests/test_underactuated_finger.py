@@ -337,3 +337,61 @@ def test_a_taper_makes_the_slip_unload_the_finger(finger):
     assert after["slip"] - before["slip"] > 2e-3  # 2 kg is too heavy for this grasp
     assert after["sensed_force"] < before["sensed_force"] - 0.3
     assert after["drive_angle"] == pytest.approx(before["drive_angle"], abs=1e-5)
+
+
+# ------------------------------------------------------------- for a carrier
+
+
+def test_held_object_at_rest_is_the_cylinder_at_the_reference_point(finger):
+    plant = held(finger)
+    grip = plant.held_object()
+    assert grip.mass == plant.grasped.mass_kg == 0.5
+    # The object slides along its axis, the finger frame's y (its weight pulls it along
+    # +y under HORIZONTAL_FINGER).
+    np.testing.assert_array_equal(grip.axis, [0.0, 1.0, 0.0])
+    assert np.linalg.norm(grip.axis) == 1.0
+    np.testing.assert_array_equal(grip.centre, [BOTTLE.center_m[0], 0.0, BOTTLE.center_m[1]])
+    np.testing.assert_array_equal(plant.reference_point, grip.centre)
+    assert grip.held and grip.slip_acceleration == 0.0
+    np.testing.assert_array_equal(plant.configuration(), plant.truth()["q"])
+    assert plant.payload_model().nq == 0
+
+
+def test_held_object_follows_the_slip_of_an_unheld_object(finger):
+    grasped = GraspedObject(BOTTLE, mass_kg=0.5)
+    plant = UnderactuatedFinger(finger, grasped, base_rotation=HORIZONTAL_FINGER)
+    period = plant.sensors.period_s
+    plant.advance(0.1 - period)
+    before = plant.truth()["slip_rate"]
+    plant.advance(period)
+    truth, grip = plant.truth(), plant.held_object()
+    assert truth["slip"] > 0.01
+    np.testing.assert_allclose(
+        grip.centre - plant.reference_point, truth["slip"] * grip.axis, rtol=0.0, atol=1e-12
+    )
+    assert grip.slip_acceleration == pytest.approx((truth["slip_rate"] - before) / period)
+    assert grip.slip_acceleration == pytest.approx(
+        (truth["axial_load"] - truth["axial_friction"]) / 0.5
+    )
+    assert 0.0 < grip.slip_acceleration < 9.81
+    assert grip.held  # the model has no contact length along the axis
+
+
+def test_a_uniformly_rotating_base_loads_the_object_at_its_centre(finger):
+    w, m = 4.0, 0.5
+    upright = UnderactuatedFinger(finger, GraspedObject(BOTTLE, release_time_s=1e3))
+    r = upright.reference_point
+    upright.set_base_motion((0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, w))
+    expected = np.array([0.0, 0.0, -9.81]) + w**2 * np.array([r[0], r[1], 0.0])
+    np.testing.assert_allclose(upright.effective_gravity, expected, rtol=0.0, atol=1e-12)
+    assert close(upright, 0.0, 1e-3)["axial_load"] == 0.0  # r_y = 0: nothing along the axis
+    # Finger plane horizontal, a turn about a tilted axis (a, b) in the y-z plane: the
+    # centrifugal term |w|^2 r - w (w . r) has -a b r_z along the object's axis.
+    a, b = 3.0, -4.0
+    turning = held(finger)
+    turning.set_base_motion((0.0, 0.0, 0.0), angular_velocity=(0.0, a, b))
+    expected = np.array([(a * a + b * b) * r[0], 9.81 - a * b * r[2], a * a * r[2]])
+    np.testing.assert_allclose(turning.effective_gravity, expected, rtol=0.0, atol=1e-12)
+    axial = close(turning, 0.0, 1e-3)["axial_load"]
+    assert axial == pytest.approx(m * (9.81 - a * b * r[2]), rel=1e-12)
+    assert axial - m * 9.81 == pytest.approx(m * 12.0 * BOTTLE.center_m[1], rel=1e-9)

@@ -14,9 +14,14 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from interact.errors import ConfigurationError, InteractError, ModelError, SignalError
+from interact.experiment import Replay, Result, write_result
 from interact.log import Log
+from interact.loop import run
 from interact.robot import Robot, load_robot
+from interact.sim.gripper_plant import GripperPlant, otoole_gripper, table2_friction
+from interact.sim.mounted import MountedPlant
 from interact.sim.obstacles import Disk, Environment, HalfPlane, Polygon
+from interact.types import Command
 
 viz = pytest.importorskip("interact.viz")
 umsgpack = pytest.importorskip("umsgpack")
@@ -441,3 +446,261 @@ def test_the_replay_draws_the_scene_in_headless_chromium(replay_file: Path, tmp_
 def test_an_outline_with_too_few_vertices_is_refused():
     with pytest.raises(ConfigurationError, match="outline"):
         viz.ExtrudedOutline(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), depth=0.1)
+
+
+# ------------------------------------------------------------------ a rig on the arm
+
+
+MOUNTED_DURATION = 0.3  # s: 300 samples at the 1 ms control period, 10 frames at 30 fps
+ARM_FORCE_SIGNALS = ("true.arm.contact_point", "true.arm.contact_force")
+RIG_NODE = "/meshcat/otoole_gripper_0/visuals"
+
+
+class _Limp:
+    """No torque on the arm or the gripper motor: the arm sags under gravity."""
+
+    def reset(self, observation) -> None:
+        pass
+
+    def step(self, t: float, observation) -> Command:
+        return Command(np.zeros(4))
+
+
+@pytest.fixture(scope="module")
+def mounted() -> tuple[MountedPlant, Log]:
+    plant = MountedPlant(
+        load_robot("smart3s2"),
+        GripperPlant(otoole_gripper(), table2_friction()),
+        q0=np.radians([120.0, -60.0, 120.0]),
+    )
+    return plant, run(plant, _Limp(), MOUNTED_DURATION)
+
+
+@pytest.fixture(scope="module")
+def mounted_commands(mounted, tmp_path_factory) -> list[dict]:
+    plant, log = mounted
+    path = viz.export_replay_html(
+        plant.robot,
+        log,
+        tmp_path_factory.mktemp("mounted") / "replay.html",
+        fps=FPS,
+        q_signal="true.arm.q",
+        force_signals=ARM_FORCE_SIGNALS,
+        attachments=[viz.Attachment.mounted(plant.end_effector.robot)],
+    )
+    return _decoded_commands(path)
+
+
+def _rig_placements(rig: Robot, log: Log, row: int) -> dict[str, pin.SE3]:
+    """Independent world placements of the rig's visuals: logged base * Pinocchio's oMg."""
+    geometry = _visual_model(rig)
+    data, geometry_data = rig.make_data(), geometry.createData()
+    pin.forwardKinematics(rig.model, data, log["true.gripper.q"][row])
+    pin.updateGeometryPlacements(rig.model, data, geometry, geometry_data)
+    base = pin.SE3(log["true.mount.rotation"][row], log["true.mount.position"][row])
+    return {
+        f"{RIG_NODE}/{g.name}": base * geometry_data.oMg[i]
+        for i, g in enumerate(geometry.geometryObjects)
+    }
+
+
+def test_the_mounted_log_stores_the_base_rotation_as_3x3_rows(mounted):
+    _, log = mounted
+    assert log["true.mount.rotation"].shape == (len(log), 3, 3)
+
+
+def test_a_mounted_replay_sets_and_animates_every_rig_geometry(mounted, mounted_commands):
+    plant, _ = mounted
+    rig_paths = {
+        f"{RIG_NODE}/{g.name}" for g in _visual_model(plant.end_effector.robot).geometryObjects
+    }
+    arm_paths = set(_placements(plant.robot, plant.robot.neutral()))
+    assert rig_paths == {f"{RIG_NODE}/{name}" for name in ("palm_0", "finger_0", "object_0")}
+    objects = {c["path"] for c in mounted_commands if c["type"] == "set_object"}
+    clips = _animation(mounted_commands)
+    assert rig_paths | arm_paths <= objects
+    assert set(clips) == rig_paths | arm_paths | {"/meshcat/forces/contact"}
+    frames = {len(_track(clip, "position")["keys"]) for clip in clips.values()}
+    assert frames == {10}
+
+
+def test_rig_keyframes_are_the_logged_base_placement_times_the_rig_placements(
+    mounted, mounted_commands
+):
+    plant, log = mounted
+    clips = _animation(mounted_commands)
+    later_frame = False
+    for frame in (0, 4, 9):
+        key_time = _track(clips[f"{RIG_NODE}/palm_0"], "position")["keys"][frame]["time"]
+        row = int(np.argmin(np.abs(log.time - (log.time[0] + key_time / FPS))))
+        for path, placement in _rig_placements(plant.end_effector.robot, log, row).items():
+            position = _track(clips[path], "position")["keys"][frame]["value"]
+            quaternion = _track(clips[path], "quaternion")["keys"][frame]["value"]
+            np.testing.assert_allclose(position, placement.translation, atol=1e-9)
+            rotation = Rotation.from_quat(quaternion).as_matrix()  # [x, y, z, w]
+            np.testing.assert_allclose(rotation, placement.rotation, atol=1e-9)
+        # The arm's links follow true.arm.q in the same frames.
+        for path, placement in _placements(plant.robot, log["true.arm.q"][row]).items():
+            position = _track(clips[path], "position")["keys"][frame]["value"]
+            np.testing.assert_allclose(position, placement.translation, atol=1e-9)
+        later_frame |= row > 0
+    assert later_frame
+    # The arm sags: the rig's base moves, so the keyframes are not one placement repeated.
+    palm = [key["value"] for key in _track(clips[f"{RIG_NODE}/palm_0"], "position")["keys"]]
+    assert np.ptp(np.array(palm), axis=0).max() > 1e-3
+
+
+def test_the_rig_starts_at_its_first_logged_placement(mounted, mounted_commands):
+    plant, log = mounted
+    transforms = _last_transforms(mounted_commands)
+    for path, placement in _rig_placements(plant.end_effector.robot, log, 0).items():
+        np.testing.assert_allclose(transforms[path], placement.homogeneous, atol=1e-9)
+
+
+def _mounted_subset(log: Log, flat_rotation: bool = False, drop: str = "", **replace) -> Log:
+    """The replayed signals of ``log``, the rotation as (N, 9) rows if asked."""
+    names = ["true.arm.q", "true.gripper.q", "true.mount.position", "true.mount.rotation"]
+    columns = {name: log[name] for name in names if name != drop}
+    if flat_rotation:
+        columns["true.mount.rotation"] = columns["true.mount.rotation"].reshape(len(log), 9)
+    columns.update(replace)
+    subset = Log()
+    for k, t in enumerate(log.time):
+        subset.append(float(t), {name: values[k] for name, values in columns.items()})
+    return subset
+
+
+def test_a_row_major_9_column_rotation_replays_like_the_3x3_one(mounted, tmp_path: Path):
+    plant, log = mounted
+    attachments = [viz.Attachment.mounted(plant.end_effector.robot)]
+    clips = []
+    for flat in (False, True):
+        path = viz.export_replay_html(
+            plant.robot,
+            _mounted_subset(log, flat_rotation=flat),
+            tmp_path / f"{flat}.html",
+            q_signal="true.arm.q",
+            force_signals=None,
+            attachments=attachments,
+        )
+        clips.append(_animation(_decoded_commands(path)))
+    assert clips[0] == clips[1]
+
+
+def test_viewer_replay_ends_with_the_rig_at_its_last_logged_placement(mounted):
+    plant, log = mounted
+    recorder = viz.SceneRecorder()
+    viewer = viz.Viewer(
+        plant.robot,
+        visualizer=viz.meshcat.Visualizer(window=recorder),
+        attachments=[viz.Attachment.mounted(plant.end_effector.robot)],
+    )
+    viewer.replay(log, speed=1e6, q_signal="true.arm.q", force_signals=ARM_FORCE_SIGNALS)
+    transforms = _last_transforms(recorder.commands)
+    for path, placement in _rig_placements(plant.end_effector.robot, log, len(log) - 1).items():
+        np.testing.assert_allclose(transforms[path], placement.homogeneous, atol=1e-9)
+    renamed = viz.Attachment(load_robot("dubey_finger"), "true.gripper.q", "a", "b")
+    with pytest.raises(ConfigurationError, match="attachments"):
+        viewer.replay(log, speed=1e6, q_signal="true.arm.q", attachments=[renamed])
+
+
+def test_write_result_passes_the_replay_signals_and_attachments(mounted, tmp_path: Path):
+    plant, log = mounted
+    replay = Replay(
+        plant.robot,
+        _mounted_subset(log),
+        q_signal="true.arm.q",
+        force_signals=None,
+        attachments=(viz.Attachment.mounted(plant.end_effector.robot),),
+    )
+    out = write_result(Result("mounted", replay=replay), tmp_path)
+    clips = _animation(_decoded_commands(out / "replay.html"))
+    assert f"{RIG_NODE}/finger_0" in clips
+    assert "/meshcat/forces/contact" not in clips
+
+
+# A short synthetic log of a mounted run, for the bad-input tests.
+def _synthetic_mounted_log(**replace: np.ndarray) -> Log:
+    rows = 5
+    columns = {
+        "true.arm.q": np.zeros((rows, 3)),
+        "true.gripper.q": np.zeros((rows, 2)),
+        "true.mount.position": np.zeros((rows, 3)),
+        "true.mount.rotation": np.tile(np.eye(3), (rows, 1, 1)),
+        **replace,
+    }
+    log = Log()
+    for k in range(rows):
+        log.append(0.01 * k, {name: values[k] for name, values in columns.items()})
+    return log
+
+
+@pytest.mark.parametrize(
+    "missing", ["true.gripper.q", "true.mount.position", "true.mount.rotation"]
+)
+def test_a_missing_attachment_signal_raises_a_signal_error_naming_it(
+    smart: Robot, tmp_path: Path, missing: str
+):
+    log = _mounted_subset(_synthetic_mounted_log(), drop=missing)
+    with pytest.raises(SignalError, match=f"'{re.escape(missing)}'"):
+        viz.export_replay_html(
+            smart,
+            log,
+            tmp_path / "r.html",
+            q_signal="true.arm.q",
+            force_signals=None,
+            attachments=[viz.Attachment.mounted(otoole_gripper())],
+        )
+    assert not (tmp_path / "r.html").exists()
+
+
+@pytest.mark.parametrize(
+    ("name", "values", "expected"),
+    [
+        ("true.gripper.q", np.zeros((5, 3)), r"true\.gripper\.q.*\(N, 2\)"),
+        ("true.mount.position", np.zeros((5, 2)), r"true\.mount\.position.*\(N, 3\)"),
+        ("true.mount.rotation", np.zeros((5, 3, 2)), r"true\.mount\.rotation.*\(N, 3, 3\)"),
+        ("true.mount.rotation", np.zeros((5, 6)), r"true\.mount\.rotation.*\(N, 9\)"),
+    ],
+)
+def test_an_attachment_signal_of_the_wrong_width_names_it_and_its_shape(
+    smart: Robot, tmp_path: Path, name: str, values: np.ndarray, expected: str
+):
+    log = _synthetic_mounted_log(**{name: values})
+    with pytest.raises(ConfigurationError, match=expected):
+        viz.export_replay_html(
+            smart,
+            log,
+            tmp_path / "r.html",
+            q_signal="true.arm.q",
+            force_signals=None,
+            attachments=[viz.Attachment.mounted(otoole_gripper())],
+        )
+
+
+@pytest.mark.parametrize(
+    ("name", "row", "expected"),
+    [
+        ("true.mount.position", np.array([np.nan, 0.0, 0.0]), r"true\.mount\.position.*t=0\.03"),
+        ("true.mount.rotation", 2.0 * np.eye(3), r"true\.mount\.rotation.*rotation"),
+    ],
+)
+def test_a_bad_base_placement_is_refused_with_its_signal(
+    smart: Robot, tmp_path: Path, name: str, row: np.ndarray, expected: str
+):
+    values = _synthetic_mounted_log()[name].copy()
+    values[3] = row  # a replayed sample (frames at 0, 1/30 and 0.04 s)
+    with pytest.raises(ConfigurationError, match=expected):
+        viz.export_replay_html(
+            smart,
+            _synthetic_mounted_log(**{name: values}),
+            tmp_path / "r.html",
+            q_signal="true.arm.q",
+            force_signals=None,
+            attachments=[viz.Attachment.mounted(otoole_gripper())],
+        )
+
+
+def test_an_attachment_needs_signal_names():
+    with pytest.raises(ConfigurationError, match="rotation_signal"):
+        viz.Attachment(otoole_gripper(), "true.gripper.q", "true.mount.position", "")

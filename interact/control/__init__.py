@@ -1,5 +1,9 @@
-"""Control: seed 004's laws, inverse dynamics and hybrid scheme; a safety layer."""
+"""Control: seed 004's laws, inverse dynamics and hybrid scheme, a composite, a safety layer.
 
+The composite runs an arm controller and an end-effector module side by side.
+"""
+
+from interact.control.composite import CompositeController, Handover
 from interact.control.hybrid import ContactSettings, HybridForceMotionController
 from interact.control.inverse_dynamics import InverseDynamicsResult, TaskInverseDynamics
 from interact.control.joint_pd import JointPDGravity
@@ -9,8 +13,10 @@ from interact.control.safety import SafetyLayer
 
 __all__ = [
     "PD",
+    "CompositeController",
     "ContactSettings",
     "FirstOrderSlidingMode",
+    "Handover",
     "HybridForceMotionController",
     "InverseDynamicsResult",
     "JointPDGravity",

@@ -14,6 +14,7 @@ Row = Sequence[float]
 Matrix3 = Sequence[Row]
 
 __all__ = [
+    "cross3",
     "inverse3",
     "inverse_and_det3",
     "matmul3",
@@ -21,6 +22,15 @@ __all__ = [
     "singular_value_floor3",
     "smallest_singular_value3",
 ]
+
+
+def cross3(a: Row, b: Row) -> list[float]:
+    """Return ``a x b``."""
+    return [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 
 
 def matvec3(m: Matrix3, v: Row) -> list[float]:

@@ -3,7 +3,8 @@
 ``Simulator`` is the SMART3-S2 (or any fixed-base arm) touching obstacles in its plane;
 the gripper and finger rigs of seeds 000-003 have their own plants. Every plant follows
 the :class:`~interact.types.Plant` protocol, so :func:`interact.run` drives them all; the
-three one-motor rigs share :class:`RigPlant`. :class:`FaultyPlant` puts sensor faults
+three one-motor rigs share :class:`RigPlant`. :class:`MountedPlant` carries one of them
+on an arm frame (one plant, namespaced signals). :class:`FaultyPlant` puts sensor faults
 between any plant and its controller.
 """
 
@@ -15,6 +16,7 @@ from interact.sim.faults import FAULT_KINDS, Fault, FaultyPlant
 from interact.sim.gripper_plant import GripperPlant
 from interact.sim.haptic import HapticRig
 from interact.sim.joint_friction import CoulombFrictionSolver
+from interact.sim.mounted import MountedPlant, placement_for
 from interact.sim.obstacles import Disk, Environment, HalfPlane, Obstacle, Polygon, SurfacePoint
 from interact.sim.rig import RigPlant
 from interact.sim.sensors import Encoders, ForceTorqueSensor
@@ -37,6 +39,7 @@ __all__ = [
     "GripperPlant",
     "HalfPlane",
     "HapticRig",
+    "MountedPlant",
     "Obstacle",
     "PenaltyContact",
     "Polygon",
@@ -44,4 +47,5 @@ __all__ = [
     "Simulator",
     "SurfacePoint",
     "UnderactuatedFinger",
+    "placement_for",
 ]

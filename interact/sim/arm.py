@@ -247,6 +247,18 @@ class Simulator:
         """True joint velocities (rad/s)."""
         return self._v.copy()
 
+    @property
+    def external_wrenches(self) -> np.ndarray:
+        """``(nv, 6)`` wrenches on the joints besides the contact, held over the steps.
+
+        Each row is the wrench on that joint's body in the joint's local frame, ``[f;
+        n]`` (N, N m), as ``pin.aba``'s ``f_ext``; write into it (a carried end
+        effector's load, :class:`~interact.sim.mounted.MountedPlant`). One on the force
+        sensor's joint acts on the tool: the sensor reads it. Zero unless written;
+        :meth:`reset` leaves it as it is.
+        """
+        return self._kernel.external
+
     def reset(self, q0: np.ndarray, v0: np.ndarray | None = None) -> Observation:
         """Put the arm at ``(q0, v0)``, time 0, and take a first sample of every sensor."""
         q = self.robot.check_configuration(q0, "q0")

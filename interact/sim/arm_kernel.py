@@ -772,10 +772,12 @@ def _world_wrench_in(rotation, translation, contact, out):
 
 
 @_jit
-def _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, out):
+def _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, external, out):
     """Write the true ``(f_x, f_y, tau_z)`` of the tool's load and the contact (sensor).
 
-    The tool: ``Y (g - a) - v x* Y v`` at the sensor frame (LOCAL), ``Y`` its inertia.
+    The tool: ``Y (g - a) - v x* Y v`` at the sensor frame (LOCAL), ``Y`` its inertia,
+    plus the external wrench on the sensor's joint (it acts on the tool, beyond the
+    sensor: a mounted end effector's load).
     """
     parent, kind, axis, gravity = chain[0], chain[1], chain[2], chain[8]
     li_rot, li_trans, o_rot, o_trans, vel, acc = work
@@ -808,6 +810,17 @@ def _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, out):
     _inertia_times(mass, com, inertia, relative, load)
     _inertia_times(mass, com, inertia, velocity, momentum)
     _add_motion_cross_force(velocity, momentum, -1.0, load)
+    # the external wrench on the sensor's joint, moved to the sensor frame:
+    # f_s = R^T f, n_s = R^T (n - t x f), (R, t) the sensor's placement in the joint
+    f = external[joint]
+    fx, fy, fz = f[0], f[1], f[2]
+    tx, ty, tz = translation[0], translation[1], translation[2]
+    mx = f[3] - (ty * fz - tz * fy)
+    my = f[4] - (tz * fx - tx * fz)
+    mz = f[5] - (tx * fy - ty * fx)
+    for r in range(3):
+        load[r] += rotation[0, r] * fx + rotation[1, r] * fy + rotation[2, r] * fz
+        load[3 + r] += rotation[0, r] * mx + rotation[1, r] * my + rotation[2, r] * mz
     out[0], out[1], out[2] = load[0], load[1], load[5]
     out[3], out[4], out[5] = 0.0, 0.0, 0.0
     if contact[6] > 0.0:
@@ -833,6 +846,7 @@ def _advance(
     applied,
     contact,
     wrenches,
+    external,
     work,
     scratch,
     vectors,
@@ -840,7 +854,9 @@ def _advance(
 ):
     """Advance ``(q, v)`` in place by ``steps`` physics steps (the module docstring's four).
 
-    ``work`` holds the kinematics at the current ``(q, v)`` on entry and on exit;
+    ``external`` holds wrenches on the joints besides the contact (local frames, ``[f;
+    n]``), held over the steps. ``work`` holds the kinematics at the current ``(q, v)``
+    on entry and on exit;
     ``contact`` the contact there ``(fx, fy, px, py, nx, ny, depth, x, y)``. With
     ``sample_last`` the last step also writes the true sensor wrenches (tool, contact).
     """
@@ -861,13 +877,15 @@ def _advance(
     )
     fext, mass_matrix, inverse = matrices
     for step in range(steps):
-        # 1. the contact at (q, v) on the wheel's joint, local frame
-        for r in range(6):
-            fext[contact_joint, r] = 0.0
+        # 1. the external wrenches, and the contact at (q, v) on the wheel's joint (local)
+        for i in range(n):
+            for r in range(6):
+                fext[i, r] = external[i, r]
         if contact[6] > 0.0:
-            _world_wrench_in(
-                o_rot[contact_joint], o_trans[contact_joint], contact, fext[contact_joint]
-            )
+            wheel = scratch.six
+            _world_wrench_in(o_rot[contact_joint], o_trans[contact_joint], contact, wheel)
+            for r in range(6):
+                fext[contact_joint, r] += wheel[r]
         for i in range(n):
             tau[i] = applied[i] - viscous[i] * v[i]
             if use_stops:
@@ -962,7 +980,9 @@ def _advance(
         if sample_last and step == steps - 1:
             for i in range(n):
                 guess[i] = (after[i] - v[i]) / dt
-            _sensor_wrenches(chain, frames, tool, work, scratch, v, guess, contact, wrenches)
+            _sensor_wrenches(
+                chain, frames, tool, work, scratch, v, guess, contact, external, wrenches
+            )
         # 4. integrate, then the kinematics and the contact at the new state
         for i in range(n):
             v[i] = after[i]
@@ -981,9 +1001,9 @@ def _settle(chain, obstacles, frames, law, q, v, contact, work):
 
 
 @_jit
-def _wrenches_now(chain, frames, tool, work, scratch, v, a, contact, wrenches):
+def _wrenches_now(chain, frames, tool, work, scratch, v, a, contact, external, wrenches):
     """Compute the true sensor wrenches now, with joint acceleration ``a``."""
-    _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, wrenches)
+    _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, external, wrenches)
 
 
 # ------------------------------------------------------------------ packing
@@ -1013,7 +1033,7 @@ _FLOAT_SEGMENTS = (
     "lengths2",
 )
 _INT_SEGMENTS = ("parent", "kind", "obstacle_kind")
-_STATE_SEGMENTS = ("q", "v", "warm", "applied", "contact", "wrenches")
+_STATE_SEGMENTS = ("q", "v", "warm", "applied", "contact", "wrenches", "external")
 _WORK_SEGMENTS = (
     "li_rot",
     "li_trans",
@@ -1113,6 +1133,7 @@ def _unpack(ints, int_meta, floats, float_meta, state, state_meta, work, work_me
         _segment1(state, state_meta, 3),
         _segment1(state, state_meta, 4),
         _segment1(state, state_meta, 5),
+        _segment2(state, state_meta, 6),
     )
     kinematics = (
         _segment3(work, work_meta, 0),
@@ -1153,7 +1174,7 @@ def _advance_packed(
         ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
     )
     frames, tool, law, joints, scalars = constants
-    q, v, warm, applied, contact, wrenches = variables
+    q, v, warm, applied, contact, wrenches, external = variables
     _advance(
         steps,
         sample_last,
@@ -1170,6 +1191,7 @@ def _advance_packed(
         applied,
         contact,
         wrenches,
+        external,
         kinematics,
         scratch,
         vectors,
@@ -1212,6 +1234,7 @@ def _wrenches_packed(
         variables[1],
         acceleration,
         variables[4],
+        variables[6],
         variables[5],
     )
 
@@ -1243,6 +1266,10 @@ class ArmKernel:
             centre (world x-z plane; N and m).
         wrenches: The true sensor-frame ``(f_x, f_y, tau_z)`` of the tool's load and of
             the contact at the last force sample.
+        external: ``(nv, 6)`` wrenches on the joints besides the contact (each in its
+            joint's local frame, ``[f; n]``, N and N m, as ``pin.aba``'s ``f_ext``),
+            held over the steps; write into it. One on the sensor's joint acts beyond
+            the sensor (the sensor reads it as part of the tool's load).
     """
 
     def __init__(
@@ -1304,6 +1331,7 @@ class ArmKernel:
             "applied": np.zeros(n),
             "contact": np.zeros(9),
             "wrenches": np.zeros(6),
+            "external": np.zeros((n, 6)),
         }
         shapes = {
             "li_rot": (n, 3, 3),
@@ -1336,6 +1364,7 @@ class ArmKernel:
         views = self._state.views
         self.q, self.v, self.applied = views["q"], views["v"], views["applied"]
         self.contact, self.wrenches = views["contact"], views["wrenches"]
+        self.external = views["external"]
         self._warm = views["warm"]
         self._packed = (
             self._ints.array,

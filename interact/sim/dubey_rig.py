@@ -7,10 +7,13 @@ gearhead lumped in) from ``pin.crba``, the gearhead's viscous and Coulomb torque
 the motor's torque limit from the finger joint's ``<dynamics>`` and ``<limit effort>``,
 the fingertip and sensor-face positions and the fingertip Jacobian from the model's
 frames, and the gravity load of both joints from ``pin.computeGeneralizedGravity``
-under the effective gravity ``R^T (g - a_base)`` of the (possibly accelerating) rig
-frame. In the rig frame x points from the finger to the support (the contact normal)
-and z up; the finger angle ``theta`` grows as the finger closes, the slip ``s`` is the
-object's displacement along -z (positive downwards) and a positive torque closes.
+under the effective gravity of the (possibly accelerating and turning) rig frame,
+``R^T (g - a_base)`` plus the rotation terms of a turning base, which are included and
+evaluated at the reference point, the object's centre where it was first held
+(:mod:`interact.sim.base_motion`). In the rig frame x points from the finger to the
+support (the contact normal) and z up; the finger angle ``theta`` grows as the finger
+closes, the slip ``s`` is the object's displacement along -z (positive downwards) and a
+positive torque closes.
 
 The model, per physics step (semi-implicit Euler at ``physics_step_s``):
 
@@ -44,6 +47,11 @@ The model, per physics step (semi-implicit Euler at ``physics_step_s``):
   lets go over ``release_duration_s``, its upward push ``H`` fading from the object's
   weight to zero along a raised cosine. Once the slip exceeds ``grip_length_m`` the
   object has fallen out of the grip, and the finger closes on the bare sensor.
+
+For a carrier, :meth:`DubeyRig.held_object` reports the object's mass, its centre (the
+body of ``slip_joint``, moved down by the slip), the slip axis (-z), its acceleration
+along it in the last physics step, and ``held`` until it has fallen out of the grip
+(False from the start when the rig has no object).
 
 Sensors (:class:`RigSensors`, sec 2-3):
 
@@ -91,7 +99,13 @@ from interact.errors import ConfigurationError, check_count, check_nonnegative, 
 from interact.friction import FLOAT_MATH, Karnopp, NormalLoadLuGre, normal_load_lugre_step
 from interact.robot import Robot, load_robot
 from interact.sim.base_motion import BaseAcceleration
-from interact.sim.rig import RigPlant, check_rig_model
+from interact.sim.rig import (
+    HeldObject,
+    RigPlant,
+    body_centre,
+    check_rig_model,
+    prismatic_axis,
+)
 from interact.sim.sensors import quantise
 
 __all__ = [
@@ -389,6 +403,7 @@ class _State:
     finger_rate: float = 0.0
     slip: float = 0.0
     slip_rate: float = 0.0
+    slip_acceleration: float = 0.0
     pad_bristle: float = 0.0
     support_bristle: float = 0.0
     pad_force: float = 0.0
@@ -422,8 +437,9 @@ class DubeyRig(RigPlant):
         sensors: PES and FSR.
         perturbations: Pulls on the object (ignored without an object).
         base_acceleration: The rig's linear acceleration in the world (m/s^2, 3 values):
-            a constant or a function of time; :meth:`set_base_motion` changes it between
-            control periods (the arm carrying the rig on its end effector).
+            a constant or a function of time; :meth:`set_base_motion` changes it (and
+            sets the base's angular rates) between control periods (the arm carrying
+            the rig on its end effector).
         base_rotation: The rig frame's orientation in the world (3x3); identity upright.
         rng: Random generator for the sensor noise (seeded by the caller).
 
@@ -470,7 +486,17 @@ class DubeyRig(RigPlant):
                 grasped.mass_kg, inertia.lever, inertia.inertia * scale
             )
         p = self.parameters
-        super().__init__(model, p.physics_step_s, "physics_step_s", None, "the rig")
+        self._object_centre = body_centre(model, SLIP_JOINT)
+        self._slip_axis = prismatic_axis(model, SLIP_JOINT)
+        super().__init__(
+            model,
+            p.physics_step_s,
+            "physics_step_s",
+            None,
+            "the rig",
+            reference_point=self._object_centre,
+            object_joint=SLIP_JOINT,
+        )
         self._data = self._model.createData()
         mass = pin.crba(self._model, self._data, pin.neutral(self._model))
         self.finger_inertia = check_positive("finger inertia", float(mass[self._iv_f, self._iv_f]))
@@ -499,6 +525,30 @@ class DubeyRig(RigPlant):
         if self.grasped is None or self._state.dropped:
             return self.sensor_face_x
         return self.sensor_face_x - self.grasped.thickness_m
+
+    def configuration(self) -> np.ndarray:
+        """Return the Pinocchio configuration ``[theta, s]`` now (rad, m)."""
+        q = np.zeros(self._model.nq)
+        q[self._iq_f], q[self._iq_s] = self._state.finger_angle, self._state.slip
+        return q
+
+    def held_object(self) -> HeldObject:
+        """Return the object: its mass, centre (moved by the slip), slip axis and grip.
+
+        ``centre`` is the centre of ``slip_joint``'s body moved by ``s`` along the slip
+        axis (-z: the slip is positive downwards); ``slip_acceleration`` is ``sddot`` of
+        the last physics step (0 while the hand holds the object still or once it has
+        fallen); ``held`` is False once the slip has exceeded ``grip_length_m`` (the
+        object has fallen out), and always without an object.
+        """
+        s = self._state
+        return HeldObject(
+            mass=self.object_mass,
+            centre=self._object_centre + s.slip * self._slip_axis,
+            axis=self._slip_axis.copy(),
+            slip_acceleration=float(s.slip_acceleration),
+            held=self.grasped is not None and not s.dropped,
+        )
 
     # ------------------------------------------------------------- Plant protocol
 
@@ -644,15 +694,18 @@ class DubeyRig(RigPlant):
                 ) / self.object_mass
                 s.slip_rate += h * acceleration
                 s.slip += h * s.slip_rate
+                s.slip_acceleration = acceleration
                 if s.slip > p.grip_length_m:
                     s.dropped = True
             else:
                 s.hand = s.gravity_load + s.pull_tangential
                 support_friction = 0.0
+                s.slip_acceleration = 0.0
             s.pad_friction, s.support_friction = pad_friction, support_friction
         else:
             support = pad
             s.pad_friction = s.support_friction = 0.0
+            s.slip_acceleration = 0.0
         s.pad_force, s.support_force = pad, support
         # Finger: motor, return spring, gearhead friction, the pad's push and drag.
         spring = p.spring_preload_nm + p.spring_stiffness_nm_per_rad * s.finger_angle

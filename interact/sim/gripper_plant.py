@@ -66,7 +66,13 @@ from interact.friction import FLOAT_MATH, NormalLoadLuGre, normal_load_lugre_ste
 from interact.robot import Robot, load_robot
 from interact.signals import SignalLayout, SignalRecord
 from interact.sim.base_motion import BaseAcceleration
-from interact.sim.rig import RigPlant, check_rig_model
+from interact.sim.rig import (
+    HeldObject,
+    RigPlant,
+    body_centre,
+    check_rig_model,
+    prismatic_axis,
+)
 from interact.sim.sensors import quantise
 
 __all__ = [
@@ -199,6 +205,10 @@ class GripperParameters:
         initial_contact_force_n: Normal force of the held grasp before release (sec 3:
             0.5 N).
         release_time_s: When the object is let go (s); before it the object is held.
+        grip_length_m: Slip after which the object has left the fingers (m; 0.03, half
+            the 60 mm object of the URDF, our choice): :meth:`GripperPlant.held_object`
+            then reports it dropped (a carrier stops feeling it; the slip model runs on,
+            and only the slip up to the drop means anything).
         torque_limit_nm: Motor saturation (N m); ``None`` takes the URDF's effort limit.
         physics_step_s: Integration step (s); the plant advances in whole steps, so a
             control period (and a sensor period) must be a multiple of it.
@@ -211,6 +221,7 @@ class GripperParameters:
     output_delay_s: float = 1e-4
     initial_contact_force_n: float = 0.5
     release_time_s: float = 0.0
+    grip_length_m: float = 0.03
     torque_limit_nm: float | None = None
     physics_step_s: float = 5e-5
 
@@ -222,6 +233,7 @@ class GripperParameters:
         check_nonnegative("output_delay_s", self.output_delay_s)
         check_nonnegative("initial_contact_force_n", self.initial_contact_force_n)
         check_nonnegative("release_time_s", self.release_time_s)
+        check_positive("grip_length_m", self.grip_length_m)
         if self.torque_limit_nm is not None:
             check_positive("torque_limit_nm", self.torque_limit_nm)
         check_positive("physics_step_s", self.physics_step_s)
@@ -487,8 +499,16 @@ class GripperPlant(RigPlant):
             if period is None
             else check_whole_steps("period_s", period, p.physics_step_s, "physics_step_s")
         )
+        self._object_centre = body_centre(robot.model, SLIP_JOINT)
+        self._slip_axis = prismatic_axis(robot.model, SLIP_JOINT)
         super().__init__(
-            robot.model.copy(), p.physics_step_s, "physics_step_s", every, "the gripper"
+            robot.model.copy(),
+            p.physics_step_s,
+            "physics_step_s",
+            every,
+            "the gripper",
+            reference_point=self._object_centre,
+            object_joint=SLIP_JOINT,
         )
         model = self._model
         self._data = model.createData()
@@ -528,21 +548,31 @@ class GripperPlant(RigPlant):
         """The coefficients of :func:`gripper_physics_step` for this gripper."""
         return self._constants
 
-    def set_base_motion(
-        self, acceleration: BaseAcceleration, rotation: ArrayLike | None = None
-    ) -> None:
-        """Set the gripper's world linear acceleration (m/s^2) and, optionally, orientation.
+    def _base_motion_changed(self) -> None:
+        """Recompute the slip's drive force: the object's share of the effective gravity.
 
-        Args:
-            acceleration: 3 values, or a function of time returning them.
-            rotation: The gripper frame's 3x3 rotation in the world; None keeps it.
-
-        Raises:
-            ConfigurationError: Wrong shapes, non-finite values, a non-rotation.
+        Eq 4's ``alpha g + xddot_g``, with the rotation terms of a turning base; computed
+        once for a constant motion, at every physics step for a function of time.
         """
-        super().set_base_motion(acceleration, rotation)
         self._constant_drive = (
             slip_drive_force(self._model, self._data) if self._gravity.is_constant else None
+        )
+
+    def configuration(self) -> np.ndarray:
+        """Return the Pinocchio configuration ``[theta, x]`` now (rad, m)."""
+        q = np.zeros(self._model.nq)
+        q[self._iq_finger], q[self._iq_slip] = self._state.finger_angle, self._state.slip
+        return q
+
+    def held_object(self) -> HeldObject:
+        """Return the object: its mass, its centre moved by the slip, the slip axis, its grip."""
+        s = self._state
+        return HeldObject(
+            mass=self.object_mass,
+            centre=self._object_centre + s.slip * self._slip_axis,
+            axis=self._slip_axis.copy(),
+            slip_acceleration=float(s.slip_acceleration),
+            held=bool(s.slip < self.parameters.grip_length_m),
         )
 
     # ------------------------------------------------------------- Plant protocol

@@ -21,10 +21,15 @@ motor torque (N m) and follow the :class:`~interact.types.Plant` protocol throug
   ``fresh`` those read since the previous observation. Held readings are read-only
   arrays, shared by the observations until the next sample.
 * :meth:`RigPlant.set_base_motion` keeps the effective gravity of the rig's base in the
-  rig's own Pinocchio model (:class:`~interact.sim.base_motion.ModelGravity`).
+  rig's own Pinocchio model (:class:`~interact.sim.base_motion.ModelGravity`), its
+  rotation terms at the rig's reference point (the grasped object's centre).
+* What a carrier needs of a rig (:class:`~interact.sim.mounted.MountedPlant`):
+  :meth:`RigPlant.payload_model`, the rig as a rigid body without its grasped object
+  (every joint locked where it is), and :meth:`RigPlant.held_object`, the object's mass,
+  centre, slip axis and slip acceleration, and whether it is still in the grip.
 
 A rig implements ``_reset_state()``, ``_physics_step(t, h)`` (one step from time ``t``),
-``_read_sensors()`` and ``truth()``.
+``_read_sensors()``, ``truth()``, ``configuration()`` and ``held_object()``.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -44,7 +49,7 @@ from interact.sim.base_motion import BaseAcceleration, BaseMotion, ModelGravity
 from interact.sim.effort import checked_effort
 from interact.types import Command, Observation
 
-__all__ = ["RigPlant", "check_rig_model"]
+__all__ = ["HeldObject", "RigPlant", "body_centre", "check_rig_model", "prismatic_axis"]
 
 _NOTHING_FRESH: frozenset[str] = frozenset()
 
@@ -67,6 +72,43 @@ def check_rig_model(robot: Robot, joints: Iterable[str], frames: Iterable[str], 
             raise ConfigurationError("robot", robot.name, f"needs a frame {frame!r} ({urdf})")
 
 
+def body_centre(model: pin.Model, joint: str) -> np.ndarray:
+    """Return the centre of mass (m, base frame) of ``joint``'s body at the neutral pose."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    index = model.getJointId(joint)
+    return np.asarray(data.oMi[index].act(model.inertias[index].lever), dtype=float)
+
+
+def prismatic_axis(model: pin.Model, joint: str) -> np.ndarray:
+    """Return the unit direction (base frame) a prismatic ``joint`` moves its body at neutral."""
+    data = model.createData()
+    index = model.getJointId(joint)
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    column = model.joints[index].idx_v
+    jacobian = pin.getJointJacobian(model, data, index, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    linear = np.asarray(jacobian[:3, column], dtype=float)
+    return linear / float(np.linalg.norm(linear))
+
+
+class HeldObject(NamedTuple):
+    """The grasped object as a carrier sees it: the load it puts on whatever holds the rig.
+
+    Attributes:
+        mass: ``m_o`` (kg).
+        centre: Its centre of mass now (m, the rig's base frame).
+        axis: The unit direction along which its slip moves it (base frame).
+        slip_acceleration: Its acceleration along ``axis`` relative to the rig (m/s^2).
+        held: False once it has left the grip (it then loads nothing).
+    """
+
+    mass: float
+    centre: np.ndarray
+    axis: np.ndarray
+    slip_acceleration: float
+    held: bool
+
+
 class RigPlant(ABC):
     """A rig driven by one motor torque: the :class:`~interact.types.Plant` of the grippers.
 
@@ -78,6 +120,10 @@ class RigPlant(ABC):
         sample_steps: Physics steps between sensor samples, or None to sample at each
             observation.
         label: How messages name the rig (``"the gripper"``).
+        reference_point: Where the base's rotation terms are evaluated (m, base frame):
+            the grasped object's centre; None for the base's origin.
+        object_joint: The joint that carries the grasped object in ``model`` (left out
+            of :meth:`payload_model`), or None if the object is not in the model.
 
     Attributes:
         torque_limit: Motor saturation (N m), set by the rig.
@@ -92,13 +138,16 @@ class RigPlant(ABC):
         step_name: str,
         sample_steps: int | None,
         label: str,
+        reference_point: np.ndarray | None = None,
+        object_joint: str | None = None,
     ):
         self._model = model
+        self._object_joint = object_joint
         self._h = check_positive(step_name, physics_step_s)
         self._step_name = step_name
         self._sample_steps = sample_steps
         self._label = label
-        self._gravity = ModelGravity(model)
+        self._gravity = ModelGravity(model, reference_point)
         self._last_duration = math.nan
         self._last_steps = 0
         self._time = 0.0
@@ -110,22 +159,49 @@ class RigPlant(ABC):
     # ------------------------------------------------------------- configuration
 
     def set_base_motion(
-        self, acceleration: BaseAcceleration, rotation: ArrayLike | None = None
+        self,
+        acceleration: BaseAcceleration,
+        rotation: ArrayLike | None = None,
+        angular_velocity: ArrayLike | None = None,
+        angular_acceleration: ArrayLike | None = None,
     ) -> None:
-        """Set the base's world linear acceleration (m/s^2) and, optionally, orientation.
+        """Set the base's motion: world linear acceleration, orientation, angular rates.
 
-        Call it between control periods to feed the acceleration of whatever carries the
-        rig (a signal set each step); a function of time is evaluated at every physics
-        step.
+        Call it between control periods (or physics steps) to feed the motion of
+        whatever carries the rig; a function of time is evaluated at every physics step.
 
         Args:
-            acceleration: 3 values, or a function of time returning them.
+            acceleration: The base origin's world acceleration (m/s^2): 3 values, or a
+                function of time returning them.
             rotation: The base frame's 3x3 rotation in the world; None keeps it.
+            angular_velocity: The base's angular velocity (rad/s, base frame); None keeps it.
+            angular_acceleration: Its angular acceleration (rad/s^2, base frame); None
+                keeps it.
 
         Raises:
             ConfigurationError: Wrong shapes, non-finite values, a non-rotation.
         """
-        self._gravity.set(acceleration, rotation)
+        self._gravity.set(acceleration, rotation, angular_velocity, angular_acceleration)
+        self._base_motion_changed()
+
+    def carry(
+        self,
+        acceleration: np.ndarray,
+        rotation: np.ndarray,
+        angular_velocity: np.ndarray,
+        angular_acceleration: np.ndarray,
+    ) -> None:
+        """:meth:`set_base_motion` for a carrier with Pinocchio's values: unchecked, constant.
+
+        The carrier (:class:`~interact.sim.mounted.MountedPlant`) calls it every step
+        with finite values and a rotation matrix from its kinematics; the motion holds
+        until the next call.
+        """
+        self._gravity.carry(acceleration, rotation, angular_velocity, angular_acceleration)
+        self._base_motion_changed()
+
+    def _base_motion_changed(self) -> None:  # noqa: B027 (a hook; most rigs need none)
+        """Update whatever the rig derives from the base motion (nothing by default)."""
 
     @property
     def physics_step_s(self) -> float:
@@ -139,8 +215,45 @@ class RigPlant(ABC):
 
     @property
     def base_motion(self) -> BaseMotion:
-        """The base's acceleration and orientation (:meth:`set_base_motion`)."""
+        """The base's acceleration, orientation and rates (:meth:`set_base_motion`)."""
         return self._gravity.motion
+
+    @property
+    def effective_gravity(self) -> np.ndarray:
+        """The effective gravity at the reference point last written (m/s^2, base frame)."""
+        return self._gravity.effective.copy()
+
+    @property
+    def reference_point(self) -> np.ndarray | None:
+        """Where the base's rotation terms are evaluated (m, base frame); None: the origin."""
+        return self._gravity.point
+
+    def payload_model(self) -> pin.Model:
+        """Return the rig as one rigid payload: joints locked now, no grasped object.
+
+        Every joint is locked at :meth:`configuration` (``pin.buildReducedModel``); the
+        grasped object's inertia is taken out of the joint and of its body frame (a
+        carrier feels the object through :meth:`held_object`). The model has no joints:
+        ``pin.appendModel`` fixes it onto a carrier's frame.
+        """
+        model = self._model.copy()
+        model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81, 0.0, 0.0, 0.0]))
+        if self._object_joint is not None:
+            index = model.getJointId(self._object_joint)
+            model.inertias[index] = pin.Inertia.Zero()
+            for frame in model.frames:
+                if frame.parentJoint == index:
+                    frame.inertia = pin.Inertia.Zero()
+        locked = list(range(1, model.njoints))
+        return pin.buildReducedModel(model, locked, self.configuration())
+
+    @abstractmethod
+    def configuration(self) -> np.ndarray:
+        """Return the rig's true Pinocchio configuration now (rad, m), for a carrier and replays."""
+
+    @abstractmethod
+    def held_object(self) -> HeldObject:
+        """Return the grasped object's mass, centre, slip axis, slip acceleration, grip."""
 
     # ------------------------------------------------------------- Plant protocol
 

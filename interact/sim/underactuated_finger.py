@@ -45,12 +45,20 @@ closed-loop square wave of the experiment agrees with a 0.1 ms step to 0.01 N):
   friction is :class:`interact.friction.NormalLoadLuGre` under that load.
   A taper narrows the object along +y (a slip presents a thinner section under the
   finger) and ``deformation(t)`` recedes its surface (a slow local deformation).
-* Base motion: the finger base's linear acceleration ``a`` (world, m/s^2) and
-  orientation ``R`` make the bodies feel the effective gravity ``R^T (g - a)`` in the
-  finger frame: Pinocchio's model gravity for the phalanges, ``m_o g_eff,y`` along the
-  object's axis. ``a`` is a constant, a function of time, or set by
+* Base motion: the finger base's linear acceleration ``a`` (world, m/s^2), orientation
+  ``R`` and angular rates make the bodies feel the effective gravity ``R^T (g - a)``
+  plus the Euler and centrifugal terms of a turning base in the finger frame:
+  Pinocchio's model gravity for the phalanges, ``m_o g_eff,y`` along the object's axis.
+  The rotation terms are included, evaluated at the reference point: the cylinder's
+  centre ``(x, 0, z)`` where the grasp starts (:mod:`interact.sim.base_motion`). ``a``
+  is a constant, a function of time, or set (with the rates) by
   :meth:`UnderactuatedFinger.set_base_motion` before each control period (the arm
-  carrying the finger). The base's angular velocity is neglected.
+  carrying the finger).
+
+For a carrier, :meth:`UnderactuatedFinger.held_object` reports the object's mass, its
+centre (the cylinder's axis point moved by the slip along the finger frame's +y), the
+slip axis +y and the slip acceleration of the last slide; ``held`` stays True: the
+model has no contact length along the axis, so no notion of the object leaving the grip.
 
 Observation signals (sampled every ``FingerSensors.period_s``, held between samples):
 ``"fsr_voltage"`` (8,) V, the board's outputs (sim/fsr.py), in the order
@@ -84,7 +92,7 @@ from interact.sim.fsr import (
     TactileSkin,
     Taxel,
 )
-from interact.sim.rig import RigPlant
+from interact.sim.rig import HeldObject, RigPlant
 from interact.sim.sensors import quantise
 
 __all__ = [
@@ -462,8 +470,16 @@ class UnderactuatedFinger(RigPlant):
                 f"must divide the sensor period {self.sensors.period_s} s",
             )
         self._steps_per_sample = int(round(steps))
+        cx, cz = grasped.shape.center_m
+        self._object_centre = np.array([cx, 0.0, cz])
         super().__init__(
-            model.copy(), physics_step_s, "physics_step_s", self._steps_per_sample, "the finger"
+            model.copy(),
+            physics_step_s,
+            "physics_step_s",
+            self._steps_per_sample,
+            "the finger",
+            reference_point=self._object_centre,
+            object_joint=None,
         )
         self.torque_limit = self.transmission.torque_limit_nm
         self._data = self._model.createData()
@@ -488,10 +504,26 @@ class UnderactuatedFinger(RigPlant):
 
     # ------------------------------------------------------------- configuration
 
-    @property
-    def effective_gravity(self) -> np.ndarray:
-        """``R^T (g - a)`` (m/s^2) in the finger frame, as last applied."""
-        return self._gravity.effective.copy()
+    def configuration(self) -> np.ndarray:
+        """Return the joint angles ``q`` now (rad): the Pinocchio configuration."""
+        return self._q.copy()
+
+    def held_object(self) -> HeldObject:
+        """Return the object: its mass, centre (moved by the slip), slip axis and grip.
+
+        ``centre`` is the cylinder's axis point ``(x, 0, z)`` moved by the slip along the
+        finger frame's +y (the object's axis; a positive slip is along ``g_eff,y``);
+        ``slip_acceleration`` is that of the last slide (once per sensor period; 0 while
+        the object is supported). ``held`` is always True: the object has no contact
+        length along its axis in this model, so it never leaves the grip.
+        """
+        return HeldObject(
+            mass=self.grasped.mass_kg,
+            centre=self._object_centre + np.array([0.0, self._slip, 0.0]),
+            axis=np.array([0.0, 1.0, 0.0]),
+            slip_acceleration=self._slip_acceleration,
+            held=True,
+        )
 
     # ------------------------------------------------------------- Plant protocol
 
@@ -554,6 +586,7 @@ class UnderactuatedFinger(RigPlant):
         self._drive_friction = 0.0
         self._slip = 0.0
         self._slip_rate = 0.0
+        self._slip_acceleration = 0.0
         self._bristle = self.grasped.friction.initial_state()
         self._axial_friction = 0.0
         self._axial_load = 0.0
@@ -715,12 +748,14 @@ class UnderactuatedFinger(RigPlant):
         self._axial_load = g.mass_kg * float(self._gravity.effective[1])
         if t < g.release_time_s:
             self._axial_friction = self._axial_load
+            self._slip_acceleration = 0.0
             return
         state, friction = g.friction.step(
             self._bristle, self._slip_rate, h, normal_force=normal_load
         )
         self._bristle = state
         self._axial_friction = float(friction)
+        self._slip_acceleration = (self._axial_load - self._axial_friction) / g.mass_kg
         self._slip_rate += h * (self._axial_load - self._axial_friction) / g.mass_kg
         self._slip += h * self._slip_rate
 

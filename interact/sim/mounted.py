@@ -1,0 +1,375 @@
+"""An end effector riding on an arm frame: one plant, one loop (DESIGN.md, seed 000 eq 4).
+
+:class:`MountedPlant` composes the arm's :class:`~interact.sim.arm.Simulator` and a
+one-motor rig (:class:`~interact.sim.rig.RigPlant`: the O'Toole gripper, the Dubey
+finger rig, the MARS finger) fixed at an arm frame.
+
+Arm to end effector. Over each step of length ``H`` (the longer of the two physics
+steps; the shorter must divide it) the arm advances first; its mean joint acceleration
+over the step, ``(v+ - v) / H`` (for one physics step exactly the integrator's
+acceleration, not a finite difference of positions), goes with the step's start state
+through Pinocchio's ``forwardKinematics`` and ``getFrameClassicalAcceleration`` at the
+rig's base frame. That frame's world orientation ``R``, its origin's classical
+acceleration ``a`` (world), its angular velocity ``w`` and angular acceleration
+``wdot`` (base frame) drive the rig over the same interval
+(:meth:`RigPlant.set_base_motion`): the rig's bodies feel
+``R^T (g - a) - wdot x r - w x (w x r)`` at the grasped object's centre ``r``
+(:mod:`interact.sim.base_motion` says which terms it keeps and why).
+
+End effector to arm (two-way coupling). The rig without its object is a rigid payload:
+:meth:`RigPlant.payload_model` (every joint locked where it is at construction) is fixed
+onto the mount frame with ``pin.appendModel``, so its mass and inertia are in the arm's
+mass matrix and gravity (implicitly integrated, and beyond the wrist sensor, which
+reads them as part of the tool). The grasped object is carried by the grip's forces,
+so it loads the arm through them: the force of the object on the rig is
+``m_o (g - a_o)`` with ``a_o`` the object's world acceleration (the mount point's
+acceleration plus its slip acceleration along the slip axis), applied at the object's
+centre as an external wrench on the mount's joint (``ArmKernel.external``); once the
+object has left the grip it is zero. Why not ``pin.appendModel`` of the whole rig with
+its joints free: the rigs' own physics (backlash, output delay, LuGre bristles,
+set-valued friction, penalty pads) is not Pinocchio's rigid-body dynamics, so each rig
+keeps its own integrator and the arm sees what the rig transmits. The object's load
+acts one step late (explicit coupling): stable while ``m_o`` is small against the arm's
+effective mass at the tip (a 0.3 kg object against tens of kg), and exact at rest.
+
+Signals. The observation holds the arm's signals as ``"arm.q"``, ``"arm.dq"``,
+``"arm.wrench"`` and the rig's as ``"<name>.<signal>"`` (``"gripper.slip"``, ...; the
+rig's own documentation gives units and frames); ``fresh`` is namespaced alike. The
+command effort is the arm's joint torques followed by the rig's motor torque. The truth
+namespaces the same way and adds ``"mount.acceleration"`` (world, m/s^2),
+``"mount.angular_velocity"`` (base frame, rad/s), ``"mount.position"`` (world, m),
+``"mount.rotation"`` (3x3, world), ``"object.load"`` (the object's force on the rig,
+world, N) and ``"object.held"`` (0 or 1).
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from interact.control._small import cross3, matvec3
+from interact.errors import ConfigurationError, ControllerError, check_whole_steps
+from interact.robot import Robot
+from interact.sim.arm import REFERENCE_PHYSICS_DT, Simulator
+from interact.sim.base_motion import GRAVITY_WORLD
+from interact.sim.rig import RigPlant
+from interact.types import Command, Observation
+
+__all__ = [
+    "MOUNT_BASE_FRAME",
+    "FrameMotion",
+    "MountedPlant",
+    "carrying_robot",
+    "frame_motion",
+    "placement_for",
+]
+
+MOUNT_BASE_FRAME = "end_effector_base"
+"""The frame the carrying model adds at the rig's base (its placement on the mount)."""
+
+_LOCAL = pin.ReferenceFrame.LOCAL
+
+
+class FrameMotion(NamedTuple):
+    """A frame's placement and motion, as a carried rig's base needs them.
+
+    Attributes:
+        rotation: The frame's axes in the world (3x3).
+        position: Its origin in the world (m).
+        acceleration: Its origin's classical acceleration, world axes (m/s^2).
+        angular_velocity: Its angular velocity, frame axes (rad/s).
+        angular_acceleration: Its angular acceleration, frame axes (rad/s^2).
+    """
+
+    rotation: np.ndarray
+    position: np.ndarray
+    acceleration: np.ndarray
+    angular_velocity: np.ndarray
+    angular_acceleration: np.ndarray
+
+
+def frame_motion(
+    model: pin.Model, data: pin.Data, frame: int, q: np.ndarray, v: np.ndarray, a: np.ndarray
+) -> FrameMotion:
+    """Return frame ``frame``'s placement and motion at ``(q, v, a)`` (Pinocchio, no differences).
+
+    The linear acceleration is Pinocchio's classical frame acceleration (the second
+    derivative of the origin's position), not the spatial one.
+    """
+    pin.forwardKinematics(model, data, q, v, a)
+    placement = pin.updateFramePlacement(model, data, frame)
+    velocity = pin.getFrameVelocity(model, data, frame, _LOCAL)
+    classical = pin.getFrameClassicalAcceleration(model, data, frame, _LOCAL)
+    rotation = np.array(placement.rotation)
+    return FrameMotion(
+        rotation,
+        np.array(placement.translation),
+        rotation @ classical.linear,
+        np.array(velocity.angular),
+        np.array(classical.angular),
+    )
+
+
+def placement_for(
+    arm: Robot,
+    mount_frame: str,
+    q: np.ndarray,
+    rotation: np.ndarray | None = None,
+    offset: np.ndarray | None = None,
+) -> pin.SE3:
+    """Return the rig placement on ``mount_frame`` that gives its base ``rotation`` at ``q``.
+
+    Args:
+        arm: The arm.
+        mount_frame: The frame the rig is fixed to.
+        q: The arm configuration (rad) at which the rig's base has ``rotation``.
+        rotation: The wanted world orientation of the rig's base (3x3); None: upright
+            (the rig's axes along the world's).
+        offset: The rig base's origin in the mount frame (m); None for the mount's origin.
+    """
+    data = arm.make_data()
+    pin.framesForwardKinematics(arm.model, data, arm.check_configuration(q, "q"))
+    mount = np.asarray(data.oMf[arm.frame_id(mount_frame)].rotation)
+    wanted = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
+    return pin.SE3(mount.T @ wanted, np.zeros(3) if offset is None else np.asarray(offset))
+
+
+def carrying_robot(
+    arm: Robot, end_effector: RigPlant, mount_frame: str, placement: pin.SE3
+) -> Robot:
+    """Return ``arm`` carrying the rig's rigid payload at ``mount_frame`` (a new model).
+
+    The payload (:meth:`RigPlant.payload_model`) is fixed with ``pin.appendModel`` at
+    ``placement`` (the rig base frame in the mount frame), and a frame
+    :data:`MOUNT_BASE_FRAME` marks the rig's base. The joints are the arm's.
+
+    Raises:
+        ModelError: ``arm`` has no frame ``mount_frame``.
+    """
+    mount = arm.frame_id(mount_frame)
+    model = pin.appendModel(arm.model, end_effector.payload_model(), mount, placement)
+    frame = model.frames[mount]
+    model.addFrame(
+        pin.Frame(
+            MOUNT_BASE_FRAME,
+            frame.parentJoint,
+            mount,
+            frame.placement * placement,
+            pin.FrameType.OP_FRAME,
+        )
+    )
+    return Robot(model, arm.urdf_path, f"{arm.name}+payload", arm.package_dirs)
+
+
+class MountedPlant:
+    """An arm with an end effector at one of its frames, stepped as one plant.
+
+    Args:
+        arm: The arm's true model (e.g. ``load_robot("smart3s2")``), without the rig.
+        end_effector: The rig, built as for a stand-alone run; the mounted plant drives
+            its base motion and owns it from now on.
+        mount_frame: The arm frame the rig is fixed to.
+        placement: The rig's base frame in the mount frame; None for identity.
+        effector_name: The rig's namespace in the signals (``"gripper"``).
+        q0: The arm's initial configuration (rad).
+        physics_dt: The arm's physics step (s); the rig's step and it must divide one
+            another.
+        **simulator: Further :class:`~interact.sim.arm.Simulator` arguments (the
+            environment, sensors, friction, ...).
+
+    Attributes:
+        arm: The arm's :class:`~interact.sim.arm.Simulator` (its model carries the payload).
+        end_effector: The rig.
+
+    Raises:
+        ConfigurationError: Steps that do not divide one another, a namespace that is
+            empty, holds a dot, or is ``"arm"``, ``"mount"`` or ``"object"``.
+    """
+
+    def __init__(
+        self,
+        arm: Robot,
+        end_effector: RigPlant,
+        mount_frame: str = "tip",
+        placement: pin.SE3 | None = None,
+        effector_name: str = "gripper",
+        q0: np.ndarray | None = None,
+        physics_dt: float = REFERENCE_PHYSICS_DT,
+        **simulator: Any,
+    ):
+        if not effector_name or "." in effector_name or effector_name in _RESERVED:
+            raise ConfigurationError(
+                "effector_name", effector_name, "must be a plain name other than arm/mount/object"
+            )
+        self.placement = pin.SE3.Identity() if placement is None else placement
+        self.end_effector = end_effector
+        self.effector_name = effector_name
+        self.mount_frame = mount_frame
+        robot = carrying_robot(arm, end_effector, mount_frame, self.placement)
+        self.arm = Simulator(robot, q0=q0, physics_dt=physics_dt, **simulator)
+        rig_step = end_effector.physics_step_s
+        self.step_s = max(physics_dt, rig_step)
+        self._arm_steps = check_whole_steps("step", self.step_s, physics_dt, "physics_dt")
+        self._rig_steps = check_whole_steps("step", self.step_s, rig_step, "rig physics_step_s")
+        model = robot.model
+        self._model = model
+        self._data = model.createData()
+        self._base_id = model.getFrameId(MOUNT_BASE_FRAME)
+        joint = model.frames[self._base_id].parentJoint
+        self._joint_row = joint - 1
+        base_in_joint = model.frames[self._base_id].placement
+        self._base_rotation = base_in_joint.rotation.tolist()
+        self._base_translation = base_in_joint.translation.tolist()
+        self._nv = robot.nv
+        self._last_duration = float("nan")
+        self._last_steps = 0
+        self._prefix = effector_name + "."
+        self._reset_motion()
+        self._update_mount(self.arm.q, self.arm.v, np.zeros(self._nv))
+        self._drive_rig()
+        self._load_arm()
+
+    # ---------------------------------------------------------------- state
+
+    @property
+    def time(self) -> float:
+        """Plant time (s)."""
+        return self.arm.time
+
+    @property
+    def base_frame(self) -> int:
+        """The index of :data:`MOUNT_BASE_FRAME` (the rig's base) in :attr:`robot`'s model."""
+        return self._base_id
+
+    @property
+    def robot(self) -> Robot:
+        """The arm's true model with the rig's payload fixed at the mount."""
+        return self.arm.robot
+
+    def reset(self, q0: np.ndarray, v0: np.ndarray | None = None) -> Observation:
+        """Put the arm at ``(q0, v0)`` and the rig at its start, time 0; return the observation."""
+        self.arm.reset(q0, v0)
+        self.end_effector.reset()
+        self._reset_motion()
+        self._update_mount(self.arm.q, self.arm.v, np.zeros(self._nv))
+        self._drive_rig()
+        self._load_arm()
+        return self.observe()
+
+    # ------------------------------------------------------------ interface
+
+    def observe(self) -> Observation:
+        """Return the arm's and the rig's held readings, namespaced (``arm.q``, ``gripper.x``)."""
+        arm = self.arm.observe()
+        rig = self.end_effector.observe()
+        prefix = self._prefix
+        signals = {f"arm.{name}": value for name, value in arm.signals.items()}
+        signals.update((prefix + name, value) for name, value in rig.signals.items())
+        fresh = frozenset(f"arm.{name}" for name in arm.fresh) | frozenset(
+            prefix + name for name in rig.fresh
+        )
+        return Observation(arm.time, signals, fresh)
+
+    def apply(self, command: Command) -> None:
+        """Hold the arm's joint torques and the rig's motor torque: ``[tau_arm..., tau_rig]``.
+
+        Raises:
+            ControllerError: An effort of the wrong size (the arm's and the rig's checks
+                follow: non-finite values).
+        """
+        effort = np.asarray(command.effort, dtype=float).reshape(-1)
+        if effort.size != self._nv + 1:
+            raise ControllerError(
+                f"the mounted plant takes {self._nv} arm torques and 1 end-effector torque, "
+                f"got {effort.size} values"
+            )
+        self.arm.apply(Command(effort[: self._nv]))
+        self.end_effector.apply(Command(effort[self._nv :]))
+
+    def advance(self, duration: float) -> None:
+        """Integrate for ``duration`` s, a whole number of steps :attr:`step_s`.
+
+        Raises:
+            ConfigurationError: ``duration`` is not a positive whole multiple of :attr:`step_s`.
+        """
+        if duration != self._last_duration:
+            self._last_steps = check_whole_steps("duration", duration, self.step_s, "step_s")
+            self._last_duration = duration
+        arm, rig, h = self.arm, self.end_effector, self.step_s
+        for _ in range(self._last_steps):
+            q, v = arm.q, arm.v
+            arm.advance(h)
+            self._update_mount(q, v, (arm.v - v) / h)
+            self._drive_rig()
+            rig.advance(h)
+            self._load_arm()
+
+    def truth(self) -> dict[str, Any]:
+        """Return the arm's and the rig's truths, namespaced, and the mount's motion and load."""
+        signals: dict[str, Any] = {f"arm.{k}": v for k, v in self.arm.truth().items()}
+        prefix = self._prefix
+        signals.update((prefix + k, v) for k, v in self.end_effector.truth().items())
+        signals["mount.acceleration"] = self._acceleration.copy()
+        signals["mount.angular_velocity"] = self._angular_velocity.copy()
+        signals["mount.position"] = self._position.copy()
+        signals["mount.rotation"] = self._rotation.copy()
+        signals["object.load"] = self._object_load.copy()
+        signals["object.held"] = float(self._held)
+        return signals
+
+    # --------------------------------------------------------------- coupling
+
+    def _reset_motion(self) -> None:
+        self._acceleration = np.zeros(3)
+        self._angular_velocity = np.zeros(3)
+        self._angular_acc = np.zeros(3)
+        self._rotation = np.eye(3)
+        self._position = np.zeros(3)
+        self._object_load = np.zeros(3)
+        self._held = True
+
+    def _update_mount(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+        """Compute the rig base's placement and motion at ``(q, v, a)`` with Pinocchio."""
+        motion = frame_motion(self._model, self._data, self._base_id, q, v, a)
+        self._rotation, self._position, self._acceleration = motion[:3]
+        self._angular_velocity, self._angular_acc = motion[3:]
+
+    def _drive_rig(self) -> None:
+        self.end_effector.carry(
+            self._acceleration, self._rotation, self._angular_velocity, self._angular_acc
+        )
+
+    def _load_arm(self) -> None:
+        """Write the object's force on the rig, ``m_o (g - a_o)``, on the mount's joint."""
+        held = self.end_effector.held_object()
+        external = self.arm.external_wrenches
+        external[self._joint_row] = 0.0
+        self._held = held.held
+        if not held.held:
+            self._object_load = np.zeros(3)
+            return
+        r = held.centre.tolist()
+        w, wdot = self._angular_velocity.tolist(), self._angular_acc.tolist()
+        rotation = self._rotation
+        transposed = rotation.T.tolist()
+        origin = matvec3(transposed, (GRAVITY_WORLD - self._acceleration).tolist())
+        euler, centrifugal = cross3(wdot, r), cross3(w, cross3(w, r))
+        slip, axis, mass = held.slip_acceleration, held.axis.tolist(), held.mass
+        # m_o (g - a_o) in the base frame: a_o the mount point's acceleration (origin, Euler,
+        # centrifugal: base_motion.py's rigid-frame terms) plus the slip along the axis.
+        load_base = [
+            mass * (origin[k] - euler[k] - centrifugal[k] - slip * axis[k]) for k in range(3)
+        ]
+        self._object_load = rotation @ np.array(load_base)
+        # The wrench about the joint's origin, in the joint's frame.
+        force = matvec3(self._base_rotation, load_base)
+        lever = matvec3(self._base_rotation, r)
+        lever = [lever[k] + self._base_translation[k] for k in range(3)]
+        row = external[self._joint_row]
+        row[:3] = force
+        row[3:] = cross3(lever, force)
+
+
+_RESERVED = frozenset({"arm", "mount", "object"})

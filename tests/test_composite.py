@@ -108,7 +108,9 @@ def test_the_handover_resets_the_second_controller_when_it_takes_over():
     first, second = Recorder([1.0]), Recorder([2.0])
     handover = Handover(first, second, switch_time=0.3)
     handover.reset(_observation(0.0))
-    efforts = [float(handover.step(t, _observation(t)).effort[0]) for t in (0.0, 0.1, 0.2, 0.3, 0.4)]
+    efforts = [
+        float(handover.step(t, _observation(t)).effort[0]) for t in (0.0, 0.1, 0.2, 0.3, 0.4)
+    ]
     assert efforts == [1.0, 1.0, 1.0, 2.0, 2.0]
     assert len(first.resets) == 1 and len(second.resets) == 1
     assert second.resets[0].time == pytest.approx(0.3)

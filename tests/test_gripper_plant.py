@@ -214,3 +214,20 @@ def test_bad_commands_and_inputs_are_refused():
         GripperPlant(load_robot("smart3s2"), table2_friction())
     with pytest.raises(ConfigurationError, match="period_s"):
         SlipSensors(period_s=0.0)
+
+
+def test_the_palm_stops_an_object_pushed_into_the_hand():
+    # the base accelerates downwards at 2 g: the object's effective gravity points into the hand
+    plant = GripperPlant(
+        otoole_gripper(),
+        table2_friction(),
+        GripperParameters(palm_gap_m=0.004),
+        base_acceleration=(0.0, 0.0, -2.0 * 9.81),
+    )
+    for _ in range(400):
+        plant.apply(Command(np.array([0.0])))
+        plant.advance(1e-3)
+    truth = plant.truth()
+    assert truth["slip"] == pytest.approx(-0.004, abs=1e-12)
+    assert truth["slip_rate"] == 0.0 and truth["slip_acceleration"] == 0.0
+    assert plant.held_object().slip_acceleration == 0.0

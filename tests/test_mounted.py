@@ -8,6 +8,8 @@ import pytest
 
 from interact import ConfigurationError, ControllerError, load_robot
 from interact.sim.base_motion import GRAVITY_WORLD
+from interact.sim.contact import PenaltyContact
+from interact.sim.dubey_rig import DubeyRig, brass_bar
 from interact.sim.gripper_plant import (
     GripperParameters,
     GripperPlant,
@@ -15,12 +17,14 @@ from interact.sim.gripper_plant import (
     table2_friction,
 )
 from interact.sim.mounted import (
+    HELD_OBJECT_FRAME,
     MOUNT_BASE_FRAME,
     MountedPlant,
     carrying_robot,
     frame_motion,
     placement_for,
 )
+from interact.sim.obstacles import Environment, HalfPlane
 from interact.types import Command
 
 Q0 = np.radians([120.0, -60.0, 120.0])
@@ -185,3 +189,45 @@ def test_bad_commands_steps_and_names_are_refused():
         MountedPlant(load_robot("smart3s2"), _gripper(), effector_name="arm")
     with pytest.raises(ConfigurationError, match="physics_dt"):
         MountedPlant(load_robot("smart3s2"), _gripper(), physics_dt=0.7e-4)
+
+
+def test_a_held_object_pressed_on_a_surface_feels_the_contact_along_its_slip_axis():
+    arm = load_robot("smart3s2")
+    rig = _gripper(release=0.0)
+    placement = placement_for(arm, "tip", Q0)
+    probe = MountedPlant(arm, _gripper(), placement=placement, q0=Q0)
+    bottom = probe.robot.model.frames[probe.robot.frame_id(HELD_OBJECT_FRAME)]
+    data = probe.robot.make_data()
+    pin.framesForwardKinematics(probe.robot.model, data, Q0)
+    centre = data.oMf[probe.robot.frame_id(HELD_OBJECT_FRAME)].translation
+    assert bottom.name == HELD_OBJECT_FRAME
+    surface = centre[2] - 0.03 + 0.002  # 2 mm into a table under the object's lower end
+    plant = MountedPlant(
+        arm,
+        rig,
+        placement=placement,
+        q0=Q0,
+        environment=Environment((HalfPlane([0.0, surface], [0.0, 1.0]),)),
+        contact_frame=HELD_OBJECT_FRAME,
+        contact=PenaltyContact(wheel_radius=0.03),
+    )
+    fx, fz = plant.arm.contact_state[:2]
+    assert fz > 10.0  # the table pushes the object up
+    plant.apply(Command(np.zeros(4)))
+    plant.advance(plant.step_s)
+    fx, fz = plant.arm.contact_state[:2]
+    axis = rig.held_object().axis
+    push = (plant.truth()["mount.rotation"].T @ np.array([fx, 0.0, fz])) @ axis
+    assert push == pytest.approx(-fz, rel=1e-6)  # the gripper upright, its slip axis down
+    gravity = rig.object_mass * float(rig.effective_gravity @ axis)
+    assert rig.truth()["slip_drive_force"] == pytest.approx(gravity + push, rel=1e-9)
+
+
+def test_a_rig_that_models_no_force_on_its_object_cannot_press_it():
+    with pytest.raises(ConfigurationError, match="contact_frame"):
+        MountedPlant(
+            load_robot("smart3s2"),
+            DubeyRig(grasped=brass_bar()),
+            q0=Q0,
+            contact_frame=HELD_OBJECT_FRAME,
+        )

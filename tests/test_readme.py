@@ -17,6 +17,18 @@ def test_readme_library_example_runs(tmp_path, monkeypatch):
     assert namespace["log"]["ctrl.force_magnitude"].max() > 10.0  # it touched the disk
 
 
+def test_readme_mounted_gripper_example_runs():
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    (mounted,) = [block for block in blocks if "MountedPlant" in block]
+    namespace: dict = {}
+    exec(compile(mounted, "README.md", "exec"), namespace)
+    log = namespace["log"]
+    slip = log["true.gripper.slip"]
+    assert 0.001 < slip[-1] < 0.01  # the FSMC caught the released object within 10 mm
+    assert abs(log["true.arm.q"][-1] - namespace["q0"]).max() < 1e-3  # the arm held still
+
+
 def test_the_claims_table_lists_every_experiment_with_its_claim_count():
     """Each row's ``held/total``: total is the experiment's claim count, held within it."""
     from interact.cli import discover_experiments

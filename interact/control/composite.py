@@ -23,7 +23,7 @@ another at a set time (a run in phases).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from interact.errors import (
     check_positive,
     check_whole_steps,
 )
+from interact.signals import SignalLayout, SignalRecord
 from interact.types import Command, Controller, Observation
 
 __all__ = ["CompositeController", "Handover"]
@@ -84,6 +85,7 @@ class CompositeController:
                 raise ConfigurationError(
                     f"wiring[{name!r}]", source, "must be 'arm.<signal>' or 'arm.command.<name>'"
                 )
+        self._parts: dict[tuple[int, str], tuple[SignalLayout, Any]] = {}
         self._arm_prefix = "arm."
         self._effector_prefix = effector_name + "."
         self._reset_state()
@@ -131,9 +133,33 @@ class CompositeController:
     def _view(self, observation: Observation, prefix: str, fresh: set[str]) -> Observation:
         """Return the signals under ``prefix``, the prefix removed."""
         size = len(prefix)
-        signals = {k[size:]: v for k, v in observation.signals.items() if k.startswith(prefix)}
+        signals: Mapping[str, Any]
+        record = observation.signals
+        part = self._part(record.layout, prefix) if isinstance(record, SignalRecord) else None
+        if part is not None:  # one slice of the plant's packed signals
+            layout, start, stop = part
+            signals = SignalRecord(layout, cast(SignalRecord, record).vector[start:stop])
+        else:
+            signals = {k[size:]: v for k, v in record.items() if k.startswith(prefix)}
         names = frozenset(name[size:] for name in fresh if name.startswith(prefix))
         return Observation(observation.time, signals, names)
+
+    def _part(self, layout: SignalLayout, prefix: str) -> tuple[SignalLayout, int, int] | None:
+        """Return the sub-layout under ``prefix`` and its slice, if the names are contiguous."""
+        key = (id(layout), prefix)
+        cached = self._parts.get(key)
+        if cached is not None and cached[0] is layout:
+            return cached[1]
+        size = len(prefix)
+        entries = [(name, layout.entry(name)) for name in layout.names if name.startswith(prefix)]
+        part: tuple[SignalLayout, int, int] | None = None
+        if entries:
+            start, stop = entries[0][1].start, entries[-1][1].stop
+            if sum(e.stop - e.start for _, e in entries) == stop - start:
+                sub = SignalLayout([(name[size:], e.shape) for name, e in entries])
+                part = (sub, start, stop)
+        self._parts[key] = (layout, part)
+        return part
 
     def _effector_view(
         self, observation: Observation, fresh: set[str], at_reset: bool = False

@@ -248,6 +248,15 @@ class Simulator:
         return self._v.copy()
 
     @property
+    def contact_state(self) -> list[float]:
+        """The contact now: ``(fx, fz, px, pz, nx, nz, depth, x, z)`` (world x-z plane; N, m).
+
+        The force on the contact frame's body, where it acts, the surface normal, the
+        penetration and the contact frame's origin (as :meth:`truth`'s contact signals).
+        """
+        return self._kernel.contact.tolist()
+
+    @property
     def external_wrenches(self) -> np.ndarray:
         """``(nv, 6)`` wrenches on the joints besides the contact, held over the steps.
 

@@ -25,6 +25,9 @@ Pinocchio's generalised gravity of the slip joint under the effective gravity
   (Table 2 lists ``sigma2 = Ds = 1 N s/m``). Friction acts once, as in eq 3: the finger
   presses the object on a low-friction jaw.
 * Before ``release_time`` the object is held still (the grasp at 0.5 N of sec 3).
+* Optionally a palm (``palm_gap_m``): a rigid stop the object meets after sliding that
+  far into the hand (a slip of ``-palm_gap``). Table 2's model has none; a carried
+  gripper pressing its object on a surface needs one.
 
 Conventions: ``theta`` (rad) grows as the finger closes, ``x`` (m) is the slip of the
 object relative to the gripper, positive downwards when the gripper stands upright, and
@@ -47,6 +50,7 @@ effort is the motor torque ``[tau]`` (N m).
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -205,6 +209,9 @@ class GripperParameters:
         initial_contact_force_n: Normal force of the held grasp before release (sec 3:
             0.5 N).
         release_time_s: When the object is let go (s); before it the object is held.
+        palm_gap_m: How far the object can slide into the hand, against the slip's
+            positive direction, before it meets the palm (m; None: no palm, Table 2's
+            model, where gravity only ever pulls the object out).
         grip_length_m: Slip after which the object has left the fingers (m; 0.03, half
             the 60 mm object of the URDF, our choice): :meth:`GripperPlant.held_object`
             then reports it dropped (a carrier stops feeling it; the slip model runs on,
@@ -222,6 +229,7 @@ class GripperParameters:
     initial_contact_force_n: float = 0.5
     release_time_s: float = 0.0
     grip_length_m: float = 0.03
+    palm_gap_m: float | None = None
     torque_limit_nm: float | None = None
     physics_step_s: float = 5e-5
 
@@ -234,6 +242,8 @@ class GripperParameters:
         check_nonnegative("initial_contact_force_n", self.initial_contact_force_n)
         check_nonnegative("release_time_s", self.release_time_s)
         check_positive("grip_length_m", self.grip_length_m)
+        if self.palm_gap_m is not None:
+            check_nonnegative("palm_gap_m", self.palm_gap_m)
         if self.torque_limit_nm is not None:
             check_positive("torque_limit_nm", self.torque_limit_nm)
         check_positive("physics_step_s", self.physics_step_s)
@@ -335,6 +345,8 @@ class GripperConstants(NamedTuple):
         torque_limit: Motor saturation (N m).
         output_delay: ``T_d`` (s), one value for every trial.
         release_time: When the object is let go (s), one value for every trial.
+        palm_gap: How far the object can slide into the hand before it meets the palm
+            (m, a slip of ``-palm_gap``); infinite for no palm (Table 2's model).
     """
 
     finger_inertia: Values
@@ -349,6 +361,7 @@ class GripperConstants(NamedTuple):
     torque_limit: Values
     output_delay: float
     release_time: float
+    palm_gap: float = math.inf
 
 
 def gripper_physics_step(
@@ -396,6 +409,15 @@ def gripper_physics_step(
         s.slip_acceleration = (s.drive_force - s.friction_force) / c.object_mass
         s.slip_rate = s.slip_rate + h * s.slip_acceleration
         s.slip = s.slip + h * s.slip_rate
+        if c.palm_gap != math.inf:
+            # The palm: a rigid stop the object meets after sliding palm_gap into the hand
+            # (an inelastic contact; it carries whatever pushes the object further).
+            stopped = s.slip <= -c.palm_gap
+            s.slip = xp.maximum(s.slip, -c.palm_gap)
+            s.slip_rate = xp.where(stopped, xp.maximum(s.slip_rate, 0.0), s.slip_rate)
+            s.slip_acceleration = xp.where(
+                stopped, xp.maximum(s.slip_acceleration, 0.0), s.slip_acceleration
+            )
     else:
         s.friction_force = s.drive_force  # the held object: the hand takes the drive force
 
@@ -535,11 +557,13 @@ class GripperPlant(RigPlant):
             torque_limit=self.torque_limit,
             output_delay=p.output_delay_s,
             release_time=p.release_time_s,
+            palm_gap=math.inf if p.palm_gap_m is None else p.palm_gap_m,
         )
         self._tip_id = model.getFrameId(FINGERTIP_FRAME)
         self._truth_layout = _truth_layout(model.nq)
         self._pending: deque[tuple[float, float]] = deque()
         self._constant_drive: float | None = None
+        self._object_push = 0.0
         self.set_base_motion(base_acceleration, base_rotation)
         self.reset()
 
@@ -547,6 +571,17 @@ class GripperPlant(RigPlant):
     def constants(self) -> GripperConstants:
         """The coefficients of :func:`gripper_physics_step` for this gripper."""
         return self._constants
+
+    takes_object_force = True
+
+    def set_object_force(self, force: np.ndarray) -> None:
+        """Apply an external force to the object (N, gripper frame): its slip-axis part drives it.
+
+        It adds to eq 3-4's drive force ``Mobj (alpha g + xddot_g)`` (e.g. a surface the
+        carried object is pressed on); the jaws carry the rest.
+        """
+        push = np.asarray(force, dtype=float).tolist()
+        self._object_push = sum(f * a for f, a in zip(push, self._slip_axis.tolist(), strict=True))
 
     def _base_motion_changed(self) -> None:
         """Recompute the slip's drive force: the object's share of the effective gravity.
@@ -572,7 +607,7 @@ class GripperPlant(RigPlant):
             centre=self._object_centre + s.slip * self._slip_axis,
             axis=self._slip_axis.copy(),
             slip_acceleration=float(s.slip_acceleration),
-            held=bool(s.slip < self.parameters.grip_length_m),
+            held=bool(abs(s.slip) < self.parameters.grip_length_m),
         )
 
     # ------------------------------------------------------------- Plant protocol
@@ -637,9 +672,9 @@ class GripperPlant(RigPlant):
 
     def _drive_force(self, t: float) -> float:
         if self._constant_drive is not None:
-            return self._constant_drive
+            return self._constant_drive + self._object_push
         self._gravity.refresh(t)
-        return slip_drive_force(self._model, self._data)
+        return slip_drive_force(self._model, self._data) + self._object_push
 
     def _physics_step(self, t: float, h: float) -> None:
         s = self._state

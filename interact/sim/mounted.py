@@ -52,12 +52,14 @@ import pinocchio as pin
 from interact.control._small import cross3, matvec3
 from interact.errors import ConfigurationError, ControllerError, check_whole_steps
 from interact.robot import Robot
+from interact.signals import SignalLayout, SignalRecord
 from interact.sim.arm import REFERENCE_PHYSICS_DT, Simulator
 from interact.sim.base_motion import GRAVITY_WORLD
 from interact.sim.rig import RigPlant
 from interact.types import Command, Observation
 
 __all__ = [
+    "HELD_OBJECT_FRAME",
     "MOUNT_BASE_FRAME",
     "FrameMotion",
     "MountedPlant",
@@ -68,6 +70,9 @@ __all__ = [
 
 MOUNT_BASE_FRAME = "end_effector_base"
 """The frame the carrying model adds at the rig's base (its placement on the mount)."""
+HELD_OBJECT_FRAME = "held_object"
+"""The frame the carrying model adds at the grasped object's centre (where it is held at
+construction; its axes the rig base's): a contact frame for pressing the held object."""
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 
@@ -137,30 +142,73 @@ def placement_for(
 
 
 def carrying_robot(
-    arm: Robot, end_effector: RigPlant, mount_frame: str, placement: pin.SE3
+    arm: Robot,
+    end_effector: RigPlant,
+    mount_frame: str,
+    placement: pin.SE3,
+    prefix: str = "gripper",
 ) -> Robot:
     """Return ``arm`` carrying the rig's rigid payload at ``mount_frame`` (a new model).
 
     The payload (:meth:`RigPlant.payload_model`) is fixed with ``pin.appendModel`` at
-    ``placement`` (the rig base frame in the mount frame), and a frame
-    :data:`MOUNT_BASE_FRAME` marks the rig's base. The joints are the arm's.
+    ``placement`` (the rig base frame in the mount frame), its frames named
+    ``"<prefix>.<name>"`` (a rig's ``sensor`` is not the arm's); frames
+    :data:`MOUNT_BASE_FRAME` and :data:`HELD_OBJECT_FRAME` mark the rig's base and the
+    object's centre. The joints are the arm's.
 
     Raises:
         ModelError: ``arm`` has no frame ``mount_frame``.
     """
     mount = arm.frame_id(mount_frame)
-    model = pin.appendModel(arm.model, end_effector.payload_model(), mount, placement)
+    payload = end_effector.payload_model()
+    for frame in payload.frames:
+        if frame.name != "universe":
+            frame.name = f"{prefix}.{frame.name}"
+    model = pin.appendModel(arm.model, payload, mount, placement)
     frame = model.frames[mount]
+    base = frame.placement * placement
+    model.addFrame(
+        pin.Frame(MOUNT_BASE_FRAME, frame.parentJoint, mount, base, pin.FrameType.OP_FRAME)
+    )
+    centre = pin.SE3(np.eye(3), np.asarray(end_effector.held_object().centre, dtype=float))
     model.addFrame(
         pin.Frame(
-            MOUNT_BASE_FRAME,
-            frame.parentJoint,
-            mount,
-            frame.placement * placement,
-            pin.FrameType.OP_FRAME,
+            HELD_OBJECT_FRAME, frame.parentJoint, mount, base * centre, pin.FrameType.OP_FRAME
         )
     )
     return Robot(model, arm.urdf_path, f"{arm.name}+payload", arm.package_dirs)
+
+
+class _Joined:
+    """Signals from several mappings under prefixes, packed as one :class:`SignalRecord`.
+
+    The layout is built from the first call's names and shapes and reused while they
+    stay the same (the plants report the same signals every period), so that a call
+    costs one concatenation; a record part is copied as its vector in one piece.
+    """
+
+    def __init__(self) -> None:
+        self._key: tuple[tuple[str, tuple[str, ...]], ...] | None = None
+        self._layout = SignalLayout([])
+
+    def record(self, parts: list[tuple[str, Any]]) -> SignalRecord:
+        key = tuple((prefix, tuple(part)) for prefix, part in parts)
+        if key != self._key:
+            self._layout = SignalLayout(
+                [
+                    (prefix + name, np.shape(value))
+                    for prefix, part in parts
+                    for name, value in part.items()
+                ]
+            )
+            self._key = key
+        pieces = [
+            part.vector
+            if isinstance(part, SignalRecord)
+            else np.concatenate([np.ravel(value) for value in part.values()])
+            for _, part in parts
+        ]
+        return SignalRecord(self._layout, np.concatenate(pieces).astype(float, copy=False))
 
 
 class MountedPlant:
@@ -207,7 +255,7 @@ class MountedPlant:
         self.end_effector = end_effector
         self.effector_name = effector_name
         self.mount_frame = mount_frame
-        robot = carrying_robot(arm, end_effector, mount_frame, self.placement)
+        robot = carrying_robot(arm, end_effector, mount_frame, self.placement, effector_name)
         self.arm = Simulator(robot, q0=q0, physics_dt=physics_dt, **simulator)
         rig_step = end_effector.physics_step_s
         self.step_s = max(physics_dt, rig_step)
@@ -226,10 +274,17 @@ class MountedPlant:
         self._last_duration = float("nan")
         self._last_steps = 0
         self._prefix = effector_name + "."
-        self._reset_motion()
-        self._update_mount(self.arm.q, self.arm.v, np.zeros(self._nv))
-        self._drive_rig()
-        self._load_arm()
+        self._observed, self._true = _Joined(), _Joined()
+        # A held object that touches the environment: its contact force reaches the rig.
+        self._object_contact = simulator.get("contact_frame") == HELD_OBJECT_FRAME
+        if self._object_contact and not end_effector.takes_object_force:
+            raise ConfigurationError(
+                "contact_frame",
+                HELD_OBJECT_FRAME,
+                f"needs a rig that models forces on its object; {type(end_effector).__name__} "
+                "does not",
+            )
+        self._couple_at_rest()
 
     # ---------------------------------------------------------------- state
 
@@ -252,10 +307,7 @@ class MountedPlant:
         """Put the arm at ``(q0, v0)`` and the rig at its start, time 0; return the observation."""
         self.arm.reset(q0, v0)
         self.end_effector.reset()
-        self._reset_motion()
-        self._update_mount(self.arm.q, self.arm.v, np.zeros(self._nv))
-        self._drive_rig()
-        self._load_arm()
+        self._couple_at_rest()
         return self.observe()
 
     # ------------------------------------------------------------ interface
@@ -265,8 +317,7 @@ class MountedPlant:
         arm = self.arm.observe()
         rig = self.end_effector.observe()
         prefix = self._prefix
-        signals = {f"arm.{name}": value for name, value in arm.signals.items()}
-        signals.update((prefix + name, value) for name, value in rig.signals.items())
+        signals = self._observed.record([("arm.", arm.signals), (prefix, rig.signals)])
         fresh = frozenset(f"arm.{name}" for name in arm.fresh) | frozenset(
             prefix + name for name in rig.fresh
         )
@@ -303,21 +354,31 @@ class MountedPlant:
             arm.advance(h)
             self._update_mount(q, v, (arm.v - v) / h)
             self._drive_rig()
+            if self._object_contact:
+                self._push_object()
             rig.advance(h)
             self._load_arm()
 
-    def truth(self) -> dict[str, Any]:
-        """Return the arm's and the rig's truths, namespaced, and the mount's motion and load."""
-        signals: dict[str, Any] = {f"arm.{k}": v for k, v in self.arm.truth().items()}
-        prefix = self._prefix
-        signals.update((prefix + k, v) for k, v in self.end_effector.truth().items())
-        signals["mount.acceleration"] = self._acceleration.copy()
-        signals["mount.angular_velocity"] = self._angular_velocity.copy()
-        signals["mount.position"] = self._position.copy()
-        signals["mount.rotation"] = self._rotation.copy()
-        signals["object.load"] = self._object_load.copy()
-        signals["object.held"] = float(self._held)
-        return signals
+    def truth(self) -> SignalRecord:
+        """Return the arm's and the rig's truths, namespaced, and the mount's motion and load.
+
+        One :class:`~interact.signals.SignalRecord` (logged in one write).
+        """
+        mount = {
+            "acceleration": self._acceleration,
+            "angular_velocity": self._angular_velocity,
+            "position": self._position,
+            "rotation": self._rotation,
+        }
+        held = {"load": self._object_load, "held": float(self._held)}
+        return self._true.record(
+            [
+                ("arm.", self.arm.truth()),
+                (self._prefix, self.end_effector.truth()),
+                ("mount.", mount),
+                ("object.", held),
+            ]
+        )
 
     # --------------------------------------------------------------- coupling
 
@@ -335,6 +396,28 @@ class MountedPlant:
         motion = frame_motion(self._model, self._data, self._base_id, q, v, a)
         self._rotation, self._position, self._acceleration = motion[:3]
         self._angular_velocity, self._angular_acc = motion[3:]
+
+    def _couple_at_rest(self) -> None:
+        """Couple the rig and the arm at the start, then take the arm's first samples again.
+
+        The arm's first sensor sample (at its reset) must feel the held object's load.
+        """
+        self._reset_motion()
+        q, v = self.arm.q, self.arm.v
+        self._update_mount(q, v, np.zeros(self._nv))
+        self._drive_rig()
+        if self._object_contact:
+            self._push_object()
+        self._load_arm()
+        self.arm.reset(q, v)
+
+    def _push_object(self) -> None:
+        """Hand the contact force on the held object to the rig (its base frame)."""
+        truth = self.arm.contact_state
+        fx, fz = truth[0], truth[1]
+        rows = self._rotation.tolist()
+        force = [rows[0][k] * fx + rows[2][k] * fz for k in range(3)]  # R^T (fx, 0, fz)
+        self.end_effector.set_object_force(np.array(force))
 
     def _drive_rig(self) -> None:
         self.end_effector.carry(

@@ -247,6 +247,23 @@ class RigPlant(ABC):
         locked = list(range(1, model.njoints))
         return pin.buildReducedModel(model, locked, self.configuration())
 
+    takes_object_force = False
+    """Whether :meth:`set_object_force` reaches the rig's slip dynamics."""
+
+    def set_object_force(self, force: np.ndarray) -> None:
+        """Apply an external force to the grasped object (N, base frame) until changed.
+
+        A carrier pressing the held object on a surface calls it with the contact force;
+        its part along the slip axis drives the slip, the rest the jaws carry.
+
+        Raises:
+            ConfigurationError: The rig does not model forces on its object
+                (:attr:`takes_object_force` is False).
+        """
+        raise ConfigurationError(
+            "end_effector", self._label, "does not model external forces on its object"
+        )
+
     @abstractmethod
     def configuration(self) -> np.ndarray:
         """Return the rig's true Pinocchio configuration now (rad, m), for a carrier and replays."""

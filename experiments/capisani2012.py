@@ -680,12 +680,15 @@ def _claims() -> list[SeedClaim]:
             lambda c: max(c["identification"][f"{n}_error_pct"] for n in identified),
             5.0,
             on=EVERY_SEED,
+            reason="the torque bias and m l_g come from the sensor's torque channel, the "
+            "tool's smallest signal; their errors move with the seed's noise and model",
         ),
         SeedClaim.at_most(
             "tip identification: inertia I within 10 % (%)",
             lambda c: c["identification"]["I_error_pct"],
             10.0,
             on=MOST_SEEDS,
+            reason="as the bias: the inertia comes from the torque channel's smallest signal",
         ),
         SeedClaim.at_most(
             "fast free motion: compensated contact force below 5 % of R_d RMS (N)",
@@ -736,6 +739,8 @@ def _claims() -> list[SeedClaim]:
                         _ratio(case, metric, "sosm", "fosm"),
                         1.0,
                         on=MOST_SEEDS,
+                        reason="over the plane the two sliding modes tie: which wins moves "
+                        "with the seed (an encoder count flips the run)",
                     )
                 )
                 claims.append(

@@ -498,11 +498,15 @@ CLAIMS = [
         "at the paper's 16 Hz loop, steel: steady holding force within +25 % of m g / mu (%)",
         lambda c: c["steel_16hz"]["holding_excess_pct"],
         25.0,
+        reason="one 62.5 ms period between torque steps: the loop overshoots the holding "
+        "force before the slip signal comes back (at 100 Hz it holds)",
     ),
     SeedClaim.at_most(
         "at the paper's 16 Hz loop, the grasp recovers after each pull (as above, mm/s)",
         lambda c: _recovery(c["steel_16hz"]),
         0.1,
+        reason="the 0.4 N pull (our choice) pulls the bar out of the grip: at 16 Hz the "
+        "finger closes too late",
     ),
     *_relaxation_claims("brass_relaxation", "Fig. 12"),
     *_relaxation_claims("steel_relaxation", "Fig. 11"),

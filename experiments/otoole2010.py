@@ -304,6 +304,8 @@ CLAIMS = [
         "nominal: the PD keeps the slip below the 0.01 m specification (mm)",
         lambda c: c["pd_nominal"]["slip_mm"],
         1e3 * SPEC_SLIP_M,
+        reason="its slip is the finger travel that Table 3's gain needs to close from 0.5 N "
+        "to M g / mu_d (k_p x = De dtheta_m, to 0.01 %)",
     ),
     SeedClaim.at_most(
         "nominal: the FSMC keeps the slip below the 0.01 m specification (mm)",

@@ -691,7 +691,9 @@ def _slip_or_drop(case: dict[str, float], metric: str = "transport_slip_mm") -> 
     return math.inf if case["dropped"] else case[metric]
 
 
-def _slip_claims(controller: str, label: str, bound: float, metric: str) -> list[SeedClaim]:
+def _slip_claims(
+    controller: str, label: str, bound: float, metric: str, reason: str = ""
+) -> list[SeedClaim]:
     def slip(orientation: str) -> Callable[[Cases], float]:
         return lambda c: _slip_or_drop(c[f"{controller}_{orientation}"], metric)
 
@@ -700,6 +702,7 @@ def _slip_claims(controller: str, label: str, bound: float, metric: str) -> list
             f"{label} keeps the slip below {bound:g} mm, object {orientation} (mm)",
             slip(orientation),
             bound,
+            reason=reason,
         )
         for orientation in ORIENTATIONS
     ]
@@ -730,7 +733,13 @@ CLAIMS = [
         1.0,
     ),
     *_slip_claims("fsmc", "O'Toole's FSMC", 1e3 * SPEC_SLIP_M, "slip_mm"),
-    *_slip_claims("pd", "O'Toole's PD", 1e3 * SPEC_SLIP_M, "slip_mm"),
+    *_slip_claims(
+        "pd",
+        "O'Toole's PD",
+        1e3 * SPEC_SLIP_M,
+        "slip_mm",
+        reason="as in otoole2010: the catch after the release needs that much finger travel",
+    ),
     _grip_claim("fsmc", "the FSMC", "the fixed grip"),
     _grip_claim("pd", "the PD", "the fixed grip"),
     SeedClaim.at_most(
@@ -751,6 +760,8 @@ CLAIMS = [
         "within +-10 % of R_d = 20 N (its last 0.5 s, largest deviation, %)",
         lambda c: c["press_hanging"]["press_force_error_pct"],
         10.0,
+        reason="once the press stands still the arm's joints stick: the force stays where "
+        "the impact left it",
     ),
     SeedClaim.at_most(
         "while the force loop presses, the FSMC keeps the object within O'Toole's 10 mm "

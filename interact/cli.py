@@ -1,9 +1,10 @@
-"""The ``interact`` command: list and run the experiments.
+"""The ``interact`` command: list and run the experiments, and report on their results.
 
     interact list
     interact run NAME [--out DIR] [--quick] [--seed N] [--seeds N|A:B|A,B,..]
                       [--workers N] [--no-replay] [--progress | --quiet]
     interact run NAME --help
+    interact report DIR [DIR ...] [--index FILE]
 
 Experiments are the modules of ``interact.experiments`` (the ``experiments/`` folder
 of the project) that define ``run`` and ``main``. Each claim is judged over seeds:
@@ -12,6 +13,9 @@ of the project) that define ``run`` and ``main``. Each claim is judged over seed
 cores); ``--seed`` also names the seed whose logs, figures and replay are written.
 Progress lines go to stderr when it is a terminal (``--progress`` forces them,
 ``--quiet`` silences them).
+Every run writes ``DIR/index.html``, its report (claims, metrics, figures, replay, in
+one offline page); ``interact report`` rewrites it and, over several folders, writes an
+index of the experiments with their claim counts.
 Exit codes: 0 every claim holds, 3 some do not, 2 bad usage (refused before running).
 """
 
@@ -105,6 +109,16 @@ def _main(args: list[str]) -> int:
         "run", help="run an experiment (interact run NAME --help for its options)", add_help=False
     )
     run_parser.add_argument("name", nargs="?")
+    report_parser = sub.add_parser(
+        "report",
+        help="write the HTML report (index.html) of results folders, and an index over them",
+    )
+    report_parser.add_argument("folders", nargs="+", help="results folders (interact run --out)")
+    report_parser.add_argument(
+        "--index",
+        default=None,
+        help="the page over several folders (default: index.html in their common parent)",
+    )
     if not args:
         parser.print_help()
         return 2
@@ -112,6 +126,10 @@ def _main(args: list[str]) -> int:
         known, rest = parser.parse_known_args(args)
     except SystemExit as stop:  # argparse's usage errors (2) and --help (0)
         return int(stop.code or 0)
+    if known.command == "report":
+        if rest:
+            parser.parse_args(args)  # reports the unknown arguments, exit code 2
+        return _report(known.folders, known.index)
     summaries = experiment_summaries()
     if known.command == "list":
         width = max((len(name) for name in summaries), default=0)
@@ -127,6 +145,24 @@ def _main(args: list[str]) -> int:
         print(f"interact: unknown experiment {known.name!r} (available: {names})", file=sys.stderr)
         return 2
     return int(_load(known.name).main(rest))
+
+
+def _report(folders: list[str], index: str | None) -> int:
+    """``interact report DIR [DIR ...]``: each folder's index.html, and one over them."""
+    from interact.errors import ConfigurationError
+    from interact.report import write_index, write_report
+
+    try:
+        for folder in folders:
+            print(f"report: {write_report(folder)}")
+        if len(folders) > 1 or index is not None:
+            parents = [str(Path(folder).resolve().parent) for folder in folders]
+            target = index or str(Path(os.path.commonpath(parents)) / "index.html")
+            print(f"index: {write_index(folders, target)}")
+    except ConfigurationError as error:
+        print(f"interact report: {error}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def _run_usage(summaries: dict[str, str], asked: bool) -> int:

@@ -133,6 +133,8 @@ class Claim:
         statistic: Over seeds: which per-seed value ``value`` is ("4th smallest of 5").
         fraction_holding: Over seeds: the fraction of seeds on which it holds.
         seed_values: Over seeds: the per-seed values, in the run's seed order.
+        reason: The experiment's one-line account of why the claim may not hold
+            (empty when it gives none).
     """
 
     claim: str
@@ -144,6 +146,7 @@ class Claim:
     statistic: str | None = None
     fraction_holding: float | None = None
     seed_values: tuple[float, ...] = ()
+    reason: str = ""
 
     @classmethod
     def at_most(cls, claim: str, value: float, bound: float) -> Claim:
@@ -171,6 +174,8 @@ class Claim:
                 fraction_holding=self.fraction_holding,
                 seed_values=[_finite_or_none(v) for v in self.seed_values],
             )
+        if self.reason:
+            entry["reason"] = self.reason
         return entry
 
 
@@ -186,6 +191,8 @@ class SeedClaim:
             of a seed as their ratio or difference against a constant).
         comparison: ``"at_most"`` or ``"at_least"``.
         fraction: The fraction of seeds on which it must hold, in (0, 1].
+        reason: Where the simulation is known to disagree, why, in one line (the
+            report shows it beside a claim that does not hold).
     """
 
     text: str
@@ -193,6 +200,7 @@ class SeedClaim:
     bound: float
     comparison: Comparison
     fraction: float = MOST_SEEDS
+    reason: str = ""
 
     def __post_init__(self) -> None:
         if self.comparison not in ("at_most", "at_least"):
@@ -206,17 +214,27 @@ class SeedClaim:
 
     @classmethod
     def at_most(
-        cls, text: str, value: Callable[[Cases], float], bound: float, on: float = MOST_SEEDS
+        cls,
+        text: str,
+        value: Callable[[Cases], float],
+        bound: float,
+        on: float = MOST_SEEDS,
+        reason: str = "",
     ) -> SeedClaim:
         """Return a claim that the per-seed value is ``<= bound`` on a fraction ``on``."""
-        return cls(text, value, float(bound), "at_most", on)
+        return cls(text, value, float(bound), "at_most", on, reason)
 
     @classmethod
     def at_least(
-        cls, text: str, value: Callable[[Cases], float], bound: float, on: float = MOST_SEEDS
+        cls,
+        text: str,
+        value: Callable[[Cases], float],
+        bound: float,
+        on: float = MOST_SEEDS,
+        reason: str = "",
     ) -> SeedClaim:
         """Return a claim that the per-seed value is ``>= bound`` on a fraction ``on``."""
-        return cls(text, value, float(bound), "at_least", on)
+        return cls(text, value, float(bound), "at_least", on, reason)
 
     def holds_on(self, value: float) -> bool:
         """Whether one seed's value satisfies the comparison (NaN never does)."""
@@ -243,6 +261,7 @@ class SeedClaim:
             _statistic_name(k, n, self.comparison),
             holding / n,
             values,
+            self.reason,
         )
 
     def describe(self, n: int) -> str:
@@ -806,7 +825,11 @@ class SeededExperiment:
 
 
 def write_result(result: Result, out_dir: str | Path, replay: bool = True) -> Path:
-    """Write metrics.json, figures (PNG), logs (npz) and the HTML replay into ``out_dir``."""
+    """Write metrics.json, figures (PNG), logs (npz), the HTML replay and the report.
+
+    The report (:func:`interact.report.write_report`) is ``index.html``: one
+    self-contained page with the claims, the metrics, the figures and the replay.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     text = json.dumps(result.metrics(), indent=2, sort_keys=False, default=str)
@@ -828,6 +851,9 @@ def write_result(result: Result, out_dir: str | Path, replay: bool = True) -> Pa
             force_signals=result.replay.force_signals,
             attachments=result.replay.attachments,
         )
+    from interact.report import write_report
+
+    write_report(out)
     return out
 
 
@@ -919,7 +945,7 @@ def experiment_main(
     write_result(result, out, replay=replay)
     print(summary(result))
     written = "metrics.json, figures, logs" + (", replay.html" if replay else "")
-    print(f"results written to {out} ({written})")
+    print(f"results written to {out} ({written}); the report: {Path(out) / 'index.html'}")
     if result.all_claims_hold:
         return ALL_CLAIMS_HOLD
     print(

@@ -72,7 +72,7 @@ def test_a_held_gripper_at_rest_needs_the_gravity_torque_of_gripper_and_object(t
     plant.apply(Command(np.concatenate([needed, [0.0]])))
     plant.advance(plant.step_s)
     # one semi-implicit Euler step from rest: M (v+ / dt) is the unbalanced torque
-    mass = pin.crba(plant.robot.model, plant.robot.make_data(), Q0)
+    mass = plant.robot.mass_matrix(Q0)
     unbalanced = mass @ plant.arm.v / plant.arm.physics_dt
     assert np.linalg.norm(unbalanced) <= 1e-3 * np.linalg.norm(extra)
 
@@ -87,7 +87,7 @@ def test_without_the_objects_share_the_arm_would_not_balance():
     payload = pin.computeGeneralizedGravity(rig_only, rig_only.createData(), Q0)
     plant.apply(Command(np.concatenate([payload, [0.0]])))
     plant.advance(plant.step_s)
-    mass = pin.crba(plant.robot.model, plant.robot.make_data(), Q0)
+    mass = plant.robot.mass_matrix(Q0)
     unbalanced = mass @ plant.arm.v / plant.arm.physics_dt
     # what is missing is the object's weight torque
     np.testing.assert_allclose(unbalanced, payload - needed, rtol=1e-6, atol=1e-9)
@@ -231,3 +231,33 @@ def test_a_rig_that_models_no_force_on_its_object_cannot_press_it():
             q0=Q0,
             contact_frame=HELD_OBJECT_FRAME,
         )
+
+
+@pytest.mark.parametrize("name, frame", [("panda", "panda_hand_tcp"), ("ur5", "tool0")])
+def test_any_arm_frame_carries_a_gripper_with_its_gravity_torque(name, frame):
+    arm = load_robot(name)
+    q = arm.neutral() + 0.3
+    placement = placement_for(arm, frame, q)
+    plant = MountedPlant(
+        arm,
+        _gripper(release=1.0),
+        frame,
+        placement,
+        q0=q,
+        contact_frame=frame,
+        sensor_frame=frame,
+        coulomb_friction=False,
+        viscous_friction=False,
+        joint_stops=False,
+    )
+    full = pin.appendModel(
+        arm.model, plant.end_effector.robot.model, arm.frame_id(frame), placement
+    )
+    q_full = np.concatenate([q, plant.end_effector.configuration()])
+    needed = pin.computeGeneralizedGravity(full, full.createData(), q_full)[: arm.nv]
+    extra = needed - pin.computeGeneralizedGravity(arm.model, arm.make_data(), q)
+    plant.apply(Command(np.concatenate([needed, [0.0]])))
+    plant.advance(plant.step_s)
+    mass = plant.robot.mass_matrix(q)
+    unbalanced = mass @ plant.arm.v / plant.arm.physics_dt
+    assert np.linalg.norm(unbalanced) <= 1e-3 * np.linalg.norm(extra)

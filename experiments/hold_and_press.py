@@ -65,11 +65,30 @@ def _durations(quick: bool) -> tuple[float, float]:
     return (0.5, 1.0) if quick else (1.0, 2.0)
 
 
-def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
-    """Hold, then press, with the nominal model and the sensor noise of ``seed``."""
+SWEEP_PARAMETERS = {
+    "mass_scale": "the nominal model's link mass and inertia error, +- (fraction; 0.1)",
+    "push_force_n": "the press's force feed-forward (N; 25)",
+}
+"""What ``interact sweep hold_and_press --param NAME=...`` may vary (run_seed's keywords)."""
+
+
+def run_seed(
+    seed: int,
+    *,
+    quick: bool,
+    keep_logs: bool,
+    progress: bool,
+    mass_scale: float = MASS_SCALE,
+    push_force_n: float = PUSH_FORCE,
+) -> SeedRun:
+    """Hold, then press, with the nominal model and the sensor noise of ``seed``.
+
+    ``mass_scale`` and ``push_force_n`` (:data:`SWEEP_PARAMETERS`) default to the
+    experiment's values.
+    """
     hold, press = _durations(quick)
     plant_robot = load_robot("smart3s2")
-    nominal = plant_robot.perturbed(mass_scale=MASS_SCALE, seed=seed)
+    nominal = plant_robot.perturbed(mass_scale=mass_scale, seed=seed)
     q0 = np.radians(Q0_DEG)
     start_pose = plant_robot.task_pose(q0)
     pressed_pose = start_pose + np.array(
@@ -83,7 +102,7 @@ def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> Seed
         return q0 + _smooth_step(t, hold, 0.4) * (q_pressed - q0)
 
     def push(t: float) -> np.ndarray:
-        return np.array([0.0, -PUSH_FORCE * _smooth_step(t, hold, 0.4)])
+        return np.array([0.0, -push_force_n * _smooth_step(t, hold, 0.4)])
 
     controller = JointPDGravity(
         nominal,

@@ -4,6 +4,8 @@
     interact run NAME [--out DIR] [--quick] [--seed N] [--seeds N|A:B|A,B,..]
                       [--workers N] [--no-replay] [--progress | --quiet]
     interact run NAME --help
+    interact sweep NAME [--seeds N|A:B|A,B,..] [--quick] [--param KEY=V1,V2 ...]
+                        [--out DIR] [--scheduler tcp://HOST:PORT] [--workers N]
     interact report DIR [DIR ...] [--index FILE]
 
 Experiments are the modules of ``interact.experiments`` (the ``experiments/`` folder
@@ -109,6 +111,32 @@ def _main(args: list[str]) -> int:
         "run", help="run an experiment (interact run NAME --help for its options)", add_help=False
     )
     run_parser.add_argument("name", nargs="?")
+    sweep_parser = sub.add_parser(
+        "sweep",
+        help="run an experiment over seeds and parameter values as Dask tasks (a resumable store)",
+    )
+    sweep_parser.add_argument("name", help="the experiment")
+    sweep_parser.add_argument(
+        "--seeds", default="0:20", help="a count N, a range A:B or a list 1,4,9 (default 0:20)"
+    )
+    sweep_parser.add_argument("--quick", action="store_true", help="the experiment's short run")
+    sweep_parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=V1,V2",
+        help="a swept parameter and its values (repeatable; the experiment's SWEEP_PARAMETERS)",
+    )
+    sweep_parser.add_argument(
+        "--out", default=None, help="output folder (default results/sweep-NAME)"
+    )
+    sweep_parser.add_argument(
+        "--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:PORT"
+    )
+    sweep_parser.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: the cores)"
+    )
+    sweep_parser.add_argument("--quiet", action="store_true", help="no progress line")
     report_parser = sub.add_parser(
         "report",
         help="write the HTML report (index.html) of results folders, and an index over them",
@@ -126,6 +154,10 @@ def _main(args: list[str]) -> int:
         known, rest = parser.parse_known_args(args)
     except SystemExit as stop:  # argparse's usage errors (2) and --help (0)
         return int(stop.code or 0)
+    if known.command == "sweep":
+        if rest:
+            parser.parse_args(args)  # reports the unknown arguments, exit code 2
+        return _sweep(known)
     if known.command == "report":
         if rest:
             parser.parse_args(args)  # reports the unknown arguments, exit code 2
@@ -145,6 +177,42 @@ def _main(args: list[str]) -> int:
         print(f"interact: unknown experiment {known.name!r} (available: {names})", file=sys.stderr)
         return 2
     return int(_load(known.name).main(rest))
+
+
+def _sweep(arguments: argparse.Namespace) -> int:
+    """``interact sweep NAME ...``: check everything, then run; the summary's path."""
+    from interact.errors import ConfigurationError
+    from interact.experiment import parse_seeds
+    from interact.sweep import check_grid, experiment_module, parse_parameter, sweep
+
+    try:
+        module = experiment_module(arguments.name)
+        seeds = parse_seeds(arguments.seeds)
+        chosen = list(range(seeds)) if isinstance(seeds, int) else seeds
+        grid = check_grid(module, dict(parse_parameter(text) for text in arguments.param))
+        if arguments.workers is not None and arguments.workers < 1:
+            raise ConfigurationError("--workers", arguments.workers, "must be >= 1")
+    except ConfigurationError as error:
+        print(f"interact sweep: {error}", file=sys.stderr)
+        return 2
+    progress = not arguments.quiet and sys.stderr.isatty()
+    result = sweep(
+        arguments.name,
+        chosen,
+        grid,
+        quick=arguments.quick,
+        out=arguments.out,
+        scheduler=arguments.scheduler,
+        workers=arguments.workers,
+        progress=progress,
+    )
+    print(f"sweep {result.experiment}: {len(result.records)} tasks ({result.computed} run now)")
+    for claim in result.summary["claims"]:
+        fraction = claim["fraction_holding"]
+        share = "n/a" if fraction is None else f"{100 * fraction:.0f} %"
+        print(f"  holds on {share} of the tasks: {claim['claim']}")
+    print(f"summary: {result.folder / 'summary.json'}, records: {result.folder / 'records.jsonl'}")
+    return 0
 
 
 def _report(folders: list[str], index: str | None) -> int:

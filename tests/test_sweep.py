@@ -1,0 +1,187 @@
+"""Sweeps on Dask: one record per task, resumed after any crash, on any cluster."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from interact import ConfigurationError
+from interact.cli import main
+from interact.sweep import RECORDS_NAME, SweepStore, parse_parameter, sweep
+
+GRID = {"mass_scale": [0.05, 0.15]}
+BIN = Path(sys.executable).parent
+
+
+def _keys(folder: Path) -> list[str]:
+    return [json.loads(line)["task"] for line in (folder / RECORDS_NAME).read_text().splitlines()]
+
+
+def test_a_sweep_writes_one_record_per_task_and_resumes(tmp_path):
+    first = sweep("hold_and_press", [0, 1], GRID, quick=True, out=tmp_path, workers=2)
+    assert first.computed == 4 and len(first.records) == 4
+    assert sorted(r["parameters"]["mass_scale"] for r in first.records) == [0.05, 0.05, 0.15, 0.15]
+    again = sweep("hold_and_press", [0, 1, 2], GRID, quick=True, out=tmp_path, workers=2)
+    assert again.computed == 2  # only seed 2's two tasks are new
+    keys = _keys(tmp_path)
+    assert len(keys) == len(set(keys)) == 6
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["tasks"] == 6
+    for claim in summary["claims"]:
+        assert 0.0 <= claim["fraction_holding"] <= 1.0
+        assert set(claim["per_parameter"]["mass_scale"]) == {"0.05", "0.15"}
+    band = summary["metrics"]["press.normal_force_n"]["mass_scale"]["0.05"]
+    assert band["n"] == 3 and band["p05"] <= band["median"] <= band["p95"]
+    assert (tmp_path / "sweep_mass_scale.png").stat().st_size > 10_000
+
+
+def test_a_torn_last_line_is_dropped_and_its_task_runs_again(tmp_path):
+    store = SweepStore(tmp_path)
+    store.append({"task": "a", "cases": {}})
+    with open(store.path, "a") as handle:
+        handle.write('{"task": "b", "cas')  # the write a crash interrupted
+    assert list(store.records()) == ["a"]
+    assert store.path.read_text().endswith("}\n")  # truncated back to the last whole line
+
+
+def test_bad_sweeps_are_refused_before_anything_runs(tmp_path, capsys):
+    with pytest.raises(ConfigurationError, match="not a parameter"):
+        sweep("hold_and_press", [0], {"gain": [1.0]}, out=tmp_path)
+    with pytest.raises(ConfigurationError, match="seeds"):
+        sweep("hold_and_press", [-1], out=tmp_path)
+    with pytest.raises(ConfigurationError, match="NAME=V1"):
+        parse_parameter("mass_scale")
+    assert main(["sweep", "hold_and_press", "--param", "mass_scale=x", "--out", str(tmp_path)]) == 2
+    assert main(["sweep", "nope", "--out", str(tmp_path)]) == 2
+    assert "interact sweep:" in capsys.readouterr().err
+    assert not (tmp_path / RECORDS_NAME).exists()
+
+
+class _Cluster:
+    """A Dask scheduler and two workers, each its own process on localhost (no nanny)."""
+
+    def __init__(self, folder: Path):
+        self.file = folder / "scheduler.json"
+        common = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        self.scheduler = subprocess.Popen(
+            [
+                str(BIN / "dask"),
+                "scheduler",
+                "--scheduler-file",
+                str(self.file),
+                "--no-dashboard",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+            ],
+            **common,
+        )
+        deadline = time.monotonic() + 60
+        while not self.file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        self.address = json.loads(self.file.read_text())["address"]
+        self.workers = [
+            subprocess.Popen(
+                [
+                    str(BIN / "dask"),
+                    "worker",
+                    "--scheduler-file",
+                    str(self.file),
+                    "--no-nanny",
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--host",
+                    "127.0.0.1",
+                ],
+                **common,
+            )
+            for _ in range(2)
+        ]
+        from distributed import Client
+
+        with Client(self.address) as client:
+            client.wait_for_workers(2, timeout=60)
+
+    def close(self):
+        for process in [*self.workers, self.scheduler]:
+            if process.poll() is None:
+                process.kill()
+            process.wait(timeout=30)
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    running = _Cluster(tmp_path)
+    yield running
+    running.close()
+
+
+def _wait_for_records(folder: Path, count: int, timeout: float = 120.0) -> None:
+    path = folder / RECORDS_NAME
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists() and path.read_text().count("\n") >= count:
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"no {count} records within {timeout} s")
+
+
+def test_a_sweep_runs_unchanged_on_a_scheduler_and_survives_a_dead_worker(cluster, tmp_path):
+    out = tmp_path / "sweep"
+    results = {}
+
+    def run():
+        results["sweep"] = sweep(
+            "hold_and_press", [0, 1, 2], GRID, quick=True, out=out, scheduler=cluster.address
+        )
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    _wait_for_records(out, 1)
+    cluster.workers[0].kill()  # mid-sweep: its running task goes to the other worker
+    thread.join(timeout=300)
+    assert not thread.is_alive()
+    keys = _keys(out)
+    assert len(keys) == len(set(keys)) == 6  # nothing lost, nothing written twice
+    assert results["sweep"].computed == 6
+
+
+def test_a_killed_client_resumes_with_one_record_per_task(tmp_path):
+    out = tmp_path / "sweep"
+    command = [
+        str(BIN / "interact"),
+        "sweep",
+        "hold_and_press",
+        "--seeds",
+        "0:3",
+        "--quick",
+        "--param",
+        "mass_scale=0.05,0.15",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--quiet",
+    ]
+    client = subprocess.Popen(
+        command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    try:
+        _wait_for_records(out, 1)
+    finally:
+        os.killpg(client.pid, signal.SIGKILL)  # the client and its local cluster
+        client.wait(timeout=30)
+    written = len(_keys(out))
+    assert 1 <= written < 6
+    resumed = sweep("hold_and_press", [0, 1, 2], GRID, quick=True, out=out, workers=2)
+    keys = _keys(out)
+    assert len(keys) == len(set(keys)) == 6
+    assert resumed.computed == 6 - written

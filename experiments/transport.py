@@ -35,8 +35,10 @@ direction, so that only the arm's acceleration drives the slip):
 
 Reported per case: slip (mm, from the release, and during the transport), peak and mean
 grip force (N), the grip's least margin over the instantaneous need during the
-transport (O'Toole: ``mu_s N / |m g_eff . axis|``, ``g_eff`` the effective gravity at
-the object, arm acceleration and rotation terms included; Dubey: the rig's holding
+transport (O'Toole: ``N`` over ``max(m g_eff . axis, 0) / mu_d``, ``g_eff`` the effective
+gravity at the object, arm acceleration and rotation terms included, only a pull out of
+the hand counting, over the kinetic coefficient above which Table 2's LuGre creeps;
+a need below 1e-9 N counting as 1e-9 N; Dubey: the rig's holding
 capacity over the gravity load; MARS: ``mu_s`` times the normal load the friction sees
 over the axial load), whether the object was dropped, the peak acceleration of the
 gripper's base (10 ms means, m/s^2) and the tracking error; the press also its contact
@@ -444,7 +446,9 @@ def _otoole(controller: str, draws: Draws) -> EndEffector:
             )
 
     def margin(log: Log) -> np.ndarray:
-        need = np.abs(log["true.gripper.slip_drive_force"]) / grasped.mu_s
+        # Only a drive out of the hand needs friction (the palm takes the other way), and
+        # under Table 2's LuGre a load above mu_d N creeps: the need is drive+ / mu_d.
+        need = np.maximum(log["true.gripper.slip_drive_force"], 0.0) / grasped.mu_d
         return log["true.gripper.normal_force"] / np.maximum(need, 1e-9)
 
     return EndEffector(

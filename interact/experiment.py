@@ -50,6 +50,7 @@ values, never medians of cases: a ratio of medians is not the median of the rati
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
 import multiprocessing
@@ -66,7 +67,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 
 from interact._io import atomic_open, atomic_write_text
-from interact.errors import ConfigurationError
+from interact.errors import ConfigurationError, InteractError
 from interact.log import Log
 
 __all__ = [
@@ -717,6 +718,7 @@ def run_over_seeds(
     progress: bool = False,
     parameters: Mapping[str, Any] | None = None,
     showcase: Callable[[SeedRun], Showcase] | None = None,
+    view: Any = None,
 ) -> Result:
     """Run an experiment on every seed and judge its claims over the seeds.
 
@@ -731,21 +733,31 @@ def run_over_seeds(
         progress: Progress lines on stderr.
         parameters: The experiment's parameters; ``seed`` and ``seeds`` are added.
         showcase: Builds the figures and the replay from the showcase seed's run.
+        view: A live view of the showcase seed's runs: an
+            :class:`interact.loop.LiveViewer`, or a factory ``plant -> viewer`` such as
+            :class:`interact.viz.LiveSession`, set with :func:`interact.loop.viewing`
+            around that seed. The showcase seed then runs first, alone, in this process
+            (every ``interact.loop.run`` of its cases streams to the view), and the other
+            seeds after it on ``workers`` processes, unviewed. The numbers are those of
+            a run without a view. None: no view.
 
     Returns:
         The Result: median cases, per-seed cases, claims judged over the seeds, and the
         showcase seed's logs, figures and replay.
     """
     chosen, showcase_seed = resolve_seeds(seed, seeds, quick)
-    runs = run_seeds(
-        per_seed,
-        chosen,
-        quick=quick,
-        showcase=showcase_seed,
-        workers=workers,
-        progress=progress,
-        name=name,
-    )
+    if view is None:
+        runs = run_seeds(
+            per_seed,
+            chosen,
+            quick=quick,
+            showcase=showcase_seed,
+            workers=workers,
+            progress=progress,
+            name=name,
+        )
+    else:
+        runs = _run_viewed(per_seed, chosen, showcase_seed, view, quick, workers, progress, name)
     seed_cases = {s: run.cases for s, run in runs.items()}
     ordered = list(seed_cases.values())
     shown = showcase(runs[showcase_seed]) if showcase is not None else Showcase()
@@ -760,6 +772,58 @@ def run_over_seeds(
         seed_cases,
         showcase_seed,
     )
+
+
+class _WithoutLogs:
+    """``per_seed`` that never keeps logs (the showcase seed ran apart, viewed).
+
+    Picklable like ``per_seed``; ``__module__`` is its module, which the seed pool's
+    fork server imports ahead.
+    """
+
+    def __init__(self, per_seed: PerSeed):
+        self.per_seed = per_seed
+        self.__module__ = per_seed.__module__
+
+    def __call__(self, seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+        return self.per_seed(seed, quick=quick, keep_logs=False, progress=progress)
+
+
+def _run_viewed(
+    per_seed: PerSeed,
+    seeds: Sequence[int],
+    showcase: int,
+    view: Any,
+    quick: bool,
+    workers: int | None,
+    progress: bool,
+    name: str,
+) -> dict[int, SeedRun]:
+    """Run the showcase seed in this process under ``viewing(view)``, then the others."""
+    from interact.loop import viewing
+
+    if progress:
+        print(
+            f"{name or 'experiment'}: seed {showcase} in this process, streamed to the live view",
+            file=sys.stderr,
+            flush=True,
+        )
+    with _Progress(name, 1, False).failure_named(showcase), viewing(view):
+        runs = {showcase: _run_one(per_seed, showcase, quick, True, progress)}
+    rest = [s for s in seeds if s != showcase]
+    if rest:
+        runs.update(
+            run_seeds(
+                _WithoutLogs(per_seed),
+                rest,
+                quick=quick,
+                showcase=rest[0],
+                workers=workers,
+                progress=progress,
+                name=name,
+            )
+        )
+    return {seed: runs[seed] for seed in seeds}
 
 
 @dataclass(frozen=True)
@@ -790,6 +854,7 @@ class SeededExperiment:
         seed: int | None = None,
         seeds: int | Sequence[int] | None = None,
         workers: int | None = None,
+        view: Any = None,
     ) -> Result:
         """Run every case on every seed and judge the claims over the seeds.
 
@@ -801,6 +866,10 @@ class SeededExperiment:
             seed: The first seed (with a count) or the showcase seed.
             seeds: A count or the seeds (:func:`resolve_seeds`).
             workers: Processes for the seeds (default: the machine's cores).
+            view: A live view of the showcase seed's runs (:func:`run_over_seeds`):
+                an :class:`interact.loop.LiveViewer` or a factory such as
+                :class:`interact.viz.LiveSession`; that seed then runs first, in this
+                process.
         """
         showcase = self.showcase
 
@@ -818,6 +887,7 @@ class SeededExperiment:
             progress=progress,
             parameters=self.parameters(quick),
             showcase=shown,
+            view=view,
         )
 
 
@@ -886,7 +956,10 @@ def experiment_main(
     """Run one experiment's command line.
 
     Flags: ``--out``, ``--quick``, ``--seed``, ``--seeds``, ``--workers``, ``--no-replay``,
-    ``--progress``; ``run`` takes ``quick``, ``progress``, ``seed``, ``seeds`` and ``workers``.
+    ``--progress``, ``--view``; ``run`` takes ``quick``, ``progress``, ``seed``, ``seeds``
+    and ``workers``, and ``view`` with ``--view`` (an :class:`interact.viz.LiveSession`;
+    a ``run`` without a ``view`` parameter is called inside
+    ``interact.loop.viewing(session)`` with ``workers=1`` instead, so every seed is viewed).
 
     Returns:
         :data:`ALL_CLAIMS_HOLD` (0), :data:`SOME_CLAIMS_FAIL` (3): it ran and wrote its
@@ -923,6 +996,18 @@ def experiment_main(
         help="processes for the seeds (default: the machine's cores; 1: in this process)",
     )
     parser.add_argument("--no-replay", action="store_true", help="skip the HTML replay")
+    parser.add_argument(
+        "--view",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="ZMQ_URL",
+        help="stream the showcase seed's runs to a live meshcat view: a meshcat server is "
+        "started on localhost (its URL printed; it stops when the command ends), or give "
+        "a running meshcat-server's ZMQ_URL (tcp://127.0.0.1:6000). The showcase seed "
+        "runs first, in this process, case after case; the other seeds then run unviewed "
+        "on --workers processes; the numbers are those of a run without --view",
+    )
     shown = parser.add_mutually_exclusive_group()
     shown.add_argument(
         "--progress",
@@ -941,7 +1026,32 @@ def experiment_main(
         _resolve_seed_arguments(parser, run, arguments)
     except SystemExit as stop:  # argparse's usage errors (2) and --help (0)
         return int(stop.code or 0)
-    result = run(**arguments)
+    view_url = arguments.pop("view")
+    if view_url is None:
+        result = run(**arguments)
+    else:
+        try:
+            from interact.viz import LiveSession
+
+            session = LiveSession(zmq_url=view_url or None)
+        except (ImportError, RuntimeError, InteractError) as error:
+            print(f"interact run {name}: --view: {error}", file=sys.stderr)
+            return BAD_USAGE
+        print(
+            f"live view: {session.url} (seed {arguments['seed']}'s runs stream there as they "
+            "happen)",
+            flush=True,
+        )
+        try:
+            if "view" in inspect.signature(run).parameters:
+                result = run(**arguments, view=session)
+            else:
+                from interact.loop import viewing
+
+                with viewing(session):
+                    result = run(**{**arguments, "workers": 1})
+        finally:
+            session.close()
     write_result(result, out, replay=replay)
     print(summary(result))
     written = "metrics.json, figures, logs" + (", replay.html" if replay else "")

@@ -1,4 +1,4 @@
-"""Meshcat views of a robot and its obstacles: a live viewer, log replays, HTML export.
+"""Meshcat views of a robot and its obstacles: live views of a run, log replays, HTML export.
 
 :class:`Viewer` draws a :class:`~interact.robot.Robot` with Pinocchio's
 ``MeshcatVisualizer`` (the URDF's visual geometry), the simulator's obstacles as thin
@@ -13,18 +13,29 @@ to the browser as a meshcat animation (:meth:`Viewer.animate`).
 meshcat's bundled three.js viewer inlined, plus the scene's msgpack commands in base64,
 replayed in order when the page loads. It needs no server and no network to open.
 
+:class:`LiveView` draws a run while it happens, on a meshcat server on localhost (it
+starts one, or connects to a running ``meshcat-server``): pass it to
+``interact.run(..., viewer=view)``; it draws the robot, the carried robots, the true and
+the controller's estimated contact force every ``1 / rate_hz`` s of simulated time,
+skipping frames so that drawing takes at most ``max_cost`` of the run's wall time.
+:class:`LiveSession` is one server that views run after run (``interact.loop.viewing``,
+``interact run NAME --view``).
+
 Importing this module needs meshcat (and its dependencies); without it the import
 raises :class:`MissingDependencyError` saying what to install.
 """
 
 from __future__ import annotations
 
+import functools
 import html
 import json
+import math
+import sys
 import time
 import uuid
 from base64 import b64encode
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -38,6 +49,7 @@ from interact.errors import (
     InteractError,
     MissingDependencyError,
     ModelError,
+    SignalError,
     check_positive,
 )
 
@@ -45,7 +57,9 @@ try:
     import meshcat
     import meshcat.geometry as mg
     import umsgpack
+    import zmq
     from meshcat.animation import Animation, AnimationClip, AnimationTrack
+    from meshcat.commands import Delete, SetTransform
     from pinocchio.visualize import MeshcatVisualizer
 except ImportError as _error:
     raise MissingDependencyError(
@@ -61,7 +75,10 @@ if TYPE_CHECKING:
 __all__ = [
     "DEFAULT_FORCE_SCALE",
     "Attachment",
+    "DEFAULT_MEASURED_FORCE",
     "ExtrudedOutline",
+    "LiveSession",
+    "LiveView",
     "MissingDependencyError",
     "SceneRecorder",
     "Viewer",
@@ -72,11 +89,14 @@ DEFAULT_FORCE_SCALE = 0.01
 """Length of the force arrow per newton (m/N): a 50 N contact force draws 0.5 m."""
 
 _DEFAULT_FORCE_SIGNALS = ("true.contact_point", "true.contact_force")
+DEFAULT_MEASURED_FORCE = ("ctrl.force_magnitude", "ctrl.force_direction")
+"""The hybrid controller's contact force estimate: ``R`` (N) and ``phi`` (rad)."""
 _VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 _UUID_NAMESPACE = uuid.UUID("6f1d0c1e-3b7a-5d2e-9a41-0c6b1f6e7d10")
 _HIDDEN_SCALE = 1e-6  # not 0: three.js inverts node matrices (normals, picking)
 _OBSTACLE_COLOR = 0x9C8A6E
 _FORCE_COLOR = 0xD62728
+_MEASURED_COLOR = 0x1F77B4
 # Where the camera sits relative to its target, world axes: in front of the x-z plane
 # (on -y), a little to the right and above, so a planar arm is seen almost face on.
 _CAMERA_DIRECTION = np.array([0.35, -1.0, 0.35]) / np.linalg.norm([0.35, -1.0, 0.35])
@@ -626,12 +646,7 @@ class Viewer:
                 mg.MeshPhongMaterial(color=_OBSTACLE_COLOR),
             )
             node.set_transform(_obstacle_placement(depth))
-        self._arrow = visualizer["forces/contact"]
-        material = mg.MeshPhongMaterial(color=_FORCE_COLOR)
-        self._arrow["shaft"].set_object(mg.Cylinder(0.8, radius=0.008), material)
-        self._arrow["shaft"].set_transform(_transform([0.0, 0.4, 0.0], [0, 0, 0, 1], [1, 1, 1]))
-        self._arrow["head"].set_object(mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=0.02), material)
-        self._arrow["head"].set_transform(_transform([0.0, 0.9, 0.0], [0, 0, 0, 1], [1, 1, 1]))
+        self._arrow = _add_arrow(visualizer["forces/contact"], _FORCE_COLOR)
         self.show_force(np.zeros(2), np.zeros(2))
         self.display(robot.neutral())
         for index, attachment in enumerate(self._attachments):
@@ -894,6 +909,16 @@ class Viewer:
         return stacked.min(axis=0), stacked.max(axis=0)
 
 
+def _add_arrow(node: meshcat.Visualizer, color: int) -> meshcat.Visualizer:
+    """Draw a unit arrow along the local +y of ``node`` (a shaft and a cone); return it."""
+    material = mg.MeshPhongMaterial(color=color)
+    node["shaft"].set_object(mg.Cylinder(0.8, radius=0.008), material)
+    node["shaft"].set_transform(_transform([0.0, 0.4, 0.0], [0, 0, 0, 1], [1, 1, 1]))
+    node["head"].set_object(mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=0.02), material)
+    node["head"].set_transform(_transform([0.0, 0.9, 0.0], [0, 0, 0, 1], [1, 1, 1]))
+    return node
+
+
 def _base_placement(position: np.ndarray, rotation: np.ndarray) -> pin.SE3:
     """``SE3(rotation, position)`` of an attachment's base, checked."""
     translation = np.asarray(position, dtype=float)
@@ -924,6 +949,650 @@ def _clip(fps: float, key_times: list[float], **tracks: list[list[float]]) -> An
         },
         fps=fps,
     )
+
+
+# ------------------------------------------------------------------ live views
+
+
+_SIGNAL_SOURCES = {"true.": 0, "obs.": 1, "ctrl.": 2}
+# How long a live view waits for its meshcat server's reply before giving up on it (ms).
+_SERVER_TIMEOUT_MS = 10_000
+_PROBE_TIMEOUT_MS = 5_000
+
+
+def _signal_source(name: str, argument: str) -> tuple[int, str]:
+    """Split a log signal name: 0, 1, 2 (truth, observation, diagnostics) and its key."""
+    if isinstance(name, str):
+        for prefix, source in _SIGNAL_SOURCES.items():
+            if name.startswith(prefix) and len(name) > len(prefix):
+                return source, name[len(prefix) :]
+    raise ConfigurationError(
+        argument, name, "must be a log signal name: 'true.<name>', 'obs.<name>' or 'ctrl.<name>'"
+    )
+
+
+# msgpack of a set_transform's 16 floats: an array16 header, then each a float 64 (0xcb)
+# big-endian, as umsgpack packs Python floats.
+_MATRIX_HEADER = b"\xdc\x00\x10"
+_FLOAT64 = np.dtype([("tag", "u1"), ("value", ">f8")])
+
+
+def _packed_transform(path: str, matrix: np.ndarray) -> bytes:
+    """Return ``umsgpack.packb(SetTransform(matrix, path).lower())``, 10 times faster.
+
+    meshcat's lowering makes a list of 16 numpy floats that umsgpack packs one at a
+    time in Python: the larger part of a live frame's cost. The bytes are the same
+    (``{"type", "path", "matrix"}`` in that order, the matrix column-major).
+    """
+    values = np.empty(16, dtype=_FLOAT64)
+    values["tag"] = 0xCB
+    values["value"] = matrix.T.reshape(16)
+    return _transform_head(path) + values.tobytes()
+
+
+@functools.lru_cache(maxsize=4096)
+def _transform_head(path: str) -> bytes:
+    """Return the msgpack of a set_transform up to its matrix's values (one per node)."""
+    head = umsgpack.packb({"type": "set_transform", "path": path, "matrix": []})
+    return bytes(head[:-1]) + _MATRIX_HEADER
+
+
+class _LiveWindow:
+    """The meshcat window of a live view: no repeated transforms, no waiting per command.
+
+    Each command to a meshcat server is one round trip to a Python process (0.3 to 1 ms
+    on a loaded 2-core machine). A live frame sends one per visual object and arrow, and
+    most (the base, a hidden arrow, a robot at rest) do not move between frames: a
+    ``set_transform`` repeating a node's last matrix is dropped. The others go out on a
+    ZMQ DEALER socket of their own, without waiting for each reply; :meth:`flush` (at
+    the end of each frame) collects the replies, so a frame costs one round trip plus the
+    server's work. A window without a server (a :class:`SceneRecorder`) gets every
+    command directly. Other look-ups (``web_url``...) go to the wrapped window.
+    """
+
+    def __init__(self, window: Any):
+        self.window = window
+        self._last: dict[str, bytes] = {}
+        self._pending = 0
+        self._socket = None
+        url = getattr(window, "zmq_url", None)
+        if url is not None:
+            self._socket = window.context.socket(zmq.DEALER)
+            self._socket.setsockopt(zmq.RCVTIMEO, _SERVER_TIMEOUT_MS)
+            self._socket.setsockopt(zmq.SNDTIMEO, _SERVER_TIMEOUT_MS)
+            self._socket.setsockopt(zmq.LINGER, 0)
+            self._socket.connect(url)
+
+    def send(self, command: Any) -> None:
+        """Send ``command``, unless it sets a node to the transform it already has."""
+        transform = isinstance(command, SetTransform)
+        if transform:
+            path = command.path.lower()
+            matrix = np.asarray(command.matrix, dtype=float)
+            key = matrix.tobytes()
+            if self._last.get(path) == key:
+                return
+            self._last[path] = key
+        elif isinstance(command, Delete):
+            self._last.clear()
+        if self._socket is None:
+            self.window.send(command)
+            return
+        if transform:
+            kind, packed = b"set_transform", _packed_transform(path, matrix)
+        else:
+            data = command.lower()
+            kind, path, packed = data["type"].encode(), data["path"], umsgpack.packb(data)
+        self._socket.send_multipart([b"", kind, path.encode(), packed])
+        self._pending += 1
+
+    def flush(self) -> None:
+        """Wait for the server's reply to every command sent (``zmq.Again`` on a timeout)."""
+        while self._pending:
+            reply = self._socket.recv_multipart() if self._socket is not None else [b"", b"ok"]
+            self._pending -= 1
+            if reply[-1] != b"ok":
+                raise InteractError(f"the meshcat server refused a command: {reply[-1]!r}")
+
+    def get_scene(self) -> str:
+        """Return the server's static HTML of the scene, once every command has arrived."""
+        self.flush()
+        return str(self.window.get_scene())
+
+    def close(self) -> None:
+        """Close this window's own socket (the wrapped window stays usable)."""
+        if self._socket is not None:
+            self._socket.close()
+            self._socket = None
+            self._pending = 0
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.window, name)
+
+
+def _meshcat_visualizer(zmq_url: str | None, open: bool) -> tuple[meshcat.Visualizer, Any]:
+    """Return a visualizer on a new local meshcat server (and its process), or on ``zmq_url``.
+
+    A given address is asked for its page first, with a timeout: meshcat itself would
+    wait forever for a server that is not there.
+
+    Raises:
+        ConfigurationError: ``zmq_url`` is no ZMQ address, or no server answers there.
+        RuntimeError: meshcat could not start its server.
+    """
+    if zmq_url is not None:
+        probe: zmq.Socket[bytes] = zmq.Context.instance().socket(zmq.REQ)
+        probe.setsockopt(zmq.LINGER, 0)
+        probe.setsockopt(zmq.RCVTIMEO, _PROBE_TIMEOUT_MS)
+        try:
+            probe.connect(zmq_url)
+            probe.send(b"url")
+            probe.recv()
+        except zmq.Again:
+            raise ConfigurationError(
+                "zmq_url",
+                zmq_url,
+                f"no meshcat server answered within {_PROBE_TIMEOUT_MS / 1e3:g} s "
+                "(start one with meshcat-server, or give no address to start one here)",
+            ) from None
+        except zmq.ZMQError as error:
+            raise ConfigurationError(
+                "zmq_url", zmq_url, f"is not a ZMQ address such as tcp://127.0.0.1:6000 ({error})"
+            ) from None
+        finally:
+            probe.close()
+    visualizer = meshcat.Visualizer(zmq_url=zmq_url)
+    if open:
+        visualizer.open()
+    return visualizer, visualizer.window.server_proc
+
+
+def _measured_force_xz(magnitude: float, direction: float) -> np.ndarray:
+    """Return the force on the tip ``-R [sin phi, cos phi]`` (N, world ``[Fx, Fz]``).
+
+    ``R`` and ``phi`` as the hybrid controller estimates them (seed 004 eq 7-9,
+    :mod:`interact.estimation.contact`): the tip pushes along ``[sin phi, cos phi]`` in
+    the paper's ``(x, y)``, the world's ``(x, z)``; the surface pushes back.
+    """
+    return -float(magnitude) * np.array([math.sin(direction), math.cos(direction)])
+
+
+class LiveView:
+    """A meshcat scene drawn while a run happens: ``interact.run(..., viewer=view)``.
+
+    The scene is a :class:`Viewer`'s (the robot, its obstacles, the carried robots, the
+    true contact force as a red arrow) plus a blue arrow: the contact force the
+    controller estimates. The loop calls :meth:`due` every control period and
+    :meth:`update` when it says yes (the :class:`interact.loop.LiveViewer` protocol):
+    a frame is drawn at the first control instant at or after each ``t0 + k / rate_hz``
+    of simulated time, and at the run's last instant. Drawing is not free: the server,
+    a Python process, handles each moving object's transform in some 0.15 ms, and a
+    frame of the SMART3-S2 costs about 4 ms of wall time on a 2-core machine, while the
+    arm simulates a second in 0.1-0.2 s. So a due frame is skipped (counted in
+    :attr:`skipped`) when drawing it, at the last frame's cost, would take the time spent
+    drawing past ``max_cost`` of the wall time since the run started: drawing takes at
+    most that share of the run's wall time, which slows the run by about
+    ``1 / (1 - max_cost)`` (11 % at the default 0.1, some 15 % measured with the server
+    on the same two cores, ``benchmarks/bench_live_view.py``), and frames come as fast
+    as the wall clock allows (some 30 per wall second here), never faster than
+    ``rate_hz`` of simulated time. ``max_cost=None`` draws every due frame.
+
+    Signals are named as in the :class:`~interact.log.Log`: ``"true.<name>"`` from the
+    plant's truth, ``"obs.<name>"`` from the observation, ``"ctrl.<name>"`` from the
+    controller's diagnostics. A named signal that is missing raises
+    :class:`~interact.errors.SignalError` at the first frame; a non-finite value is not
+    drawn (the object keeps its last pose, an arrow hides), so a diverging run still
+    runs to its end.
+
+    **The estimated force.** A wrist sensor reads a wrench in its own frame, with the
+    tool's load and a bias in it; what is comparable with the true contact force is the
+    controller's estimate of it. The blue arrow is ``-R [sin phi, cos phi]`` (the force
+    on the tip, world ``[Fx, Fz]``) from ``measured_force = (R, phi)`` signals, by default
+    the hybrid controller's ``ctrl.force_magnitude`` and ``ctrl.force_direction``
+    (seed 004 eq 7-9: the tip pushes along ``[sin phi, cos phi]``), drawn from the same
+    contact point as the true force. When the diagnostics hold no such signals (a joint
+    PD, say) the arrow stays hidden.
+
+    Args:
+        robot: The robot of the run.
+        environment: Its obstacles, or None.
+        q_signal: The robot's configuration (a mounted plant's arm: ``"true.arm.q"``).
+        force_signals: ``(contact point, contact force)``, each ``[x, z]`` in the world
+            x-z plane (m, N), or None for no true force (and no estimated one).
+        measured_force: ``(R, phi)`` signals of the estimated force (N, rad), or None.
+        attachments: Robots carried by ``robot``, posed from their signals (log names).
+        rate_hz: Frames per second of simulated time, > 0.
+        max_cost: The largest share of the run's wall time spent drawing, in (0, 1), or
+            None for no limit.
+        zmq_url: A running ``meshcat-server``'s ZMQ address (``tcp://127.0.0.1:6000``);
+            None starts a server on localhost as a subprocess (meshcat prints its URL),
+            stopped by :meth:`close` or at exit.
+        open: Open the page in a web browser.
+        visualizer: Draw into this ``meshcat.Visualizer`` instead (``zmq_url`` and
+            ``open`` are then ignored).
+        force_scale: Arrow length per newton (m/N), > 0.
+
+    Attributes:
+        frame_times: The simulated times (s) drawn in the current (or last) run.
+        skipped: Due frames skipped for ``max_cost`` in that run.
+        draw_time_s: Wall time (s) spent drawing in that run.
+
+    Raises:
+        ConfigurationError: A signal name without a ``true.``/``obs.``/``ctrl.`` prefix,
+            a measured force without force signals, a bad rate or cost.
+        ModelError: A robot's visual geometry cannot be loaded.
+        RuntimeError: meshcat could not start its server.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        environment: Environment | None = None,
+        q_signal: str = "true.q",
+        force_signals: tuple[str, str] | None = _DEFAULT_FORCE_SIGNALS,
+        measured_force: tuple[str, str] | None = DEFAULT_MEASURED_FORCE,
+        attachments: Sequence[Attachment] = (),
+        rate_hz: float = 25.0,
+        max_cost: float | None = 0.1,
+        zmq_url: str | None = None,
+        open: bool = False,
+        visualizer: meshcat.Visualizer | None = None,
+        force_scale: float = DEFAULT_FORCE_SCALE,
+    ):
+        self._rate = check_positive("rate_hz", rate_hz)
+        if max_cost is not None and not (
+            isinstance(max_cost, (int, float)) and 0.0 < max_cost < 1.0
+        ):
+            raise ConfigurationError("max_cost", max_cost, "must be in (0, 1), or None")
+        self._max_cost = max_cost
+        self._q = _signal_source(q_signal, "q_signal")
+        self._forces: tuple[tuple[int, str], tuple[int, str]] | None = None
+        if force_signals is not None:
+            if len(force_signals) != 2:
+                raise ConfigurationError(
+                    "force_signals", force_signals, "must be (point_signal, force_signal) or None"
+                )
+            self._forces = (
+                _signal_source(force_signals[0], "force_signals"),
+                _signal_source(force_signals[1], "force_signals"),
+            )
+        self._measured: tuple[tuple[int, str], tuple[int, str]] | None = None
+        if measured_force is not None:
+            if self._forces is None:
+                raise ConfigurationError(
+                    "measured_force", measured_force, "needs force_signals (its contact point)"
+                )
+            if len(measured_force) != 2:
+                raise ConfigurationError(
+                    "measured_force", measured_force, "must be (magnitude, direction) or None"
+                )
+            self._measured = (
+                _signal_source(measured_force[0], "measured_force"),
+                _signal_source(measured_force[1], "measured_force"),
+            )
+        chosen = _check_attachments(attachments)
+        self._rigs = [
+            (
+                _signal_source(a.q_signal, "attachments"),
+                _signal_source(a.position_signal, "attachments"),
+                _signal_source(a.rotation_signal, "attachments"),
+            )
+            for a in chosen
+        ]
+        self._server = None
+        if visualizer is None:
+            visualizer, self._server = _meshcat_visualizer(zmq_url, open)
+        self._window = _LiveWindow(visualizer.window)
+        drawn = meshcat.Visualizer.view_into(self._window, visualizer.path)
+        self.viewer = Viewer(
+            robot, environment, visualizer=drawn, force_scale=force_scale, attachments=chosen
+        )
+        self._force_scale = self.viewer._force_scale
+        self._measured_arrow = _add_arrow(drawn["forces/measured"], _MEASURED_COLOR)
+        self._show_measured(np.zeros(2), np.zeros(2))
+        self._window.flush()
+        self._aimed = False
+        self._off = False
+        self.frame_times: list[float] = []
+        self.skipped = 0
+        self.draw_time_s = 0.0
+        self.start(0.0)
+
+    @classmethod
+    def for_plant(cls, plant: Any, **options: Any) -> LiveView:
+        """Return a live view of ``plant``, its robot and signals read from the plant.
+
+        A :class:`~interact.sim.mounted.MountedPlant` (an ``end_effector`` on an
+        ``arm``): its :attr:`robot` from ``true.arm.q``, the rig as
+        :meth:`Attachment.mounted`, the arm's obstacles, the forces
+        ``true.arm.contact_point``/``true.arm.contact_force`` and the estimate
+        ``ctrl.arm.force_magnitude``/``ctrl.arm.force_direction`` (a
+        :class:`~interact.control.CompositeController`'s arm). Any other plant with a
+        ``robot`` whose configuration its truth reports as ``q``: that robot, the plant's
+        ``environment`` if it has one, the forces if the truth has ``contact_point`` and
+        ``contact_force`` (2 values each), the estimate of :data:`DEFAULT_MEASURED_FORCE`.
+
+        Args:
+            plant: The plant (a wrapper such as ``FaultyPlant`` passes its attributes on).
+            **options: Further :class:`LiveView` arguments; they override the above.
+
+        Raises:
+            ConfigurationError: The plant has no robot whose configuration it reports.
+        """
+        from interact.sim.obstacles import Environment
+
+        robot = _plant_robot(plant)
+        truth = plant.truth()
+        end_effector = getattr(plant, "end_effector", None)
+        mounted = end_effector is not None and hasattr(plant, "arm") and "arm.q" in truth
+        prefix = "arm." if mounted else ""
+        q = truth.get(prefix + "q")
+        if q is None or np.shape(q) != (robot.nq,):
+            raise ConfigurationError(
+                "plant",
+                type(plant).__name__,
+                f"reports no configuration {prefix + 'q'!r} of its robot's nq={robot.nq}",
+            )
+        environment = getattr(plant.arm if mounted else plant, "environment", None)
+        point, force = prefix + "contact_point", prefix + "contact_force"
+        has_forces = all(np.shape(truth.get(name, ())) == (2,) for name in (point, force))
+        defaults: dict[str, Any] = {
+            "environment": environment if isinstance(environment, Environment) else None,
+            "q_signal": f"true.{prefix}q",
+            "force_signals": (f"true.{point}", f"true.{force}") if has_forces else None,
+            "measured_force": (
+                tuple(f"ctrl.{prefix}{name[len('ctrl.') :]}" for name in DEFAULT_MEASURED_FORCE)
+                if has_forces
+                else None
+            ),
+        }
+        if end_effector is not None and mounted:
+            rig = end_effector.robot
+            defaults["attachments"] = (Attachment.mounted(rig, plant.effector_name),)
+        return cls(robot, **{**defaults, **options})
+
+    @property
+    def url(self) -> str | None:
+        """The page of the meshcat server drawn on (None for a recorder)."""
+        return getattr(self._window, "web_url", None)
+
+    @property
+    def visualizer(self) -> meshcat.Visualizer:
+        """The ``meshcat.Visualizer`` drawn into (``static_html()`` asks the server)."""
+        return self.viewer.visualizer
+
+    @property
+    def frames(self) -> int:
+        """How many frames the current (or last) run drew."""
+        return len(self.frame_times)
+
+    # ------------------------------------------------------------ the protocol
+
+    def start(self, t: float) -> None:
+        """Start a run at simulated time ``t`` (s): the first frame is due at ``t``."""
+        self._t0 = self._next = float(t)
+        self._wall0 = time.perf_counter()
+        self.frame_times = []
+        self.skipped = 0
+        self.draw_time_s = 0.0
+        self._frame_cost = 0.0
+
+    def due(self, t: float) -> bool:
+        """Whether a frame is due at simulated time ``t`` and drawing is within its cost.
+
+        A due frame moves the schedule to the next ``t0 + k / rate_hz`` after ``t``,
+        whether it is then drawn or skipped for ``max_cost``.
+        """
+        if self._off or t < self._next - 1e-6 / self._rate:
+            return False
+        frame = math.floor((t - self._t0) * self._rate + 1e-6) + 1
+        self._next = self._t0 + frame / self._rate
+        if self._max_cost is not None and self.draw_time_s + self._frame_cost > self._max_cost * (
+            time.perf_counter() - self._wall0
+        ):
+            self.skipped += 1
+            return False
+        return True
+
+    def update(
+        self,
+        t: float,
+        truth: Mapping[str, Any],
+        observation: Mapping[str, Any],
+        diagnostics: Mapping[str, Any],
+        last: bool = False,
+    ) -> None:
+        """Draw the state at ``t`` (the loop's mappings, as :class:`interact.loop.LiveViewer`).
+
+        If the server stops answering (``zmq`` times out after 10 s) the view says so on
+        stderr and draws no more: the run goes on.
+
+        Raises:
+            SignalError: A named signal is not in its mapping.
+            ConfigurationError: A signal of the wrong shape.
+        """
+        if self._off:
+            return
+        started = time.perf_counter()
+        try:
+            self._draw((truth, observation, diagnostics))
+            self._window.flush()
+        except zmq.ZMQError as error:
+            self._off = True
+            print(
+                f"interact.viz.LiveView: the meshcat server at {self.url} stopped answering "
+                f"({error}); the run goes on without the live view",
+                file=sys.stderr,
+            )
+            return
+        self._frame_cost = time.perf_counter() - started
+        self.draw_time_s += self._frame_cost
+        self.frame_times.append(float(t))
+
+    def close(self) -> None:
+        """Draw no more; stop the meshcat server this view started (if it started one)."""
+        self._off = True
+        self._window.close()
+        server, self._server = self._server, None
+        if server is not None and server.poll() is None:
+            server.kill()
+            server.wait()
+
+    def __enter__(self) -> LiveView:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------ drawing
+
+    def _draw(self, sources: tuple[Mapping[str, Any], ...]) -> None:
+        viewer = self.viewer
+        q = self._value(sources, self._q, (viewer._robot.nq,))
+        finite_q = bool(np.all(np.isfinite(q)))
+        if finite_q:
+            viewer._viz.display(q)
+        rigs = []
+        for index, (q_source, position_source, rotation_source) in enumerate(self._rigs):
+            rig_q = self._value(sources, q_source, (viewer._attachments[index].robot.nq,))
+            position = self._value(sources, position_source, (3,))
+            rotation = np.asarray(self._value(sources, rotation_source, None), dtype=float)
+            if rotation.shape == (9,):
+                rotation = rotation.reshape(3, 3)
+            if rotation.shape != (3, 3):
+                raise ConfigurationError(
+                    self._name(rotation_source), rotation.shape, "must be 3x3 (or 9 values)"
+                )
+            if all(np.all(np.isfinite(v)) for v in (rig_q, position, rotation)):
+                base = _base_placement(position, rotation)
+                viewer._place_rig(index, rig_q, base)
+                rigs.append(_AttachmentFrames(rig_q[None], position[None], rotation[None]))
+        if self._forces is not None:
+            point = self._value(sources, self._forces[0], (2,))
+            viewer.show_force(point, self._value(sources, self._forces[1], (2,)))
+            measured = np.zeros(2)
+            if self._measured is not None:
+                (m_source, m_key), (d_source, d_key) = self._measured
+                magnitude = sources[m_source].get(m_key)
+                direction = sources[d_source].get(d_key)
+                if magnitude is not None and direction is not None:
+                    measured = _measured_force_xz(float(magnitude), float(direction))
+            self._show_measured(point, measured)
+        if not self._aimed and finite_q and len(rigs) == len(self._rigs):
+            self._aimed = True
+            frames = _Frames(np.zeros(1), q[None], None, None, tuple(rigs))
+            low, high = viewer._frame_bounds(frames)
+            viewer.look_at((low + high) / 2.0, max(1.0, 1.5 * float(np.linalg.norm(high - low))))
+
+    def _show_measured(self, point_xz: np.ndarray, force_xz: np.ndarray) -> None:
+        pose = _arrow_pose(
+            np.asarray(point_xz, float), np.asarray(force_xz, float), self._force_scale
+        )
+        self._measured_arrow.set_transform(_transform(*pose))
+
+    @staticmethod
+    def _name(source: tuple[int, str]) -> str:
+        return ("true.", "obs.", "ctrl.")[source[0]] + source[1]
+
+    def _value(
+        self,
+        sources: tuple[Mapping[str, Any], ...],
+        source: tuple[int, str],
+        shape: tuple[int, ...] | None,
+    ) -> np.ndarray:
+        """Return the value of a signal, checked to have ``shape`` (None: any)."""
+        mapping = sources[source[0]]
+        try:
+            value = np.asarray(mapping[source[1]], dtype=float)
+        except KeyError:
+            prefix = ("true.", "obs.", "ctrl.")[source[0]]
+            raise SignalError(self._name(source), [prefix + name for name in mapping]) from None
+        if shape is not None and value.shape != shape:
+            raise ConfigurationError(self._name(source), value.shape, f"must have shape {shape}")
+        return value
+
+
+class LiveSession:
+    """One meshcat server that views run after run: a factory for ``interact.loop.viewing``.
+
+    ``with interact.loop.viewing(LiveSession()): ...`` streams every run of the block:
+    at each run's start the session builds :meth:`LiveView.for_plant` of its plant, on
+    the one server, clearing the scene first (a running server's old scene too), or keeps
+    the previous run's view when the plant draws the same robot, rig and obstacles (a new
+    run restarts its frames). A plant
+    it cannot draw (no robot reporting its configuration) runs unviewed, said once on
+    stderr. ``interact run NAME --view`` uses one for the showcase seed.
+
+    Args:
+        zmq_url: A running ``meshcat-server``'s ZMQ address; None starts one on
+            localhost (stopped by :meth:`close` or at exit).
+        open: Open the page in a web browser.
+        visualizer: Draw into this ``meshcat.Visualizer`` instead.
+        **options: :class:`LiveView` arguments for every view (``rate_hz``,
+            ``max_cost``, ``force_scale``...).
+
+    Attributes:
+        views: The views built, in order (one per change of scene).
+        runs: How many runs were handed a view.
+
+    Raises:
+        RuntimeError: meshcat could not start its server.
+    """
+
+    def __init__(
+        self,
+        zmq_url: str | None = None,
+        open: bool = False,
+        visualizer: meshcat.Visualizer | None = None,
+        **options: Any,
+    ):
+        self._server = None
+        if visualizer is None:
+            visualizer, self._server = _meshcat_visualizer(zmq_url, open)
+        self.visualizer = visualizer
+        self._options = options
+        self._key: tuple[Any, ...] | None = None
+        self._refused: set[str] = set()
+        self.views: list[LiveView] = []
+        self.runs = 0
+
+    @property
+    def url(self) -> str | None:
+        """The page of the meshcat server."""
+        return getattr(self.visualizer.window, "web_url", None)
+
+    def __call__(self, plant: Any) -> LiveView | None:
+        """Return the view of a run on ``plant`` (None if it cannot be drawn)."""
+        try:
+            probe = _scene_key(plant)
+        except ConfigurationError as error:
+            kind = type(plant).__name__
+            if kind not in self._refused:
+                self._refused.add(kind)
+                print(f"live view: not drawing runs on {kind}: {error}", file=sys.stderr)
+            return None
+        if probe != self._key or not self.views:
+            if self.views:
+                self.views[-1].close()
+            self.visualizer.delete()  # the previous run's scene, or a server's old one
+            self.views.append(
+                LiveView.for_plant(plant, visualizer=self.visualizer, **self._options)
+            )
+            self._key = probe
+        self.runs += 1
+        return self.views[-1]
+
+    def close(self) -> None:
+        """Close the views; stop the meshcat server this session started (if it did)."""
+        for view in self.views:
+            view.close()
+        server, self._server = self._server, None
+        if server is not None and server.poll() is None:
+            server.kill()
+            server.wait()
+
+    def __enter__(self) -> LiveSession:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _scene_key(plant: Any) -> tuple[Any, ...]:
+    """Return what a plant's live view draws (robot, rig, obstacles) as a comparable key.
+
+    Raises:
+        ConfigurationError: The plant has no robot to draw.
+    """
+    robot = _plant_robot(plant)
+    end_effector = getattr(plant, "end_effector", None)
+    rig = getattr(end_effector, "robot", None)
+    holder = getattr(plant, "arm", plant) if end_effector is not None else plant
+    environment = getattr(holder, "environment", None)
+    obstacles = tuple(
+        (type(o).__name__, np.asarray(o.outline(), dtype=float).tobytes())
+        for o in getattr(environment, "obstacles", ())
+    )
+    return (
+        type(plant).__name__,
+        robot.name,
+        str(robot.urdf_path),
+        robot.nq,
+        None if rig is None else (rig.name, str(rig.urdf_path)),
+        obstacles,
+    )
+
+
+def _plant_robot(plant: Any) -> Robot:
+    """Return ``plant.robot``, or raise ConfigurationError if it is not an interact Robot."""
+    from interact.robot import Robot
+
+    robot = getattr(plant, "robot", None)
+    if not isinstance(robot, Robot):
+        raise ConfigurationError(
+            "plant", type(plant).__name__, "has no robot (an interact.Robot) to draw"
+        )
+    return robot
 
 
 # ------------------------------------------------------------------ export

@@ -704,3 +704,214 @@ def test_a_bad_base_placement_is_refused_with_its_signal(
 def test_an_attachment_needs_signal_names():
     with pytest.raises(ConfigurationError, match="rotation_signal"):
         viz.Attachment(otoole_gripper(), "true.gripper.q", "true.mount.position", "")
+
+
+# ------------------------------------------------------------------ live views
+
+
+LIVE_DURATION = 0.3  # s at 1 ms: 300 control instants, 8 frames at 25 Hz and the last
+LIVE_RATE = 25.0
+TABLE = Environment((HalfPlane([0.0, -0.46], [0.0, 1.0]),))
+
+
+@pytest.fixture(scope="module")
+def meshcat_server():
+    """A meshcat server on localhost for the module (skip when it cannot start)."""
+    from meshcat.servers.zmqserver import start_zmq_server_as_subprocess
+
+    try:
+        process, zmq_url, web_url = start_zmq_server_as_subprocess()
+    except (OSError, RuntimeError) as error:
+        pytest.skip(f"the meshcat server cannot start: {error}")
+    yield zmq_url
+    process.kill()
+    process.wait()
+
+
+def _static_commands(visualizer) -> list[dict]:
+    """The scene the server holds: meshcat's static HTML, each command decoded."""
+    page = visualizer.static_html()
+    found = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", page)
+    return [umsgpack.unpackb(base64.b64decode(item)) for item in found]
+
+
+def _pd_run(smart: Robot, viewer=None, duration: float = LIVE_DURATION) -> Log:
+    """The README's hold pose under joint PD, its reference swinging joint 1 by 0.2 rad/s."""
+    from interact.control.joint_pd import JointPDGravity
+    from interact.sim.arm import Simulator
+
+    q0 = np.radians([120.0, -60.0, 120.0])
+    controller = JointPDGravity(
+        smart,
+        kp=[8000.0, 4000.0, 400.0],
+        kd=[600.0, 200.0, 15.0],
+        reference=lambda t: q0 + np.array([0.2 * t, 0.0, 0.0]),
+    )
+    return run(Simulator(smart, TABLE, q0=q0), controller, duration, viewer=viewer)
+
+
+@pytest.fixture(scope="module")
+def live_run(smart: Robot, meshcat_server: str):
+    view = viz.LiveView(smart, TABLE, rate_hz=LIVE_RATE, max_cost=None, zmq_url=meshcat_server)
+    log = _pd_run(smart, view)
+    yield view, log
+    view.close()
+
+
+def test_a_live_view_leaves_the_final_configuration_on_the_server(live_run, smart: Robot):
+    view, log = live_run
+    transforms = _last_transforms(_static_commands(view.visualizer))
+    final = _placements(smart, log["true.q"][-1])
+    assert set(final) <= set(transforms)
+    for path, placement in final.items():
+        np.testing.assert_allclose(transforms[path], placement.homogeneous, atol=1e-9)
+    # The arm moved: the first logged configuration is not what the server holds.
+    first = _placements(smart, log["true.q"][0])["/meshcat/smart3s2/visuals/link1_0"]
+    assert not np.allclose(transforms["/meshcat/smart3s2/visuals/link1_0"], first.homogeneous)
+    assert "/meshcat/obstacles/0_halfplane" in transforms
+
+
+def test_a_live_view_draws_at_its_rate_of_simulated_time_and_the_last_instant(live_run):
+    view, log = live_run
+    every = np.arange(8) / LIVE_RATE  # 0, 0.04, ... 0.28 s
+    np.testing.assert_allclose(view.frame_times, [*every, log.time[-1]], atol=1e-9)
+    assert view.frames == 9 and view.skipped == 0
+    assert view.url is not None and view.url.startswith("http://127.0.0.1:")
+
+
+def test_a_live_view_skips_frames_beyond_its_share_of_wall_time(smart: Robot, meshcat_server):
+    # A share so small that after the first frame every due frame waits for wall time
+    # the run never reaches: only the first and the last instant are drawn.
+    with viz.LiveView(smart, max_cost=1e-9, zmq_url=meshcat_server) as view:
+        log = _pd_run(smart, view)
+    assert view.frame_times == [0.0, float(log.time[-1])]
+    assert view.skipped == 7  # the frames due at 0.04 ... 0.28 s
+
+
+def test_a_live_view_starts_its_own_server_and_stops_it(smart: Robot):
+    try:
+        view = viz.LiveView(smart)
+    except RuntimeError as error:
+        pytest.skip(f"the meshcat server cannot start: {error}")
+    server = view._server
+    assert server is not None and server.poll() is None
+    assert view.url.startswith("http://127.0.0.1:")
+    view.close()
+    assert server.poll() is not None
+
+
+def test_a_live_view_refuses_an_address_without_a_server(smart: Robot):
+    with pytest.raises(ConfigurationError, match="zmq_url"):
+        viz.LiveView(smart, zmq_url="not an address")
+
+
+def _recorded_live(robot: Robot, **kwargs):
+    recorder = viz.SceneRecorder()
+    view = viz.LiveView(robot, visualizer=viz.meshcat.Visualizer(window=recorder), **kwargs)
+    return view, recorder
+
+
+def _arrow_axis(matrix: np.ndarray) -> np.ndarray:
+    return matrix[:3, 1]  # the arrow's local +y, stretched by |F| * scale
+
+
+def test_the_estimated_force_arrow_is_minus_r_along_the_pushing_direction(smart: Robot):
+    view, recorder = _recorded_live(smart)
+    truth = {
+        "q": _q(0.3),
+        "contact_point": np.array([1.1, -0.46]),
+        "contact_force": np.array([-3.0, 20.0]),
+    }
+    phi = np.pi + 0.2  # the tip pushes down and a little to -x: [sin phi, cos phi]
+    diagnostics = {"force_magnitude": 18.0, "force_direction": phi}
+    view.start(0.0)
+    view.update(0.0, truth, {}, diagnostics)
+    transforms = _last_transforms(recorder.commands)
+    measured = transforms["/meshcat/forces/measured"]
+    true = transforms["/meshcat/forces/contact"]
+    np.testing.assert_allclose(measured[:3, 3], [1.1, 0.0, -0.46], atol=1e-12)
+    expected = -18.0 * np.array([np.sin(phi), 0.0, np.cos(phi)]) * viz.DEFAULT_FORCE_SCALE
+    np.testing.assert_allclose(_arrow_axis(measured), expected, atol=1e-12)
+    np.testing.assert_allclose(
+        _arrow_axis(true), np.array([-3.0, 0.0, 20.0]) * viz.DEFAULT_FORCE_SCALE, atol=1e-12
+    )
+    # A controller without an estimate (a joint PD): the estimated arrow hides.
+    view.update(0.04, truth, {}, {"joint_error": np.zeros(3)})
+    hidden = _last_transforms(recorder.commands)["/meshcat/forces/measured"]
+    assert np.abs(hidden[:3, :3]).max() < 1e-5
+
+
+def test_a_live_view_names_a_missing_signal_and_skips_a_non_finite_configuration(smart: Robot):
+    view, recorder = _recorded_live(smart, force_signals=None, measured_force=None)
+    view.start(0.0)
+    with pytest.raises(SignalError, match="'true.q'"):
+        view.update(0.0, {"arm.q": np.zeros(3)}, {}, {})
+    view.update(0.0, {"q": _q(0.5)}, {}, {})
+    sent = len(recorder.commands)
+    view.update(0.04, {"q": np.array([np.nan, 0.0, 0.0])}, {}, {})  # the robot stays put
+    assert len(recorder.commands) == sent
+    assert view.frame_times == [0.0, 0.04]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"q_signal": "q"}, "q_signal"),
+        ({"force_signals": ("contact_point", "true.contact_force")}, "force_signals"),
+        ({"force_signals": None}, "measured_force"),
+        ({"rate_hz": 0.0}, "rate_hz"),
+        ({"max_cost": 1.5}, "max_cost"),
+    ],
+)
+def test_a_live_view_refuses_bad_arguments_by_name(smart: Robot, kwargs, name):
+    with pytest.raises(ConfigurationError, match=name):
+        _recorded_live(smart, **kwargs)
+
+
+def test_a_live_view_of_a_mounted_plant_poses_the_rig_at_its_last_placement():
+    plant = MountedPlant(
+        load_robot("smart3s2"),
+        GripperPlant(otoole_gripper(), table2_friction()),
+        q0=np.radians([120.0, -60.0, 120.0]),
+    )
+    recorder = viz.SceneRecorder()
+    view = viz.LiveView.for_plant(plant, visualizer=viz.meshcat.Visualizer(window=recorder))
+    log = run(plant, _Limp(), 0.1, viewer=view)
+    assert view.frames == 4  # 0, 0.04, 0.08 s and the last instant
+    transforms = _last_transforms(recorder.commands)
+    for path, placement in _rig_placements(plant.end_effector.robot, log, len(log) - 1).items():
+        np.testing.assert_allclose(transforms[path], placement.homogeneous, atol=1e-9)
+    for path, placement in _placements(plant.robot, log["true.arm.q"][-1]).items():
+        np.testing.assert_allclose(transforms[path], placement.homogeneous, atol=1e-9)
+
+
+def test_a_live_session_keeps_a_scene_for_the_same_plant_and_clears_it_for_another(
+    smart: Robot,
+):
+    from interact.sim.arm import Simulator
+
+    recorder = viz.SceneRecorder()
+    session = viz.LiveSession(visualizer=viz.meshcat.Visualizer(window=recorder), rate_hz=10.0)
+    first = session(Simulator(smart, TABLE))
+    assert session(Simulator(smart, TABLE)) is first
+    deletions = sum(c["type"] == "delete" for c in recorder.commands)
+    other = session(Simulator(smart, Environment((Disk([1.2, -0.9], 0.3),))))
+    assert other is not first and session.views == [first, other]
+    assert sum(c["type"] == "delete" for c in recorder.commands) == deletions + 1
+    assert session(object()) is None  # no robot: that run is not viewed
+    assert session.runs == 3
+
+
+def test_interact_run_view_streams_the_showcase_seed(meshcat_server, smart: Robot, tmp_path):
+    from interact.cli import main
+
+    out = tmp_path / "hold_and_press"
+    arguments = ["run", "hold_and_press", "--quick", "--seeds", "1", "--quiet"]
+    code = main([*arguments, "--no-replay", "--view", meshcat_server, "--out", str(out)])
+    assert code == 0
+    log = Log.load(out / "logs" / "run.npz")
+    scene = viz.meshcat.Visualizer(zmq_url=meshcat_server)
+    transforms = _last_transforms(_static_commands(scene))
+    for path, placement in _placements(smart, log["true.q"][-1]).items():
+        np.testing.assert_allclose(transforms[path], placement.homogeneous, atol=1e-9)
+    assert "/meshcat/obstacles/0_halfplane" in transforms

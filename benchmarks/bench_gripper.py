@@ -18,6 +18,11 @@ before it, and a ratio is the median of the pairs' ratios.
 4. ``N`` batched trials (:class:`interact.gripper.otoole_trials.GripperTrials`) with
    random object masses, friction coefficients and gains, FSMC and PD, from
    construction to metrics: trials/s and the ratio to the scalar trial of this run.
+
+On the reference 2-core VM the scalar trial (2.) costs ~165k rnea under the FSMC
+(fsmc_nominal, ~6.4 trials/s) and ~105k under the PD (pd_nominal, ~10 trials/s): half of
+the code before the compiled gripper step (commit 31e7786: ~340k and ~205k, timed in the
+same runs), which was 3.1x faster than the code before the fast core: ~6x in all.
 """
 
 from __future__ import annotations

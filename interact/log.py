@@ -36,6 +36,7 @@ __all__ = ["Log", "peak", "rms", "settling_time"]
 _META_KEY = "__meta__"
 _TIME_KEY = "time"
 _FIRST_CAPACITY = 1024
+_UNSEEN: Any = object()  # a layout the log has not decided on yet
 
 
 def _nan_array(rows: int, shape: tuple[int, ...]) -> np.ndarray:
@@ -106,9 +107,13 @@ class Log:
         if row == self._capacity:
             self._grow()
         self._time[row] = t
+        blocks = self._blocks
         for prefix, values in groups:
             if isinstance(values, SignalRecord):
-                block = self._block(prefix, values.layout)
+                layout = values.layout
+                block = blocks.get((prefix, id(layout)), _UNSEEN)
+                if block is _UNSEEN:
+                    block = self._block(prefix, layout)
                 if block is not None:
                     block.array[row] = values.vector
                     continue

@@ -71,6 +71,7 @@ def run(
     controller.reset(observation)
     report_every = max(1, steps // 100)
     append, apply, advance, step = log.append_groups, sim.apply, sim.advance, controller.step
+    truth = sim.truth
     for k in range(steps):
         t = sim.time
         command = step(t, observation)
@@ -87,7 +88,7 @@ def run(
             ("ctrl.", command.diagnostics),
         ]
         if record_truth:
-            groups.append(("true.", sim.truth()))
+            groups.append(("true.", truth()))
         append(t, groups)
         advance(control_period)
         observation = sim.observe()

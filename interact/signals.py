@@ -16,6 +16,7 @@ instead of one dictionary entry and one small array per signal.
 
 from __future__ import annotations
 
+from abc import ABCMeta
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -25,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from interact.errors import ConfigurationError, SignalError
 
-__all__ = ["SignalLayout", "SignalRecord"]
+__all__ = ["ArrayRecord", "SignalLayout", "SignalRecord"]
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,12 @@ class _Entry:
 
 class SignalLayout:
     """The names, shapes and order of a set of signals.
+
+    Attributes:
+        names: The names in order.
+        name_set: The same, as a frozenset.
+        size: The length of the flat vector.
+        scalars_only: Whether every signal is a scalar (the vector is the values).
 
     Args:
         signals: ``(name, shape)`` pairs in order; a shape is ``()`` for a scalar, an
@@ -62,7 +69,9 @@ class SignalLayout:
             offset += size
         self._entries = entries
         self.names: tuple[str, ...] = tuple(entries)
+        self.name_set: frozenset[str] = frozenset(entries)
         self.size = offset
+        self.scalars_only = all(not entry.shape for entry in entries.values())
 
     def __repr__(self) -> str:
         return f"SignalLayout({[(n, e.shape) for n, e in self._entries.items()]})"
@@ -84,7 +93,20 @@ class SignalLayout:
         return SignalRecord(self, vector)
 
 
-class SignalRecord(Mapping[str, Any]):
+class _RecordType(ABCMeta):
+    """The metaclass of :class:`SignalRecord`: ``isinstance`` by inheritance alone.
+
+    A :class:`~collections.abc.Mapping`'s ABC machinery costs ~0.2 us an ``isinstance``
+    (a Python call); the log, the loop and the plants ask "is this a record?" several
+    times a control period. Records have no virtual subclasses, so the type's own check
+    (C, ~0.08 us) gives the same answers.
+    """
+
+    __instancecheck__ = type.__instancecheck__
+    __subclasscheck__ = type.__subclasscheck__
+
+
+class SignalRecord(Mapping[str, Any], metaclass=_RecordType):
     """One set of values of a :class:`SignalLayout`: name -> float or read-only view.
 
     Args:
@@ -100,7 +122,7 @@ class SignalRecord(Mapping[str, Any]):
     __slots__ = ("layout", "vector")
 
     def __init__(self, layout: SignalLayout, vector: np.ndarray):
-        vector.flags.writeable = False
+        vector.setflags(write=False)
         self.layout = layout
         self.vector = vector
 
@@ -123,4 +145,33 @@ class SignalRecord(Mapping[str, Any]):
         return name in self.layout._entries
 
     def __repr__(self) -> str:
-        return f"SignalRecord({dict(self)})"
+        return f"{type(self).__name__}({dict(self)})"
+
+
+class ArrayRecord(SignalRecord):
+    """A :class:`SignalRecord` whose every value is a read-only array view (0-d for a scalar).
+
+    For a plant whose observation promises arrays (the rigs' sensor readings): a value
+    is a view of the flat vector, made when first asked for and the same object after.
+    The log and the controllers that know records read :attr:`vector` and make no view.
+    """
+
+    __slots__ = ("_views",)
+
+    def __init__(self, layout: SignalLayout, vector: np.ndarray):
+        vector.setflags(write=False)  # SignalRecord's, spelled out (a hot path)
+        self.layout = layout
+        self.vector = vector
+        self._views: dict[str, np.ndarray] | None = None  # made on the first look-up
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        views = self._views
+        if views is None:
+            views = self._views = {}
+        view = views.get(name)
+        if view is None:
+            entry = self.layout._entries.get(name)
+            if entry is None:
+                raise KeyError(name)
+            view = views[name] = self.vector[entry.start : entry.stop].reshape(entry.shape)
+        return view

@@ -92,6 +92,28 @@ def test_fuzzy_surface_has_table1_rules_and_steepens_with_slip():
         FuzzySlidingSurface(slip_span=0.0)
 
 
+@pytest.mark.parametrize(
+    "surface",
+    [
+        FuzzySlidingSurface(),
+        FuzzySlidingSurface(gains=(-10.0,) * 3),
+        FuzzySlidingSurface(0.02, 0.5, (-5.0, -7.0, -30.0)),
+    ],
+)
+def test_the_surface_on_floats_is_the_fuzzy_engine_to_the_last_bit(surface):
+    # The spelled-out eq 15 on two floats against FuzzySystem.evaluate: equal (==) on a
+    # grid through the sets' feet and peaks, outside the universes and at the edges.
+    x_span, v_span = surface._spans
+    slips = [*np.linspace(-0.5, 1.5, 81) * x_span, 0.0, -0.0, 1e-300, x_span, 0.5 * x_span]
+    rates = [*np.linspace(-0.5, 1.5, 81) * v_span, 0.0, -0.0, 1e-300, v_span, 0.5 * v_span]
+    for slip in map(float, slips):
+        for rate in map(float, rates):
+            engine = surface.system.evaluate({"slip": slip, "slip_rate": rate})["S11"]
+            assert surface.slip_rate_gain(slip, rate) == engine, (slip, rate)
+    with pytest.raises(ConfigurationError, match="slip"):
+        surface.slip_rate_gain(math.nan, 0.0)
+
+
 def test_fsmc_is_eq11_plus_the_boundary_layer_of_eq13():
     controller = FuzzySlidingModeController(observer_pole=-1e-9)  # a frozen observer
     start = observation(0.0)

@@ -292,12 +292,22 @@ class _Gate:
     range.
     """
 
-    __slots__ = ("_no_rejections", "bound", "max_rate", "max_rejected", "rejected", "value", "xp")
+    __slots__ = (
+        "_abs",
+        "_no_rejections",
+        "bound",
+        "max_rate",
+        "max_rejected",
+        "rejected",
+        "value",
+        "xp",
+    )
 
     def __init__(
         self, xp: Any, value_range: float, max_rate: float, max_rejected: int, initial: Values
     ):
         self.xp = xp
+        self._abs = xp.abs
         self.bound = value_range
         self.max_rate = max_rate
         self.max_rejected = max_rejected
@@ -310,22 +320,18 @@ class _Gate:
 
         The range test ``|x| <= value_range`` is False for NaN and infinities.
         """
-        xp = self.xp
-        plausible = xp.abs(reading) <= self.bound
-        steady = xp.abs(reading - self.value) <= self.max_rate * dt
-        if _every(plausible & steady):  # every sample good: the common case, cheaply
+        plausible = self._abs(reading) <= self.bound
+        steady = self._abs(reading - self.value) <= self.max_rate * dt
+        good = plausible & steady
+        if good is True or (good is not False and good.all()):  # every sample good, cheaply
             self.value = reading
             self.rejected = self._no_rejections
             return 0
+        xp = self.xp
         accept = plausible & (steady | (self.rejected >= self.max_rejected))
         self.value = xp.where(accept, reading, self.value)
         self.rejected = xp.where(accept, 0.0, self.rejected + 1.0)
         return 1 - accept
-
-
-def _every(flags: Values) -> bool:
-    """Whether a flag (a bool) or every flag of an array is set."""
-    return flags if type(flags) is bool else bool(flags.all())
 
 
 class _Derivative:
@@ -414,6 +420,7 @@ class Conditioner:
                 readings["finger_rate"],
             )
         self._gate_list = tuple(self.gates.items())
+        self._filtered = c.cutoff_hz is not None and c.sample_period_s is not None
         self.slip: Values = self.gates["slip"].value
         self.finger_angle: Values = self.gates["finger_angle"].value
         zero = 0.0 * self.slip
@@ -466,21 +473,27 @@ class Conditioner:
             faults = faults + gate(readings.get(name, nan), dt)
         gates = self.gates
         if self.sensed_rates:
-            slip = self._slip.smooth(gates["slip"].value)
-            angle = self._angle.smooth(gates["finger_angle"].value)
+            slip, angle = gates["slip"].value, gates["finger_angle"].value
             slip_rate, finger_rate = gates["slip_rate"].value, gates["finger_rate"].value
+            if self._filtered:
+                slip, angle = self._slip.smooth(slip), self._angle.smooth(angle)
         else:
             slip, slip_rate = self._slip(gates["slip"].value, dt)
             angle, finger_rate = self._angle(gates["finger_angle"].value, dt)
         self.slip_rate, self.slip_acceleration = self._slip_rate(slip_rate, dt)
-        self.finger_rate = self._finger_rate.smooth(finger_rate)
+        if self._filtered:
+            finger_rate = self._finger_rate.smooth(finger_rate)
+        self.finger_rate = finger_rate
         self.slip, self.finger_angle, self.faults = slip, angle, faults
 
 
 def _scalars(observation: Observation) -> dict[str, float]:
     """Return the first entry of every signal of ``observation`` as a float."""
+    signals = observation.signals
+    if isinstance(signals, SignalRecord) and signals.layout.scalars_only:
+        return dict(zip(signals.layout.names, signals.vector.tolist(), strict=True))
     values = {}
-    for name, value in observation.signals.items():
+    for name, value in signals.items():
         if type(value) is np.ndarray and value.size == 1:
             values[name] = float(value.item())
         else:
@@ -615,13 +628,46 @@ class FuzzySlidingSurface:
             and_method="prod",
             defuzzification="wtaver",
         )
+        # The same system on two floats, spelled out (the engine's general scalar path
+        # costs ~10 us a call): the spans, the sets in Table 1's order, and per rule the
+        # sets it ANDs and its consequent.
+        self._spans = (x, v)
+        terms = ("low", "medium", "high")
+        self._slip_sets = tuple(sets(x)[term].at for term in terms)
+        self._slip_rate_sets = tuple(sets(v)[term].at for term in terms)
+        gain = dict(zip(terms, self.gains, strict=True))
+        self._table = tuple(
+            (terms.index(a), terms.index(b), gain[c]) for (a, b), c in TABLE1_RULES.items()
+        )
+        low, high = outputs.range
+        self._fallback = 0.5 * (low + high)
 
     def slip_rate_gain(self, slip: Values, slip_rate: Values) -> Values:
         """Return ``S11`` (rad/m) of eq 15 for slip ``x`` (m) and slip rate ``xdot`` (m/s).
 
         Floats give a float; arrays of equal shape (a batch of trials) an array.
         """
+        if type(slip) is float and type(slip_rate) is float:
+            if math.isfinite(slip) and math.isfinite(slip_rate):
+                return self._gain_of_floats(slip, slip_rate)
         return self.system.evaluate({"slip": slip, "slip_rate": slip_rate})["S11"]
+
+    def _gain_of_floats(self, slip: float, slip_rate: float) -> float:
+        """Seed 000 eq 15 on finite floats, as :attr:`system` evaluates it (to the last bit).
+
+        The inputs clipped to their universes, the triangles' memberships, each rule's
+        strength their product (AND = prod), and ``S11`` the strengths' weighted average
+        of the consequents (the middle of the output range if no rule fires).
+        """
+        x_span, v_span = self._spans
+        x = 0.0 if slip < 0.0 else x_span if slip > x_span else slip
+        v = 0.0 if slip_rate < 0.0 else v_span if slip_rate > v_span else slip_rate
+        mu_x = [at(x) for at in self._slip_sets]
+        mu_v = [at(v) for at in self._slip_rate_sets]
+        strengths = [mu_x[a] * mu_v[b] for a, b, _ in self._table]
+        total = sum([w * rule[2] for w, rule in zip(strengths, self._table, strict=True)])
+        weight = sum(strengths)
+        return total / weight if weight > 0.0 else self._fallback
 
 
 class SlidingModeGains(NamedTuple):

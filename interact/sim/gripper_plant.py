@@ -37,15 +37,19 @@ exponential step and the body its mean force over the step (stable for steps bel
 ``2 sqrt(Mobj / sigma0)`` = 3.5 ms for Table 2's values). :meth:`GripperPlant.advance`
 takes whole physics steps (:class:`~interact.sim.rig.RigPlant`).
 
-One physics step is :func:`gripper_physics_step`, written once for floats (this plant)
-and for arrays over a batch of trials (:mod:`interact.gripper.otoole_trials`): state
+One physics step is :func:`gripper_physics_step`, written once for floats and for arrays
+over a batch of trials (:mod:`interact.gripper.otoole_trials`): state
 :class:`GripperState`, coefficients :class:`GripperConstants`, with Pinocchio's numbers
-from :func:`model_constants` and :func:`slip_drive_force`.
+from :func:`model_constants` and :func:`slip_drive_force`. This plant runs its compiled
+twin, :mod:`interact.sim.gripper_kernel` (the steps of a control period in one call,
+equal to the float path to the last bit, a test holds them to it); the plant's
+``_physics_step`` is the float path, the reference.
 
 Observation signals (sampled by :class:`SlipSensors`, held between samples):
 ``"finger_angle"`` (rad, the encoder on the finger), ``"slip"`` (m) and, when the
-sensors include rates, ``"finger_rate"`` (rad/s) and ``"slip_rate"`` (m/s). The command
-effort is the motor torque ``[tau]`` (N m).
+sensors include rates, ``"finger_rate"`` (rad/s) and ``"slip_rate"`` (m/s), each a
+read-only 0-d array of one :class:`~interact.signals.ArrayRecord` (logged in one
+write). The command effort is the motor torque ``[tau]`` (N m).
 """
 
 from __future__ import annotations
@@ -68,8 +72,16 @@ from interact.errors import (
 )
 from interact.friction import FLOAT_MATH, NormalLoadLuGre, normal_load_lugre_step
 from interact.robot import Robot, load_robot
-from interact.signals import SignalLayout, SignalRecord
+from interact.signals import ArrayRecord, SignalLayout, SignalRecord
 from interact.sim.base_motion import BaseAcceleration
+from interact.sim.gripper_kernel import (
+    STATE_FIELDS,
+    TRUTH_START,
+    fingertip_geometry,
+    gripper_steps,
+    gripper_truth,
+    pack_constants,
+)
 from interact.sim.rig import (
     HeldObject,
     RigPlant,
@@ -280,19 +292,33 @@ class SlipSensors:
         check_nonnegative("angle_resolution_rad", self.angle_resolution_rad)
         check_nonnegative("slip_resolution_m", self.slip_resolution_m)
 
+    @property
+    def layout(self) -> SignalLayout:
+        """The signals of a sample, in order: ``finger_angle``, ``slip`` (and the rates)."""
+        return _READINGS_WITH_RATES if self.rates else _READINGS
+
+    def sample(
+        self, finger_angle: float, slip: float, finger_rate: float, slip_rate: float
+    ) -> list[float]:
+        """Return one sample of the true signals (uncorrupted), in :attr:`layout`'s order."""
+        angle = quantise(finger_angle, self.angle_resolution_rad)
+        position = quantise(slip, self.slip_resolution_m)
+        return [angle, position, finger_rate, slip_rate] if self.rates else [angle, position]
+
     def read(self, t: float, truth: Mapping[str, float]) -> dict[str, float]:
         """One sample of the true ``finger_angle``, ``slip`` (and rates) at time ``t``."""
-        readings = {
-            "finger_angle": quantise(truth["finger_angle"], self.angle_resolution_rad),
-            "slip": quantise(truth["slip"], self.slip_resolution_m),
-        }
-        if self.rates:
-            readings["finger_rate"] = truth["finger_rate"]
-            readings["slip_rate"] = truth["slip_rate"]
+        rates = (truth["finger_rate"], truth["slip_rate"]) if self.rates else (math.nan,) * 2
+        values = self.sample(truth["finger_angle"], truth["slip"], *rates)
+        readings = dict(zip(self.layout.names, values, strict=True))
         if self.corrupt is not None:
             readings = {name: float(value) for name, value in self.corrupt(t, readings).items()}
         return readings
 
+
+_READINGS = SignalLayout([("finger_angle", ()), ("slip", ())])
+_READINGS_WITH_RATES = SignalLayout(
+    [("finger_angle", ()), ("slip", ()), ("finger_rate", ()), ("slip_rate", ())]
+)
 
 Values = Any
 """A float (one gripper) or an array over the trials of a batch."""
@@ -560,8 +586,27 @@ class GripperPlant(RigPlant):
             palm_gap=math.inf if p.palm_gap_m is None else p.palm_gap_m,
         )
         self._tip_id = model.getFrameId(FINGERTIP_FRAME)
-        self._truth_layout = _truth_layout(model.nq)
+        fingertip = fingertip_geometry(model, model.getJointId(FINGER_JOINT), self._tip_id)
+        self._kernel_fingertip = fingertip is not None
+        self._truth_layout = layout = _truth_layout(model.nq)
+        q_entry = layout.entry("q")
+        q_slots = (q_entry.start + self._iq_finger, q_entry.start + self._iq_slip, q_entry.stop)
+        self._packed_constants = pack_constants(
+            self._constants, _TIME_EPS, _FLANK_EPS, q_slots, fingertip
+        )
+        # The kernel's buffer: the state (GripperState's fields) and the truth it implies.
+        self._buffer = np.zeros(TRUTH_START + layout.size)
+        self._x = self._buffer[:TRUTH_START]
+        self._truth = self._buffer[TRUTH_START:]
+        self._q = self._truth[q_entry.start : q_entry.stop]  # Pinocchio's configuration
+        contact = layout.entry("contact_point")
+        self._contact_slots = (contact.start, contact.start + 1)
+        sensors = self.sensors
+        self._exact_sensors = sensors.angle_resolution_rad == sensors.slip_resolution_m == 0.0
+        self._readings_layout = sensors.layout
+        self._reading_slots = np.array([layout.entry(n).start for n in sensors.layout.names])
         self._pending: deque[tuple[float, float]] = deque()
+        self._inputs: dict[int, np.ndarray] = {}  # steps -> the kernel's (2, steps) inputs
         self._constant_drive: float | None = None
         self._object_push = 0.0
         self.set_base_motion(base_acceleration, base_rotation)
@@ -582,6 +627,7 @@ class GripperPlant(RigPlant):
         """
         push = np.asarray(force, dtype=float).tolist()
         self._object_push = sum(f * a for f, a in zip(push, self._slip_axis.tolist(), strict=True))
+        self._drive_changed()
 
     def _base_motion_changed(self) -> None:
         """Recompute the slip's drive force: the object's share of the effective gravity.
@@ -592,16 +638,27 @@ class GripperPlant(RigPlant):
         self._constant_drive = (
             slip_drive_force(self._model, self._data) if self._gravity.is_constant else None
         )
+        self._drive_changed()
+
+    def _drive_changed(self) -> None:
+        """Forget the kernel's inputs: they hold the drive force of a constant base motion."""
+        self._inputs = {}
+
+    @property
+    def state(self) -> GripperState:
+        """The true state now (a copy: changing it changes nothing)."""
+        return GripperState(*self._x.tolist())
 
     def configuration(self) -> np.ndarray:
         """Return the Pinocchio configuration ``[theta, x]`` now (rad, m)."""
+        s = self.state
         q = np.zeros(self._model.nq)
-        q[self._iq_finger], q[self._iq_slip] = self._state.finger_angle, self._state.slip
+        q[self._iq_finger], q[self._iq_slip] = s.finger_angle, s.slip
         return q
 
     def held_object(self) -> HeldObject:
         """Return the object: its mass, its centre moved by the slip, the slip axis, its grip."""
-        s = self._state
+        s = self.state
         return HeldObject(
             mass=self.object_mass,
             centre=self._object_centre + s.slip * self._slip_axis,
@@ -620,34 +677,17 @@ class GripperPlant(RigPlant):
         (the force of the finger on the object: normal along +x, friction along z).
         One :class:`~interact.signals.SignalRecord` (names as :func:`_truth_layout`).
         """
-        s, c = self._state, self._constants
-        normal = c.stiffness * max(c.contact_radius * (s.finger_angle - c.contact_angle), 0.0)
-        q = np.zeros(self._model.nq)
-        q[self._iq_finger], q[self._iq_slip] = s.finger_angle, s.slip
-        pin.forwardKinematics(self._model, self._data, q)
+        # The kernel's (gripper_kernel.gripper_truth), the contact point too if it can.
+        if self._kernel_fingertip:
+            return SignalRecord(self._truth_layout, self._truth.copy())
+        pin.forwardKinematics(self._model, self._data, self._q)
         tip_x, _, tip_z = pin.updateFramePlacement(
             self._model, self._data, self._tip_id
         ).translation.tolist()
-        values = [
-            s.finger_angle,
-            s.finger_rate,
-            s.slip,
-            s.slip_rate,
-            normal,
-            *q.tolist(),
-            s.drive_angle,
-            s.slip_acceleration,
-            s.bristle,
-            s.friction_force,
-            s.drive_force,
-            s.torque,
-            float(abs(s.torque) >= self.torque_limit),
-            tip_x,
-            tip_z,
-            normal,
-            s.friction_force,
-        ]
-        return SignalRecord(self._truth_layout, np.array(values))
+        values = self._truth.copy()
+        x_slot, z_slot = self._contact_slots
+        values[x_slot], values[z_slot] = tip_x, tip_z
+        return SignalRecord(self._truth_layout, values)
 
     # ------------------------------------------------------------------ the rig
 
@@ -658,13 +698,15 @@ class GripperPlant(RigPlant):
             p.contact_stiffness_n_per_m * self.contact_radius
         )
         self._pending.clear()
-        self._state = GripperState(
+        state = GripperState(
             drive_angle=finger + 0.5 * p.backlash_rad,
             drive_rate=0.0,
             finger_angle=finger,
             finger_rate=0.0,
             drive_force=self._drive_force(0.0),
         )
+        self._x[:] = [getattr(state, name) for name in STATE_FIELDS]
+        gripper_truth(self._packed_constants, self._buffer)
 
     def _hold_torque(self, torque: float) -> None:
         """Queue ``torque`` (N m): it acts ``output_delay_s`` from now, saturated."""
@@ -677,19 +719,63 @@ class GripperPlant(RigPlant):
         return slip_drive_force(self._model, self._data) + self._object_push
 
     def _physics_step(self, t: float, h: float) -> None:
-        s = self._state
+        """One step of the float path (:func:`gripper_physics_step`): the kernel's reference.
+
+        :meth:`_physics_steps` (the kernel) takes every step of :meth:`advance`; this one
+        is what ``tests/test_gripper_kernel.py`` compares it with.
+        """
+        s = self.state
         s.drive_force = self._drive_force(t)
         gripper_physics_step(FLOAT_MATH, self._constants, s, self._pending, t, h)
+        self._x[:] = [getattr(s, name) for name in STATE_FIELDS]
+        gripper_truth(self._packed_constants, self._buffer)
 
-    def _read_sensors(self) -> dict[str, np.ndarray]:
-        s = self._state
+    def _physics_steps(self, steps: int) -> None:
+        """Take ``steps`` physics steps in one compiled call (:mod:`~interact.sim.gripper_kernel`).
+
+        The delayed commands due at each step's start and the drive force of each step
+        (one value for a constant base motion) are worked out here, the steps there.
+        """
+        first, h = self._step_index, self._h
+        inputs = self._inputs.get(steps)
+        if inputs is None:
+            inputs = self._inputs[steps] = np.empty((2, steps))
+            if self._constant_drive is not None:
+                inputs[1] = self._constant_drive + self._object_push
+        pending = self._pending
+        for i in range(steps):
+            # Table 2's output delay: the newest command due by the step's start acts.
+            due = math.nan
+            t = (first + i) * h
+            while pending and pending[0][0] <= t + _TIME_EPS:
+                due = pending.popleft()[1]
+            inputs[0, i] = due
+        if self._constant_drive is None:
+            inputs[1] = [self._drive_force((first + i) * h) for i in range(steps)]
+        gripper_steps(self._packed_constants, self._buffer, inputs, first, h)
+        self._step_index = first + steps
+        self._time = self._step_index * h
+
+    def _read_sensors(self) -> Mapping[str, np.ndarray]:
+        """One sample: an :class:`~interact.signals.ArrayRecord`, or arrays by name if corrupted.
+
+        A fault injector may drop a signal, so its samples stay a dict.
+        """
+        sensors = self.sensors
+        if sensors.corrupt is None:
+            if self._exact_sensors:  # the truth's signals as they are, in the layout's order
+                return ArrayRecord(self._readings_layout, self._truth[self._reading_slots])
+            finger_angle, finger_rate, slip, slip_rate = self._truth[:4].tolist()
+            values = sensors.sample(finger_angle, slip, finger_rate, slip_rate)
+            return ArrayRecord(self._readings_layout, np.array(values))
+        finger_angle, finger_rate, slip, slip_rate = self._truth[:4].tolist()
         truth = {
-            "finger_angle": s.finger_angle,
-            "finger_rate": s.finger_rate,
-            "slip": s.slip,
-            "slip_rate": s.slip_rate,
+            "finger_angle": finger_angle,
+            "finger_rate": finger_rate,
+            "slip": slip,
+            "slip_rate": slip_rate,
         }
-        readings = self.sensors.read(self._time, truth)
+        readings = sensors.read(self._time, truth)
         return {name: np.array(value) for name, value in readings.items()}
 
 

@@ -29,7 +29,9 @@ motor torque (N m) and follow the :class:`~interact.types.Plant` protocol throug
   centre, slip axis and slip acceleration, and whether it is still in the grip.
 
 A rig implements ``_reset_state()``, ``_physics_step(t, h)`` (one step from time ``t``),
-``_read_sensors()``, ``truth()``, ``configuration()`` and ``held_object()``.
+``_read_sensors()``, ``truth()``, ``configuration()`` and ``held_object()``; one whose
+step is compiled overrides ``_physics_steps(n)`` too (the steps between two sensor
+samples in one call).
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ from numpy.typing import ArrayLike
 
 from interact.errors import ConfigurationError, check_positive, check_whole_steps
 from interact.robot import Robot
+from interact.signals import SignalRecord
 from interact.sim.base_motion import BaseAcceleration, BaseMotion, ModelGravity
 from interact.sim.effort import checked_effort
 from interact.types import Command, Observation
@@ -153,7 +156,7 @@ class RigPlant(ABC):
         self._time = 0.0
         self._step_index = 0
         self._torque = 0.0
-        self._readings: dict[str, np.ndarray] = {}
+        self._readings: Mapping[str, np.ndarray] = {}
         self._fresh = _NOTHING_FRESH
 
     # ------------------------------------------------------------- configuration
@@ -294,7 +297,9 @@ class RigPlant(ABC):
         """Return the held sensor readings; ``fresh`` names those sampled since the last call."""
         if self._sample_steps is None:
             self._sample()
-        observation = Observation(self._time, dict(self._readings), self._fresh)
+        readings = self._readings
+        signals = readings if isinstance(readings, SignalRecord) else dict(readings)
+        observation = Observation(self._time, signals, self._fresh)
         self._fresh = _NOTHING_FRESH
         return observation
 
@@ -327,11 +332,13 @@ class RigPlant(ABC):
         if duration != self._last_duration:
             self._last_steps = check_whole_steps("duration", duration, self._h, self._step_name)
             self._last_duration = duration
-        h, every = self._h, self._sample_steps
-        for _ in range(self._last_steps):
-            self._physics_step(self._time, h)
-            self._step_index += 1
-            self._time = self._step_index * h
+        every = self._sample_steps
+        remaining = self._last_steps
+        while remaining:
+            # Up to the next sample instant (or the end), in one go.
+            steps = remaining if every is None else min(remaining, every - self._step_index % every)
+            self._physics_steps(steps)
+            remaining -= steps
             if every is not None and self._step_index % every == 0:
                 self._sample()
 
@@ -349,6 +356,9 @@ class RigPlant(ABC):
         that observation alone.
         """
         readings = self._read_sensors()
+        if isinstance(readings, SignalRecord):  # read-only already
+            self._readings, self._fresh = readings, readings.layout.name_set
+            return
         if self._sample_steps is not None:
             for value in readings.values():
                 value.setflags(write=False)
@@ -363,6 +373,22 @@ class RigPlant(ABC):
     def _physics_step(self, t: float, h: float) -> None:
         """Advance the rig's state by one physics step of ``h`` s from time ``t``."""
 
+    def _physics_steps(self, steps: int) -> None:
+        """Take ``steps`` physics steps from now, no sensor sample among them.
+
+        The default calls :meth:`_physics_step` for each; a rig with a compiled step
+        takes them in one call. Either way time is ``k h`` after the ``k``-th step.
+        """
+        h = self._h
+        for _ in range(steps):
+            self._physics_step(self._time, h)
+            self._step_index += 1
+            self._time = self._step_index * h
+
     @abstractmethod
-    def _read_sensors(self) -> dict[str, np.ndarray]:
-        """Return one sample of every sensor at the present time, as new arrays."""
+    def _read_sensors(self) -> Mapping[str, np.ndarray]:
+        """Return one sample of every sensor at the present time, as new arrays.
+
+        A dict of arrays, or an :class:`~interact.signals.ArrayRecord` (one flat vector:
+        held and logged without a copy per signal).
+        """

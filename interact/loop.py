@@ -159,6 +159,7 @@ def run(
     last = steps - 1
     report_every = max(1, steps // 100)
     append, apply, advance, step = log.append_groups, sim.apply, sim.advance, controller.step
+    true_signals = sim.truth
     for k in range(steps):
         t = sim.time
         command = step(t, observation)
@@ -176,11 +177,11 @@ def run(
         ]
         truth = None
         if record_truth:
-            truth = sim.truth()
+            truth = true_signals()
             groups.append(("true.", truth))
         append(t, groups)
         if live is not None and (live.due(t) or k == last):
-            truth = sim.truth() if truth is None else truth
+            truth = true_signals() if truth is None else truth
             live.update(t, truth, observation.signals, command.diagnostics, k == last)
         advance(control_period)
         observation = sim.observe()

@@ -157,3 +157,52 @@ def test_a_fault_free_closed_loop_never_meets_the_layer():
     log = run(Simulator(robot, q0=q0), layer, 0.5)
     assert log["ctrl.safety.interventions"][-1] == 0.0
     assert np.allclose(log["cmd.effort"][-1], robot.gravity(log["true.q"][-1]), atol=5.0)
+
+
+def test_a_controller_that_can_resume_is_resumed_not_reset_after_safe_mode():
+    class Resumable(Scripted):
+        resumed = 0
+
+        def resume(self, observation):
+            self.resumed += 1
+
+    inner = Resumable([[1.0, 1.0]])
+    layer = SafetyLayer(inner, torque_limits=[5.0, 5.0], stale_after={"wrench": 0.002})
+    layer.reset(Observation(0.0, {"q": np.zeros(2)}, frozenset({"q", "wrench"})))
+    for k in range(12):
+        fresh = {"q"} | ({"wrench"} if k < 2 or k >= 8 else set())
+        layer.step(0.001 * k, Observation(0.001 * k, {"q": np.zeros(2)}, frozenset(fresh)))
+    assert (inner.resets, inner.resumed) == (1, 1)
+
+
+def test_the_hybrid_scheme_resumes_on_its_path_where_a_reset_starts_it_again():
+    from interact.control import PD, ContactSettings, HybridForceMotionController
+    from interact.estimation import TipDynamics
+    from interact.planning import CubicPath, Replanner, TrapezoidalSpeed
+
+    robot = load_robot("smart3s2")
+    path = CubicPath.through(
+        [
+            (0, 1.12, -0.52, 2.79),
+            (1 / 3, 1.20, -0.68, 2.79),
+            (2 / 3, 1.32, -0.68, 2.79),
+            (1, 1.40, -0.52, 2.79),
+        ]
+    )
+    q0 = robot.solve_task_pose(path.pose(0.0), np.radians([138, -84, 105]))
+    sim = Simulator(robot, q0=q0, physics_dt=1e-3)
+    controller = HybridForceMotionController(
+        robot,
+        TipDynamics(np.array([0.0, 0.0, 0.0, 0.25, 6.52e-4, 9.25e-3]), np.zeros(3), 1.0),
+        Replanner(path, TrapezoidalSpeed(path.length(), cruise=0.06, ramp_time=0.5)),
+        PD.critically_damped(40.0),
+        PD.critically_damped(40.0, size=1),
+        ContactSettings(),
+    )
+    run(sim, controller, 0.5)
+    progress = controller.replanner.law.s
+    assert progress > path.s_start
+    controller.resume(sim.observe())
+    assert controller.replanner.law.s == progress  # the path goes on from here
+    controller.reset(sim.observe())
+    assert controller.replanner.law.s == path.s_start

@@ -228,26 +228,35 @@ class HybridForceMotionController:
     def reset(self, observation: Observation) -> None:
         """Start the a-priori path from the beginning; clear estimators and laws."""
         self.replanner.reset()
+        self.detector.reset()
+        self.direction_rate.reset()
+        self._direction_measured = False
+        self.magnitude = 0.0
+        self.direction = math.pi
+        self._was_hybrid = False
+        self._slaved = -1
+        self.faults = 0
+        self.resume(observation)
+
+    def resume(self, observation: Observation) -> None:
+        """Go on from ``observation`` after an interruption (a safety layer's safe mode).
+
+        The path's progress, the replanner's mode and the contact estimate are kept; the
+        laws, the inverse dynamics' state and the filters of the joint acceleration and
+        the tip velocity restart from the present, as at a reset.
+        """
         if isinstance(self.inverse_dynamics, QPInverseDynamics):
             self.inverse_dynamics.reset()
         self.position_law.reset()
         self.force_law.reset()
-        self.detector.reset()
-        self.direction_rate.reset()
-        self._direction_measured = False
         self.acceleration.reset(observation["dq"])
         if self.tip_velocity is not None:
             task = self.task_map.values(observation["q"], observation["dq"])
             self.tip_velocity.reset(np.array(task.pose[:2]), np.array(task.velocity[:2]))
         self._commanded = [0.0, 0.0]
-        self.magnitude = 0.0
-        self.direction = math.pi
         self._bad_samples = 0
-        self._was_hybrid = False
         self._feedback = [0.0, 0.0, 0.0]
         self._force_output = 0.0
-        self._slaved = -1
-        self.faults = 0
 
     # ---------------------------------------------------------------- sensing
 

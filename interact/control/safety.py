@@ -8,9 +8,11 @@ command it returns before the plant sees it, in this order:
    observation that named it in ``fresh``. While any watched signal is stale, or the
    inner controller raised, the layer is in *safe mode*. The inner controller is not
    stepped, and the command is the fallback's (below). The layer leaves safe mode on
-   the first period in which every watched signal is fresh again. It then resets the
-   inner controller on that observation, so that the controller restarts from the
-   present and not from its state before the fault.
+   the first period in which every watched signal is fresh again. It then hands the
+   inner controller that observation, so that it restarts from the present and not
+   from its state before the fault: ``controller.resume(observation)`` when the
+   controller has one (it keeps its task's progress, e.g. the hybrid scheme's place on
+   its path), else ``controller.reset(observation)``.
 2. **Finite.** A command with any NaN or infinity is replaced by the last safe
    command.
 3. **Torque limit.** Each component is clipped to ``[-limit, limit]``.
@@ -157,7 +159,8 @@ class SafetyLayer:
     def _leave_safe_mode(self, t: float, observation: Observation) -> None:
         self._safe_mode = False
         self.events.append((t, "normal mode"))
-        self.controller.reset(observation)
+        resume = getattr(self.controller, "resume", None)
+        (resume if callable(resume) else self.controller.reset)(observation)
 
     def _fallback_command(self, t: float, observation: Observation) -> Command:
         if self.fallback is None:

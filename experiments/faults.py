@@ -63,31 +63,30 @@ command beyond a limit reached a plant, and every run completed. No controller e
 returned a NaN or infinite torque itself (``controller_non_finite`` 0 in every pair):
 the grippers' and the haptic rig's controllers gate their bad samples, and the hybrid
 scheme drops a non-finite force sample (in the wrench NaN/Inf pairs its force error
-grows by at most 0.5 N RMS). A non-finite joint reading, though, makes the hybrid scheme
-raise (``ModelError`` from its kinematics) in every encoder NaN/Inf pair, about 3100
-caught exceptions per law over the run; ``catch_errors`` sends the layer to safe mode,
-where without it the run would stop. The layer never replaced a non-finite command
-(``replaced`` 0): its work was the watchdog, the rate limit and the clipping.
-Degradation (median over the seeds, in task tolerances; the quick run's seeds 0-4,
-measured after the safety layer's hand-back became a resume): 14 of the 150 light pairs
-exceed one tolerance, 36 moderate and 71 severe ones. A watchdog trip or a caught
-exception ends in the layer's hand-back, which resumes the hybrid controller where it
-was on its path (``HybridForceMotionController.resume``; until this was found here the
-layer reset it, and the reset restarted the a-priori path from ``s = 0``: the arm left
-the block and lost the contact for a third to two thirds of the window, 7-19 tolerances
-for light or moderate encoder NaNs; now the contact holds and those pairs cost 0.2-8.6
-tolerances); a single light direction jump of the
-encoders (a 0.2 rad turn of ``(q1, q2)``) slams the tip into the block (the PD: 330-510
-N RMS). O'Toole's laws lose the object only to severe dropouts (the torque held from
-before the catch: median 145 mm of slip for the FSMC, 296 mm for the PD) and frozen
-readings (FSMC 49-67 mm); Dubey's bar is dropped (20 mm, the grip's length) on most
-seeds when its PES is frozen, 160 ms late or loses 20 samples in a row; Birglen's loop
-reads a light bias drift of the taxels (50 mV by the window's end) as more force and
-lets the bottle slide (50-59 mm); light position faults (delay, jitter, a frozen
-reading) cost the haptic observer, which differentiates the position, 1-5 tolerances, a
-frozen or 16 ms late load cell 26-36; and the second-order SM reads light encoder
-quantisation (0.5 mrad steps) as 9 tolerances of force error. A frozen driver
-(``stuck``) is invisible to the watchdog by design.
+grows by at most 0.5 N RMS). A non-finite joint reading the hybrid scheme replaces by
+its last good one (until this experiment found it, the scheme raised a ``ModelError``
+from its kinematics in every encoder NaN/Inf pair, about 3100 times per law over the
+full run, and only the layer's ``catch_errors`` kept the runs going). The layer never
+replaced a non-finite command (``replaced`` 0): its work was the watchdog, the rate
+limit and the clipping. Degradation (median over the seeds, in task tolerances; the
+quick run's seeds 0-4, measured after the two fixes this experiment led to): 10 of the
+150 light pairs exceed one tolerance, 32 moderate and 66 severe ones. The fixes: the
+hybrid scheme holds its last good joint reading over a non-finite one (encoder NaN/Inf
+pairs now cost nothing), and the layer's hand-back after a watchdog trip resumes the
+hybrid controller where it was on its path (``HybridForceMotionController.resume``; the
+reset it called before restarted the a-priori path from ``s = 0``, and the arm left the
+block and lost the contact for a third to two thirds of the window). Of what is left, a
+single light direction jump of the encoders (a 0.2 rad turn of ``(q1, q2)``) slams the
+tip into the block (the PD: 330-510 N RMS). O'Toole's laws lose the object only to
+severe dropouts (the torque held from before the catch: median 145 mm of slip for the
+FSMC, 296 mm for the PD) and frozen readings (FSMC 49-67 mm); Dubey's bar is dropped (20
+mm, the grip's length) on most seeds when its PES is frozen, 160 ms late or loses 20
+samples in a row; Birglen's loop reads a light bias drift of the taxels (50 mV by the
+window's end) as more force and lets the bottle slide (50-59 mm); light position faults
+(delay, jitter, a frozen reading) cost the haptic observer, which differentiates the
+position, 1-5 tolerances, a frozen or 16 ms late load cell 26-36; and the second-order
+SM reads light encoder quantisation (0.5 mrad steps) as 9 tolerances of force error. A
+frozen driver (``stuck``) is invisible to the watchdog by design.
 
 Parameters and sources:
     Arm (capisani2012's setup unless said): control 1 ms at the fast physics step

@@ -58,14 +58,14 @@ def test_the_hybrid_scheme_gates_nan_wrench_samples_itself(result):
             assert severe["fault_hits"] > 0.0
 
 
-def test_nan_encoders_make_the_bare_controller_fail_and_the_layer_steps_in(result):
-    """NaN joint readings: the hybrid raises or returns NaN; the plant sees neither."""
+def test_nan_encoders_are_held_over_by_the_hybrid_scheme_itself(result):
+    """NaN joint readings: the hybrid holds its last good reading; no error, no NaN."""
     for seed_cases in result.seed_cases.values():
         for arm in ARMS:
             for kind in ("nan", "inf"):
                 m = seed_cases[experiment.case_name(arm, "encoders", kind, "severe")]
-                assert m["controller_errors"] + m["controller_non_finite"] > 0.0
-                assert m["interventions"] > 0.0 and m["safe_mode_periods"] > 0.0
+                assert m["fault_hits"] > 0.0
+                assert m["controller_errors"] == 0.0 and m["controller_non_finite"] == 0.0
                 assert m["plant_non_finite"] == 0.0 and m["limit_violations"] == 0.0
 
 

@@ -175,7 +175,8 @@ def test_a_controller_that_can_resume_is_resumed_not_reset_after_safe_mode():
     assert (inner.resets, inner.resumed) == (1, 1)
 
 
-def test_the_hybrid_scheme_resumes_on_its_path_where_a_reset_starts_it_again():
+def _hybrid_on_free_path():
+    """The README's hybrid controller and a free-space plant at the path's start."""
     from interact.control import PD, ContactSettings, HybridForceMotionController
     from interact.estimation import TipDynamics
     from interact.planning import CubicPath, Replanner, TrapezoidalSpeed
@@ -199,6 +200,11 @@ def test_the_hybrid_scheme_resumes_on_its_path_where_a_reset_starts_it_again():
         PD.critically_damped(40.0, size=1),
         ContactSettings(),
     )
+    return sim, controller, path
+
+
+def test_the_hybrid_scheme_resumes_on_its_path_where_a_reset_starts_it_again():
+    sim, controller, path = _hybrid_on_free_path()
     run(sim, controller, 0.5)
     progress = controller.replanner.law.s
     assert progress > path.s_start
@@ -206,3 +212,17 @@ def test_the_hybrid_scheme_resumes_on_its_path_where_a_reset_starts_it_again():
     assert controller.replanner.law.s == progress  # the path goes on from here
     controller.reset(sim.observe())
     assert controller.replanner.law.s == path.s_start
+
+
+def test_the_hybrid_scheme_holds_the_last_good_joint_reading_over_a_non_finite_one():
+    sim, controller, _ = _hybrid_on_free_path()
+    run(sim, controller, 0.1)
+    good = sim.observe()
+    reference = controller.step(good.time, good)
+    faults = controller.faults
+    bad = {**good.signals, "dq": np.full(3, math.nan)}
+    command = controller.step(good.time, Observation(good.time, bad, good.fresh))
+    assert np.all(np.isfinite(command.effort)) and controller.faults == faults + 1
+    assert np.all(np.abs(command.effort - reference.effort) < 50.0)  # the same state, a period on
+    with pytest.raises(ConfigurationError, match="finite at the start"):
+        controller.reset(Observation(0.0, bad, good.fresh))

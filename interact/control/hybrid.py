@@ -40,7 +40,9 @@ One control period, on the controller's own nominal model and identified tip dyn
 
 Faulty force samples (NaN, infinite) are discarded: the estimate holds, and after
 ``max_bad_samples`` in a row the contact is declared lost (position control), so a
-sensor fault never reaches the torque. A non-finite torque is never returned.
+sensor fault never reaches the torque. A non-finite joint reading is replaced by the
+last good one (a fault, counted as a bad force sample is). A non-finite torque is never
+returned.
 """
 
 from __future__ import annotations
@@ -203,6 +205,7 @@ class HybridForceMotionController:
         self._position_step = _law_step(position_law)
         self._force_step = _law_step(force_law)
         self._project_diagonal = getattr(position_law, "project_diagonal", None)
+        self._last_joints: tuple[np.ndarray, np.ndarray] | None = None
         self.diagnostics_layout = SignalLayout(
             [
                 ("torque_demand", robot.nv),
@@ -236,6 +239,7 @@ class HybridForceMotionController:
         self._was_hybrid = False
         self._slaved = -1
         self.faults = 0
+        self._last_joints = None
         self.resume(observation)
 
     def resume(self, observation: Observation) -> None:
@@ -245,13 +249,14 @@ class HybridForceMotionController:
         laws, the inverse dynamics' state and the filters of the joint acceleration and
         the tip velocity restart from the present, as at a reset.
         """
+        q, dq = self._finite_joints(observation)
         if isinstance(self.inverse_dynamics, QPInverseDynamics):
             self.inverse_dynamics.reset()
         self.position_law.reset()
         self.force_law.reset()
-        self.acceleration.reset(observation["dq"])
+        self.acceleration.reset(dq)
         if self.tip_velocity is not None:
-            task = self.task_map.values(observation["q"], observation["dq"])
+            task = self.task_map.values(q, dq)
             self.tip_velocity.reset(np.array(task.pose[:2]), np.array(task.velocity[:2]))
         self._commanded = [0.0, 0.0]
         self._bad_samples = 0
@@ -358,12 +363,33 @@ class HybridForceMotionController:
 
     def _joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray, list[float]]:
         """Return the encoders' ``q``, ``qdot`` and the filtered ``qddot`` (for eq 6)."""
+        q, dq = self._finite_joints(observation)
+        return q, dq, self.acceleration.update_values(dq.tolist())
+
+    def _finite_joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``q``, ``qdot``; a non-finite reading is replaced by the last good one.
+
+        A replaced reading counts as a fault (``faults``), as a bad force sample does.
+
+        Raises:
+            SignalError: ``q`` or ``dq`` missing.
+            ConfigurationError: A non-finite reading with no good one before it (the
+                run's first observation).
+        """
         signals = observation.signals
         try:
             q, dq = signals["q"], signals["dq"]
         except KeyError as missing:
             raise SignalError(str(missing.args[0]), signals) from None
-        return q, dq, self.acceleration.update_values(dq.tolist())
+        if all(map(math.isfinite, q.tolist())) and all(map(math.isfinite, dq.tolist())):
+            self._last_joints = (q, dq)
+            return q, dq
+        if self._last_joints is None:
+            raise ConfigurationError(
+                "observation", "q, dq", "must be finite at the start of a run (NaN or inf read)"
+            )
+        self.faults += 1
+        return self._last_joints
 
     def _add_force_loop(
         self,

@@ -104,16 +104,15 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from interact.experiments.birglen2005 import (
-    BOTTLE,
-    BOTTLE_MASS_KG,
-    BOTTLE_RELEASE_S,
-    BOTTLE_TAPER_RAD,
-    HOLD_CLOSING,
-)
+from interact.experiments.birglen2005 import BOTTLE_RELEASE_S, HOLD_CLOSING
+from interact.experiments.birglen2005 import _bottle as birglen_bottle
+from interact.experiments.birglen2005 import _close as birglen_close
+from interact.experiments.birglen2005 import _fuzzy as birglen_fuzzy
+from interact.experiments.birglen2005 import _measured as birglen_measured
 from interact.experiments.capisani2012 import SETTINGS as CAPISANI_SETTINGS
 from interact.experiments.dubey1999 import PAPER_MU
 from interact.experiments.dubey1999 import RELEASE_S as DUBEY_RELEASE_S
+from interact.experiments.dubey1999 import _gearhead_friction_nm as gearhead_friction_nm
 from interact.experiments.otoole2010 import (
     NOMINAL_OBJECT,
     PD_PROPORTIONAL_GAIN,
@@ -139,13 +138,6 @@ from interact.experiment import (
     Showcase,
     experiment_main,
 )
-from interact.gripper.birglen import (
-    FuzzyForceController,
-    GraspForceEstimator,
-    SlipDetector,
-    SlipReflexController,
-    TactileCalibration,
-)
 from interact.gripper.dubey import ForceRelaxation
 from interact.gripper.otoole import (
     FuzzySlidingModeController,
@@ -161,7 +153,6 @@ from interact.planning.time_law import TrapezoidalSpeed
 from interact.robot import Robot, load_robot
 from interact.sim.arm import FAST_PHYSICS_DT
 from interact.sim.contact import PenaltyContact
-from interact.sim.dubey_rig import FINGER_JOINT as DUBEY_FINGER_JOINT
 from interact.sim.dubey_rig import DubeyRig, RigParameters, brass_bar
 from interact.sim.gripper_plant import (
     GripperParameters,
@@ -180,7 +171,6 @@ from interact.sim.underactuated_finger import (
     UnderactuatedFinger,
     mars_skin,
 )
-from interact.sim.underactuated_finger import GraspedObject as BirglenObject
 from interact.types import Command, Controller, Observation
 
 NAME = "transport"
@@ -472,9 +462,7 @@ def _dubey(draws: Draws) -> EndEffector:
         parameters=RigParameters(release_time_s=DUBEY_RELEASE_S),
         rng=np.random.default_rng([draws.seed, 1999]),
     )
-    friction = load_robot("dubey_finger").model
-    joint = friction.joints[friction.getJointId(DUBEY_FINGER_JOINT)]
-    module = ForceRelaxation(drive_friction_nm=float(friction.friction[joint.idx_v]))
+    module = ForceRelaxation(drive_friction_nm=gearhead_friction_nm())
 
     def margin(log: Log) -> np.ndarray:
         need = np.abs(log["true.gripper.gravity_load"])
@@ -496,20 +484,13 @@ def _dubey(draws: Draws) -> EndEffector:
 
 def _birglen(draws: Draws, rotation: np.ndarray) -> EndEffector:
     robot = load_robot("mars_finger")
-    bottle = BirglenObject(
-        BOTTLE, mass_kg=BOTTLE_MASS_KG, taper_rad=BOTTLE_TAPER_RAD, release_time_s=BOTTLE_RELEASE_S
-    )
+    bottle = birglen_bottle(BOTTLE_RELEASE_S)
     sensors = FingerSensors(mars_skin(robot), seed=draws.seed)
     rig = UnderactuatedFinger(robot, bottle, sensors=sensors, base_rotation=rotation)
     # Close on the bottle before the run, as birglen2005 does (a constant torque, open
     # loop), the arm still; then hold the force the closing reached.
-    torque, length = HOLD_CLOSING
-    rig.apply(Command(np.array([torque])))
-    rig.advance(length)
-    estimator = GraspForceEstimator(TactileCalibration(sensors.skin), sensors.period_s)
-    hold = estimator.reset(rig.observe()).measured
-    force = FuzzyForceController(hold, estimator, initial_torque_nm=torque)
-    module = SlipReflexController(force, SlipDetector(sensors.period_s))
+    birglen_close(rig, HOLD_CLOSING)
+    module = birglen_fuzzy(rig, birglen_measured(rig), HOLD_CLOSING[0])
     mu_s = bottle.friction.mu_s
 
     def margin(log: Log) -> np.ndarray:

@@ -126,10 +126,7 @@ class BaseMotion:
         if point is not None and self.rotates:
             w = cast(np.ndarray, self.angular_velocity).tolist()
             wdot = cast(np.ndarray, self.angular_acceleration).tolist()
-            r = np.asarray(point, dtype=float).tolist()
-            # The Euler and centrifugal terms of the fictitious forces (module docstring).
-            euler, centrifugal = cross3(wdot, r), cross3(w, cross3(w, r))
-            gravity -= np.array([e + c for e, c in zip(euler, centrifugal, strict=True)])
+            gravity -= np.array(rotation_terms(w, wdot, np.asarray(point, dtype=float).tolist()))
         return gravity
 
     def set_model_gravity(
@@ -211,15 +208,14 @@ class ModelGravity:
         """
         rows = rotation.tolist()
         a = acceleration.tolist()
-        w, wdot, r = angular_velocity.tolist(), angular_acceleration.tolist(), self._point_list
+        w, wdot = angular_velocity.tolist(), angular_acceleration.tolist()
         relative = [GRAVITY_LIST[k] - a[k] for k in range(3)]
-        euler, centrifugal = cross3(wdot, r), cross3(w, cross3(w, r))
+        turning = rotation_terms(w, wdot, self._point_list)
         gravity = [
             rows[0][k] * relative[0]
             + rows[1][k] * relative[1]
             + rows[2][k] * relative[2]
-            - euler[k]
-            - centrifugal[k]
+            - turning[k]
             for k in range(3)
         ]
         self._model.gravity = pin.Motion(np.array(gravity + [0.0, 0.0, 0.0]))
@@ -269,6 +265,16 @@ class ModelGravity:
 
 
 _IDENTITY = np.eye(3)
+
+
+def rotation_terms(w: list[float], wdot: list[float], r: list[float]) -> list[float]:
+    """Return ``wdot x r + w x (w x r)``: the Euler and centrifugal accelerations of ``r``.
+
+    The part of a point's acceleration that the base's turning adds (base frame, m/s^2),
+    which the effective gravity subtracts (module docstring).
+    """
+    euler, centrifugal = cross3(wdot, r), cross3(w, cross3(w, r))
+    return [e + c for e, c in zip(euler, centrifugal, strict=True)]
 
 
 def _check_rotation(rotation: Any) -> np.ndarray:

@@ -54,7 +54,7 @@ from interact.errors import ConfigurationError, ControllerError, check_whole_ste
 from interact.robot import Robot
 from interact.signals import SignalLayout, SignalRecord
 from interact.sim.arm import REFERENCE_PHYSICS_DT, Simulator
-from interact.sim.base_motion import GRAVITY_WORLD
+from interact.sim.base_motion import GRAVITY_WORLD, rotation_terms
 from interact.sim.rig import RigPlant
 from interact.types import Command, Observation
 
@@ -438,13 +438,11 @@ class MountedPlant:
         rotation = self._rotation
         transposed = rotation.T.tolist()
         origin = matvec3(transposed, (GRAVITY_WORLD - self._acceleration).tolist())
-        euler, centrifugal = cross3(wdot, r), cross3(w, cross3(w, r))
+        turning = rotation_terms(w, wdot, r)
         slip, axis, mass = held.slip_acceleration, held.axis.tolist(), held.mass
         # m_o (g - a_o) in the base frame: a_o the mount point's acceleration (origin, Euler,
         # centrifugal: base_motion.py's rigid-frame terms) plus the slip along the axis.
-        load_base = [
-            mass * (origin[k] - euler[k] - centrifugal[k] - slip * axis[k]) for k in range(3)
-        ]
+        load_base = [mass * (origin[k] - turning[k] - slip * axis[k]) for k in range(3)]
         self._object_load = rotation @ np.array(load_base)
         # The wrench about the joint's origin, in the joint's frame.
         force = matvec3(self._base_rotation, load_base)

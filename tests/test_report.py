@@ -4,7 +4,6 @@ import base64
 import json
 import re
 import shutil
-import subprocess
 from html.parser import HTMLParser
 
 import matplotlib.pyplot as plt
@@ -153,27 +152,16 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
 def test_the_report_renders_offline_in_headless_chromium(tmp_path):
     """The page loads nothing from the network and its claims and figure are on screen."""
-    from test_viz import HEADLESS
+    from test_viz import run_chromium
 
     write_result(_result(), tmp_path)
     write_report(tmp_path, DOCSTRING)
     page = tmp_path / "index.html"
     text = page.read_text(encoding="utf-8")
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text), "a remote resource"
-    dom = subprocess.run(
-        [*HEADLESS, "--virtual-time-budget=1000", "--dump-dom", page.as_uri()],
-        capture_output=True,
-        text=True,
-        timeout=180,
-        check=True,
-    ).stdout
+    dom = run_chromium("--virtual-time-budget=1000", "--dump-dom", page.as_uri()).stdout
     assert "the slip stays below 5 mm (mm)" in dom and 'class="fail"' in dom
     shot = tmp_path / "report.png"
-    subprocess.run(
-        [*HEADLESS, "--window-size=1000,1400", f"--screenshot={shot}", page.as_uri()],
-        capture_output=True,
-        timeout=180,
-        check=True,
-    )
+    run_chromium("--window-size=1000,1400", f"--screenshot={shot}", page.as_uri())
     pixels = plt.imread(shot)[..., :3]
     assert (pixels < 0.5).any(axis=2).mean() > 0.01  # text and tables drawn on the white page

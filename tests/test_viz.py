@@ -396,20 +396,23 @@ HEADLESS = [
 ]
 
 
+def run_chromium(*arguments: str) -> subprocess.CompletedProcess:
+    """Run headless chromium on ``arguments``; once more if it hangs.
+
+    Headless chromium now and then never returns from a page on a loaded machine (seen
+    once in a full parallel suite: a screenshot that takes 3 s alone was still pending
+    after 180 s). A second try in a fresh process is what a person would do.
+    """
+    command = [*HEADLESS, *arguments]
+    try:
+        return subprocess.run(command, capture_output=True, text=True, timeout=120, check=True)
+    except subprocess.TimeoutExpired:
+        return subprocess.run(command, capture_output=True, text=True, timeout=180, check=True)
+
+
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
 def test_the_replay_runs_in_headless_chromium_without_network(replay_file: Path):
-    dom = subprocess.run(
-        [
-            *HEADLESS,
-            "--virtual-time-budget=2000",
-            "--dump-dom",
-            replay_file.as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=180,
-        check=True,
-    ).stdout
+    dom = run_chromium("--virtual-time-budget=2000", "--dump-dom", replay_file.as_uri()).stdout
     # meshcat's control panel lists the scene tree once the commands have run.
     titles = set(re.findall(r'<li class="title">([^<]*)</li>', dom))
     assert {"smart3s2", "link3_0", "obstacles", "2_polygon", "forces", "Animations"} <= titles
@@ -422,17 +425,11 @@ def test_the_replay_draws_the_scene_in_headless_chromium(replay_file: Path, tmp_
     text = replay_file.read_text(encoding="utf-8")
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text), "a remote resource"
     shot = tmp_path / "replay.png"
-    subprocess.run(
-        [
-            *HEADLESS,
-            "--virtual-time-budget=3000",
-            "--window-size=800,600",
-            f"--screenshot={shot}",
-            replay_file.as_uri(),
-        ],
-        capture_output=True,
-        timeout=180,
-        check=True,
+    run_chromium(
+        "--virtual-time-budget=3000",
+        "--window-size=800,600",
+        f"--screenshot={shot}",
+        replay_file.as_uri(),
     )
     pixels = plt.imread(shot)[..., :3]
     assert pixels.shape[:2] == (600, 800)

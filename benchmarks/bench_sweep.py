@@ -8,6 +8,11 @@ per-task overhead of the cluster (scheduling, the record's transfer and its fsyn
 write) against the bare task. Wall-clock medians; the machine's other load shows in
 them, so read the ratios.
 
+Batched tasks: ``otoole2010 --quick`` seeds per second in this process, one seed per
+task (its scalar ``run_seed``) against batches of several seeds (``run_batch``: every
+case one array batch over the batch's seeds), and the batch size from which batching
+pays.
+
 Run ``python benchmarks/bench_sweep.py [--quick]``.
 """
 
@@ -20,7 +25,14 @@ import time
 
 from distributed import Client, LocalCluster
 
-from interact.sweep import SweepStore, SweepTask, run_task, sweep_tasks
+from interact.sweep import (
+    SweepStore,
+    SweepTask,
+    run_batch_task,
+    run_task,
+    sweep_batches,
+    sweep_tasks,
+)
 
 
 def bare_task_seconds(repeats: int) -> float:
@@ -56,6 +68,21 @@ def cluster_rate(workers: int, tasks: int) -> tuple[float, float]:
     return rate, startup
 
 
+def batched_seeds_per_second(sizes: tuple[int, ...]) -> dict[int, float]:
+    """otoole2010 --quick seeds/s in-process: size 1 is the scalar task, larger a batch."""
+    rates = {}
+    for size in sizes:
+        tasks = sweep_tasks("otoole2010", list(range(size)), {}, True)
+        started = time.perf_counter()
+        if size == 1:
+            run_task(tasks[0])
+        else:
+            (batch,) = sweep_batches(tasks, size)
+            run_batch_task(batch)
+        rates[size] = size / (time.perf_counter() - started)
+    return rates
+
+
 def main() -> int:
     """Print the table; return 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -74,6 +101,11 @@ def main() -> int:
             f"(start-up {startup:.1f} s; per task {1000 * overhead:+.0f} ms against the bare run)"
         )
     print(f"scaling 1 -> 2 workers: {rates[2] / rates[1]:.2f}x")
+    batched = batched_seeds_per_second((1, 10) if quick else (1, 10, 50, 200))
+    scalar = batched[1]
+    for size, rate in batched.items():
+        kind = "one seed per task (scalar)" if size == 1 else f"a batch of {size} seeds"
+        print(f"otoole2010 --quick, {kind}: {rate:.3f} seed/s ({rate / scalar:.2f}x)")
     return 0
 
 

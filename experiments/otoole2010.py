@@ -64,13 +64,14 @@ grip reaches 0.93-0.99 of ``1.5 M g / mu_d``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
+from interact.errors import ConfigurationError
 from interact.experiment import (
     Cases,
     Replay,
@@ -88,6 +89,7 @@ from interact.gripper.otoole import (
     SlipPDController,
     linear_control_gains,
 )
+from interact.gripper.otoole_trials import FSMC_SERIES, GripperTrials
 from interact.log import Log, settling_time
 from interact.loop import run as run_loop
 from interact.sim.gripper_plant import (
@@ -232,12 +234,41 @@ def simulate(case: Case, duration: float, progress: bool = False) -> Log:
     return run_loop(plant, controller, duration, period, progress=progress, metadata=metadata)
 
 
+TRUTH_SERIES = (
+    "slip",
+    "slip_rate",
+    "normal_force",
+    "finger_angle",
+    "drive_angle",
+    "applied_torque",
+    "saturated",
+)
+"""The truth (``true.*``) the case metrics are computed from."""
+
+
 def case_metrics(case: Case, log: Log) -> dict[str, float]:
-    """Return the numbers each case reports."""
-    t = log.time
-    slip = log["true.slip"]
-    force = log["true.normal_force"]
-    angle = log["true.finger_angle"]
+    """Return the numbers each case reports, from its log."""
+    series = {name: log[f"true.{name}"] for name in TRUTH_SERIES}
+    if case.controller != "pd":
+        series |= {name: log[f"ctrl.{name}"] for name in FSMC_SERIES}
+    return series_metrics(case, log.time, series, float(log.metadata["finger_damping"]))
+
+
+def series_metrics(
+    case: Case, t: np.ndarray, series: Mapping[str, np.ndarray], finger_damping: float
+) -> dict[str, float]:
+    """Return the numbers each case reports, from its series at the control instants.
+
+    Args:
+        case: The case (its object gives the holding and arresting forces).
+        t: The control instants (s).
+        series: The truth of :data:`TRUTH_SERIES` and, for the FSMC and the fixed-gain
+            SMC, the controller's :data:`~interact.gripper.otoole_trials.FSMC_SERIES`.
+        finger_damping: ``De`` (N m s/rad).
+    """
+    slip = series["slip"]
+    force = series["normal_force"]
+    angle = series["finger_angle"]
     tail = t >= t[-1] - 0.1 * (t[-1] - t[0])
     final_force = float(np.mean(force[tail]))
     grasped = case.grasped
@@ -254,27 +285,26 @@ def case_metrics(case: Case, log: Log) -> dict[str, float]:
         "object_mu_d": grasped.mu_d,
         "peak_finger_travel_mrad": 1e3 * float(np.max(angle) - angle[0]),
         "chatter_urad": chatter(t, angle),
-        "slip_settling_s": settling_time(t, log["true.slip_rate"], 0.0, 1e-3),
-        "peak_torque_nm": float(np.max(np.abs(log["true.applied_torque"]))),
-        "saturated_fraction": float(np.mean(log["true.saturated"])),
+        "slip_settling_s": settling_time(t, series["slip_rate"], 0.0, 1e-3),
+        "peak_torque_nm": float(np.max(np.abs(series["applied_torque"]))),
+        "saturated_fraction": float(np.mean(series["saturated"])),
     }
     if case.controller == "pd":
         # Integrating eq 1 under the PD from rest to rest: k_p x_end = De (theta_m,end -
         # theta_m,start) (+ the n K dl impulse, < 1e-5 N m s): the slip is set by how far
         # the drive must travel to reach a grip that stops the slide.
-        drive = log["true.drive_angle"]
+        drive = series["drive_angle"]
         travel = float(drive[-1] - drive[0])
-        damping = float(log.metadata["finger_damping"])
-        metrics["slip_from_drive_travel_mm"] = 1e3 * damping * travel / PD_PROPORTIONAL_GAIN
+        metrics["slip_from_drive_travel_mm"] = 1e3 * finger_damping * travel / PD_PROPORTIONAL_GAIN
     else:
-        rest = log["ctrl.rest_position"]
+        rest = series["rest_position"]
         change = float(rest[-1] - rest[0])
         theta0 = NominalGrasp().contact_angle_rad
         metrics["rest_position_final_mrad"] = 1e3 * float(rest[-1] - theta0)
         metrics["rest_position_settling_s"] = settling_time(
             t, rest, float(rest[-1]), 0.05 * abs(change)
         )
-        metrics["peak_slip_rate_gain"] = float(np.min(log["ctrl.slip_rate_gain"]))
+        metrics["peak_slip_rate_gain"] = float(np.min(series["slip_rate_gain"]))
     return metrics
 
 
@@ -401,10 +431,38 @@ CLAIMS = [
 """The paper's claims, each a function of one seed's case metrics."""
 
 
-def seed_cases(seed: int) -> dict[str, Case]:
-    """Return every case with the objects drawn for ``seed`` (module docstring)."""
+SWEEP_PARAMETERS = {
+    "object_spread": "the half-width of each seed's draw of the objects' mass, mu_s and mu_d, "
+    "relative to the nominal objects (fraction in [0, 1); 0.1)",
+}
+"""What ``interact sweep otoole2010 --param NAME=...`` may vary (run_seed's keywords)."""
+
+SWEEP_BATCH = 50
+"""Seeds per sweep task: :func:`run_batch` runs a task's seeds as one batch per case."""
+
+
+def check_sweep_value(name: str, value: float) -> None:
+    """Refuse a swept value :func:`run_seed` cannot take (``object_spread`` in [0, 1)).
+
+    Raises:
+        ConfigurationError: The value, named.
+    """
+    if name == "object_spread" and not 0.0 <= value < 1.0:
+        raise ConfigurationError("object_spread", value, "must be in [0, 1)")
+
+
+def seed_cases(seed: int, object_spread: float = OBJECT_SPREAD) -> dict[str, Case]:
+    """Return every case with the objects drawn for ``seed`` (module docstring).
+
+    Raises:
+        ConfigurationError: ``object_spread`` outside ``[0, 1)``.
+    """
+    check_sweep_value("object_spread", object_spread)
     rng = np.random.default_rng(seed)
-    objects = {NOMINAL_OBJECT: NOMINAL_OBJECT.drawn(rng), HEAVY_OBJECT: HEAVY_OBJECT.drawn(rng)}
+    objects = {
+        NOMINAL_OBJECT: NOMINAL_OBJECT.drawn(rng, object_spread),
+        HEAVY_OBJECT: HEAVY_OBJECT.drawn(rng, object_spread),
+    }
     return {name: replace(case, grasped=objects[case.grasped]) for name, case in CASES.items()}
 
 
@@ -412,17 +470,66 @@ def _duration(quick: bool) -> float:
     return 0.5 if quick else 1.0
 
 
-def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+def run_seed(
+    seed: int,
+    *,
+    quick: bool,
+    keep_logs: bool,
+    progress: bool,
+    object_spread: float = OBJECT_SPREAD,
+) -> SeedRun:
     """Run every case on the objects drawn for ``seed``; the logs when ``keep_logs``."""
     duration = _duration(quick)
     cases: Cases = {}
     logs: dict[str, Log] = {}
-    for name, case in seed_cases(seed).items():
+    for name, case in seed_cases(seed, object_spread).items():
         log = simulate(case, duration, progress)
         cases[name] = case_metrics(case, log)
         if keep_logs:
             logs[name] = log
     return SeedRun(cases, logs)
+
+
+def run_batch(
+    seeds: Sequence[int], *, quick: bool, object_spread: float = OBJECT_SPREAD
+) -> list[Cases]:
+    """Return :func:`run_seed`'s case metrics for each seed, each case one batch over the seeds.
+
+    The trials of a case differ only in the drawn object, so each case runs as one
+    :class:`~interact.gripper.otoole_trials.GripperTrials` batch over ``seeds``: the same
+    operations as the scalar trials on arrays (to 1e-9 wherever a run does not amplify
+    the last bit; the cases that chatter on the backlash part within the spread of the
+    seeds). Worth it from ~10 seeds a batch on: a batch's cost is nearly flat in its size.
+    """
+    return batch_cases(seeds, _duration(quick), object_spread)
+
+
+def batch_cases(
+    seeds: Sequence[int],
+    duration: float,
+    object_spread: float = OBJECT_SPREAD,
+    names: Sequence[str] | None = None,
+) -> list[Cases]:
+    """Return the metrics of the cases ``names`` (default all) per seed, each case one batch."""
+    drawn = [seed_cases(seed, object_spread) for seed in seeds]
+    per_seed: list[Cases] = [{} for _ in seeds]
+    for name in names if names is not None else CASES:
+        plant, controller, period = build(CASES[name])
+        objects = [cases[name].grasped for cases in drawn]
+        trials = GripperTrials(
+            plant,
+            controller,
+            object_mass_kg=[o.mass_kg for o in objects],
+            mu_s=[o.mu_s for o in objects],
+            mu_d=[o.mu_d for o in objects],
+        )
+        results = trials.run(duration, period, keep_series=True)
+        for k, cases in enumerate(drawn):
+            series = {key: values[:, k] for key, values in results.series.items()}
+            per_seed[k][name] = series_metrics(
+                cases[name], results.time, series, plant.finger_damping
+            )
+    return per_seed
 
 
 def _parameters(quick: bool) -> dict[str, Any]:

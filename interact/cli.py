@@ -5,7 +5,7 @@
                       [--workers N] [--no-replay] [--progress | --quiet]
     interact run NAME --help
     interact sweep NAME [--seeds N|A:B|A,B,..] [--quick] [--param KEY=V1,V2 ...]
-                        [--out DIR] [--scheduler tcp://HOST:PORT] [--workers N]
+                        [--out DIR] [--scheduler tcp://HOST:PORT] [--workers N] [--batch N]
     interact report DIR [DIR ...] [--index FILE]
 
 Experiments are the modules of ``interact.experiments`` (the ``experiments/`` folder
@@ -136,6 +136,12 @@ def _main(args: list[str]) -> int:
     sweep_parser.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: the cores)"
     )
+    sweep_parser.add_argument(
+        "--batch",
+        type=int,
+        default=None,
+        help="seeds per task for an experiment with batched trials (default: its SWEEP_BATCH)",
+    )
     sweep_parser.add_argument("--quiet", action="store_true", help="no progress line")
     report_parser = sub.add_parser(
         "report",
@@ -183,7 +189,7 @@ def _sweep(arguments: argparse.Namespace) -> int:
     """``interact sweep NAME ...``: check everything, then run; the summary's path."""
     from interact.errors import ConfigurationError
     from interact.experiment import parse_seeds
-    from interact.sweep import check_grid, experiment_module, parse_parameter, sweep
+    from interact.sweep import check_batch, check_grid, experiment_module, parse_parameter, sweep
 
     try:
         module = experiment_module(arguments.name)
@@ -192,6 +198,7 @@ def _sweep(arguments: argparse.Namespace) -> int:
         grid = check_grid(module, dict(parse_parameter(text) for text in arguments.param))
         if arguments.workers is not None and arguments.workers < 1:
             raise ConfigurationError("--workers", arguments.workers, "must be >= 1")
+        check_batch(module, arguments.batch)
     except ConfigurationError as error:
         print(f"interact sweep: {error}", file=sys.stderr)
         return 2
@@ -204,6 +211,7 @@ def _sweep(arguments: argparse.Namespace) -> int:
         out=arguments.out,
         scheduler=arguments.scheduler,
         workers=arguments.workers,
+        batch=arguments.batch,
         progress=progress,
     )
     print(f"sweep {result.experiment}: {len(result.records)} tasks ({result.computed} run now)")

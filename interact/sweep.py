@@ -27,6 +27,15 @@ The summary (``summary.json`` and PNG band plots): per claim, the fraction of th
 sweep's tasks on which it holds, overall and per parameter value; per metric of each
 case, the median and the 5-95 % band per parameter value.
 
+Batches. An experiment whose trials run as arrays (``otoole2010``: the batched gripper
+trials of :mod:`interact.gripper.otoole_trials`) also defines ``run_batch(seeds, quick,
+**parameters)``, the case metrics of each seed, and ``SWEEP_BATCH``, its seeds per task.
+The sweep then sends the seeds of one parameter point in batches of ``batch``, each batch
+one Dask task that returns one record per seed: the store, the resumption and the
+summary are per seed as before (a batch with some seeds in the store runs the others).
+A batch's cost is nearly flat in its size, so batching pays for many seeds per point and
+not for a few (``batch=1`` sends one seed per task).
+
 What crosses the network per task: the experiment's name, the seed, the parameter
 values and ``quick`` (a few hundred bytes) to the worker, the case metrics back (a few
 kB); the scheduler holds only the task graph, one small task per key, and no data.
@@ -57,6 +66,7 @@ __all__ = [
     "RECORDS_NAME",
     "SweepResult",
     "SweepStore",
+    "SweepBatch",
     "SweepTask",
     "parse_parameter",
     "run_task",
@@ -83,6 +93,31 @@ class SweepTask:
         parameters = ",".join(f"{name}={value!r}" for name, value in self.parameters)
         mode = "quick" if self.quick else "full"
         return f"{self.experiment}-{mode}-seed{self.seed}-{parameters}"
+
+
+@dataclass(frozen=True)
+class SweepBatch:
+    """Tasks of one parameter point sent as one Dask task (the experiment's ``run_batch``)."""
+
+    tasks: tuple[SweepTask, ...]
+
+    @property
+    def key(self) -> str:
+        """The batch's identity on the cluster (the store keeps its tasks' keys)."""
+        first, last = self.tasks[0], self.tasks[-1]
+        return f"batch-{first.key}-to-seed{last.seed}-n{len(self.tasks)}"
+
+
+def sweep_batches(tasks: Sequence[SweepTask], size: int) -> list[SweepBatch]:
+    """Group ``tasks`` by parameter point, in order, into batches of at most ``size``."""
+    points: dict[tuple[tuple[tuple[str, float], ...], bool], list[SweepTask]] = {}
+    for task in tasks:
+        points.setdefault((task.parameters, task.quick), []).append(task)
+    return [
+        SweepBatch(tuple(group[start : start + size]))
+        for group in points.values()
+        for start in range(0, len(group), size)
+    ]
 
 
 def sweep_tasks(
@@ -114,6 +149,28 @@ def run_task(task: SweepTask) -> dict[str, Any]:
         "cases": run.cases,
         "seconds": time.perf_counter() - started,
     }
+
+
+def run_batch_task(batch: SweepBatch) -> list[dict[str, Any]]:
+    """Run one batch (on a worker): the experiment's ``run_batch``; a record per seed."""
+    first = batch.tasks[0]
+    module = experiment_module(first.experiment)
+    started = time.perf_counter()
+    per_seed = module.run_batch(
+        [task.seed for task in batch.tasks], quick=first.quick, **dict(first.parameters)
+    )
+    seconds = (time.perf_counter() - started) / len(batch.tasks)
+    return [
+        {
+            "task": task.key,
+            "seed": task.seed,
+            "parameters": dict(task.parameters),
+            "cases": cases,
+            "seconds": seconds,
+            "batch": len(batch.tasks),
+        }
+        for task, cases in zip(batch.tasks, per_seed, strict=True)
+    ]
 
 
 class SweepStore:
@@ -198,9 +255,13 @@ def experiment_module(name: str) -> ModuleType:
 def check_grid(module: ModuleType, grid: Mapping[str, Sequence[float]]) -> dict[str, list[float]]:
     """Check the swept parameters against the experiment's ``SWEEP_PARAMETERS``.
 
+    An experiment may also define ``check_sweep_value(name, value)``, raising
+    ConfigurationError for a value outside what its ``run_seed`` accepts; it is called on
+    every value here, before any task runs.
+
     Raises:
         ConfigurationError: An unknown name (the message lists the known ones), no
-            values, or a value that is not a finite number.
+            values, a value that is not a finite number or that the experiment refuses.
     """
     known: Mapping[str, str] = getattr(module, "SWEEP_PARAMETERS", {})
     checked: dict[str, list[float]] = {}
@@ -213,6 +274,10 @@ def check_grid(module: ModuleType, grid: Mapping[str, Sequence[float]]) -> dict[
         numbers = [float(v) for v in values]
         if not numbers or not all(math.isfinite(v) for v in numbers):
             raise ConfigurationError(f"--param {name}", values, "needs one or more finite numbers")
+        check_value = getattr(module, "check_sweep_value", None)
+        if callable(check_value):
+            for value in numbers:
+                check_value(name, value)
         checked[name] = numbers
     return checked
 
@@ -226,6 +291,7 @@ def sweep(
     out: str | Path | None = None,
     scheduler: str | None = None,
     workers: int | None = None,
+    batch: int | None = None,
     progress: bool | TextIO = False,
 ) -> SweepResult:
     """Run ``experiment`` over ``seeds`` x the grid's values as Dask tasks; write the summary.
@@ -238,13 +304,16 @@ def sweep(
         out: The output folder (default ``results/sweep-NAME``); its store resumes.
         scheduler: A running scheduler's address; None starts a LocalCluster.
         workers: The LocalCluster's worker processes (default: the machine's cores).
+        batch: Seeds per task (default the experiment's ``SWEEP_BATCH``, else 1); above
+            1 the experiment must define ``run_batch`` (module docstring).
         progress: A progress line on stderr (True) or on this stream.
 
     Raises:
-        ConfigurationError: A bad experiment, parameter, seed list or worker count.
+        ConfigurationError: A bad experiment, parameter, seed list, worker count or batch.
     """
     module = experiment_module(experiment)
     checked = check_grid(module, grid or {})
+    size = check_batch(module, batch)
     if not seeds or any(not isinstance(s, int) or s < 0 for s in seeds):
         raise ConfigurationError("seeds", seeds, "must be one or more integers >= 0")
     if workers is not None and workers < 1:
@@ -254,7 +323,8 @@ def sweep(
     tasks = sweep_tasks(experiment, list(seeds), checked, quick)
     done = store.records()
     pending = [task for task in tasks if task.key not in done]
-    computed = _compute(pending, store, done, scheduler, workers, _stream(progress), experiment)
+    units: Sequence[SweepTask | SweepBatch] = sweep_batches(pending, size) if size > 1 else pending
+    computed = _compute(units, store, done, scheduler, workers, _stream(progress), experiment)
     records = [done[task.key] for task in tasks]
     result = SweepResult(experiment, folder, records, computed)
     result.summary = summarize(module.CLAIMS, records, checked)
@@ -271,8 +341,25 @@ def sweep(
     return result
 
 
+def check_batch(module: ModuleType, batch: int | None) -> int:
+    """Return the seeds per task: ``batch``, else the experiment's ``SWEEP_BATCH``, else 1.
+
+    Raises:
+        ConfigurationError: A batch below 1, or above 1 for an experiment without
+            ``run_batch``.
+    """
+    size = batch if batch is not None else getattr(module, "SWEEP_BATCH", 1)
+    if not isinstance(size, int) or size < 1:
+        raise ConfigurationError("batch", batch, "must be an integer >= 1")
+    if size > 1 and not callable(getattr(module, "run_batch", None)):
+        raise ConfigurationError(
+            "batch", batch, "must be 1: this experiment runs its seeds one task each"
+        )
+    return size
+
+
 def _compute(
-    pending: list[SweepTask],
+    pending: Sequence[SweepTask | SweepBatch],
     store: SweepStore,
     done: dict[str, dict[str, Any]],
     scheduler: str | None,
@@ -280,7 +367,7 @@ def _compute(
     stream: TextIO | None,
     name: str,
 ) -> int:
-    """Run the pending tasks on the cluster; write each record once as it arrives."""
+    """Run the pending tasks or batches on the cluster; write each record once as it arrives."""
     if not pending:
         return 0
     from distributed import Client, LocalCluster, as_completed
@@ -294,21 +381,31 @@ def _compute(
             dashboard_address=None,
         )
     client = Client(scheduler if scheduler is not None else cluster)
-    progress = _Progress(name, len(pending), stream)
+    total = sum(len(unit.tasks) if isinstance(unit, SweepBatch) else 1 for unit in pending)
+    progress = _Progress(name, total, stream)
     try:
-        futures = [client.submit(run_task, task, key=task.key, pure=False) for task in pending]
+        futures = [
+            client.submit(
+                run_batch_task if isinstance(unit, SweepBatch) else run_task,
+                unit,
+                key=unit.key,
+                pure=False,
+            )
+            for unit in pending
+        ]
         for future in as_completed(futures):
-            record = future.result()
-            if record["task"] not in done:
-                store.append(record)
-                done[record["task"]] = record
-            progress.tick()
+            result = future.result()
+            for record in result if isinstance(result, list) else [result]:
+                if record["task"] not in done:
+                    store.append(record)
+                    done[record["task"]] = record
+                progress.tick()
     finally:
         progress.close()
         client.close()
         if cluster is not None:
             cluster.close()
-    return len(pending)
+    return total
 
 
 # ------------------------------------------------------------------ summary

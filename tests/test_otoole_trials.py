@@ -102,6 +102,29 @@ def test_backlash_and_delay_trials_and_chattering_ones_agree_on_slip_and_peak_fo
             assert results.metrics[name][k] == pytest.approx(metrics[name], rel=TOL)
 
 
+def test_the_experiments_batched_seeds_report_the_metrics_of_its_scalar_runs():
+    """otoole2010.run_batch's path: each case one batch over the seeds' drawn objects.
+
+    Every metric where the run does not chatter; the slip and the peak force of the heavy
+    object's FSMC, which chatters on the backlash (module docstring).
+    """
+    seeds, names = [0, 7], ("pd_nominal", "fsmc_nominal", "rig_w10", "fsmc_heavy")
+    batched = experiment.batch_cases(seeds, DURATION, 0.2, names)
+    for seed, cases in zip(seeds, batched, strict=True):
+        assert list(cases) == list(names)
+        drawn = experiment.seed_cases(seed, 0.2)
+        for name in names:
+            case = drawn[name]
+            reference = experiment.case_metrics(case, experiment.simulate(case, DURATION))
+            assert set(cases[name]) == set(reference)
+            compared = ("slip_mm", "peak_normal_force_n") if name == "fsmc_heavy" else reference
+            for metric in compared:
+                assert cases[name][metric] == pytest.approx(reference[metric], rel=TOL, abs=TOL), (
+                    metric
+                )
+    assert batched[0]["pd_nominal"]["object_mass_kg"] != batched[1]["pd_nominal"]["object_mass_kg"]
+
+
 def test_chatter_is_the_experiments_measure_per_column():
     rng = np.random.default_rng(4)
     time = np.arange(3000) * 1e-4

@@ -10,10 +10,18 @@ import time
 from pathlib import Path
 
 import pytest
+from interact.experiments import otoole2010
 
 from interact import ConfigurationError
 from interact.cli import main
-from interact.sweep import RECORDS_NAME, SweepStore, parse_parameter, sweep
+from interact.sweep import (
+    RECORDS_NAME,
+    SweepStore,
+    parse_parameter,
+    sweep,
+    sweep_batches,
+    sweep_tasks,
+)
 
 GRID = {"mass_scale": [0.05, 0.15]}
 BIN = Path(sys.executable).parent
@@ -60,6 +68,52 @@ def test_bad_sweeps_are_refused_before_anything_runs(tmp_path, capsys):
     assert main(["sweep", "hold_and_press", "--param", "mass_scale=x", "--out", str(tmp_path)]) == 2
     assert main(["sweep", "nope", "--out", str(tmp_path)]) == 2
     assert "interact sweep:" in capsys.readouterr().err
+    assert not (tmp_path / RECORDS_NAME).exists()
+
+
+def test_batches_group_the_seeds_of_one_parameter_point_in_order():
+    tasks = sweep_tasks("otoole2010", [0, 1, 2, 3, 4], {"object_spread": [0.1, 0.2]}, True)
+    batches = sweep_batches(tasks, 2)
+    assert [[t.seed for t in b.tasks] for b in batches] == [[0, 1], [2, 3], [4]] * 2
+    assert [b.tasks[0].parameters for b in batches] == [(("object_spread", 0.1),)] * 3 + [
+        (("object_spread", 0.2),)
+    ] * 3
+    assert len({b.key for b in batches}) == 6
+    # A resumed sweep batches what is left: seeds 1 and 3 of the first point are done.
+    left = [
+        t
+        for t in tasks
+        if (t.seed, t.parameters) not in {(1, tasks[0].parameters), (3, tasks[0].parameters)}
+    ]
+    assert [[t.seed for t in b.tasks] for b in sweep_batches(left, 2)][:2] == [[0, 2], [4]]
+
+
+def test_a_batched_sweep_writes_one_record_per_seed_from_one_task_and_resumes(tmp_path, capsys):
+    out = tmp_path / "sweep"
+    argv = ["sweep", "otoole2010", "--quick", "--seeds", "0:2", "--batch", "2"]
+    assert main([*argv, "--workers", "1", "--quiet", "--out", str(out)]) == 0
+    records = [json.loads(line) for line in (out / RECORDS_NAME).read_text().splitlines()]
+    assert [r["task"] for r in records] == [
+        t.key for t in sweep_tasks("otoole2010", [0, 1], {}, True)
+    ]
+    assert all(r["batch"] == 2 for r in records)
+    assert records[0]["cases"] != records[1]["cases"]  # each seed's own objects
+    assert "2 tasks (2 run now)" in capsys.readouterr().out
+    again = sweep("otoole2010", [0, 1], quick=True, out=out, batch=2)
+    assert again.computed == 0 and again.records == records
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["claims"]) == len(otoole2010.CLAIMS)
+    assert all(c["fraction_holding"] in (0.0, 0.5, 1.0) for c in summary["claims"])
+
+
+def test_a_batch_is_refused_for_an_experiment_without_batched_trials(tmp_path):
+    with pytest.raises(ConfigurationError, match="batch"):
+        sweep("hold_and_press", [0], batch=4, out=tmp_path)
+    with pytest.raises(ConfigurationError, match="batch"):
+        sweep("otoole2010", [0], batch=0, out=tmp_path)
+    with pytest.raises(ConfigurationError, match=r"object_spread.*\[0, 1\)"):
+        sweep("otoole2010", [0], {"object_spread": [0.1, 1.5]}, out=tmp_path)
+    assert main(["sweep", "hold_and_press", "--batch", "3", "--out", str(tmp_path)]) == 2
     assert not (tmp_path / RECORDS_NAME).exists()
 
 

@@ -91,7 +91,7 @@ from interact.sim.gripper_plant import (
     slip_drive_force,
 )
 
-__all__ = ["METRICS", "GripperTrials", "TrialResults", "chatter_urad"]
+__all__ = ["FSMC_SERIES", "METRICS", "SERIES", "GripperTrials", "TrialResults", "chatter_urad"]
 
 FloatArray = NDArray[np.float64]
 Controller = FuzzySlidingModeController | SlipPDController
@@ -116,11 +116,16 @@ SERIES = (
     "finger_angle",
     "drive_angle",
     "applied_torque",
+    "saturated",
     "effort",
 )
 """The time series :meth:`GripperTrials.run` keeps on request: the truth of the same names
-(m, m/s, N, rad, rad, N m) and the commanded torque ``effort`` (N m), at each control
-instant."""
+(m, m/s, N, rad, rad, N m; ``saturated`` 1.0 where the applied torque is at the motor's
+limit, else 0.0) and the commanded torque ``effort`` (N m), at each control instant."""
+
+FSMC_SERIES = ("rest_position", "slip_rate_gain")
+"""The FSMC's diagnostics kept with the series (its ``ctrl.*`` of the same names): the eq 8
+observer's rest position (rad) and the eq 15 slip-rate gain (rad/m), at each instant."""
 
 CHATTER_CUTOFF_HZ = 50.0
 CHATTER_WINDOW_S = 0.4
@@ -168,8 +173,8 @@ class TrialResults:
     Attributes:
         time: The control instants (s), ``(K,)``.
         metrics: Per-trial metrics by name (:data:`METRICS`), ``(N,)`` each.
-        series: Time series by name (:data:`SERIES`), ``(K, N)`` each; empty unless
-            asked for.
+        series: Time series by name (:data:`SERIES`, and :data:`FSMC_SERIES` for the
+            FSMC), ``(K, N)`` each; empty unless asked for.
         wall_time_s: How long the run took (s).
     """
 
@@ -388,7 +393,8 @@ class GripperTrials:
         Args:
             duration: Length of each trial (s).
             control_period: The controller's period (s), a whole number of physics steps.
-            keep_series: Also return the time series of :data:`SERIES`.
+            keep_series: Also return the time series of :data:`SERIES` (and, for the
+                FSMC, of :data:`FSMC_SERIES`).
 
         Raises:
             ConfigurationError: A duration or a period out of range (a period that is not
@@ -420,13 +426,13 @@ class GripperTrials:
         )
         time = np.array([(k * substeps) * h for k in range(periods)])
         tail = time >= time[-1] - 0.1 * (time[-1] - time[0])
-        record = _Record(periods, n, keep_series)
+        record = _Record(periods, n, keep_series, isinstance(law, _BatchSlidingMode))
         step_index = 0
         fresh = True
         for k in range(periods):
             t = step_index * h
             u = law.step(t, readings if fresh else None)
-            record.take(k, c, state, u, bool(tail[k]))
+            record.take(k, c, state, u, bool(tail[k]), law)
             pending.append((t + c.output_delay, u))
             fresh = False
             for _ in range(substeps):
@@ -558,6 +564,8 @@ class _BatchSlidingMode(_BatchLaw):
         self.observer = RestPositionObserver(template.nominal, observer.pole, observer.gain)
         self.observer.reset(self.front.finger_angle)
         self.time = 0.0
+        self.rest_position: Any = self.observer.rest_position
+        self.slip_rate_gain: Any = np.nan
 
     def _torque(self, t: float) -> Any:
         front, observer = self.front, self.observer
@@ -569,6 +577,7 @@ class _BatchSlidingMode(_BatchLaw):
             else observer.rest_position
         )
         gain = self.surface.slip_rate_gain(front.slip, front.slip_rate)
+        self.rest_position, self.slip_rate_gain = rest, gain
         *_, u = sliding_mode_torque(
             np, self.gains, front.slip_rate, front.finger_angle, front.finger_rate, rest, gain
         )
@@ -578,9 +587,9 @@ class _BatchSlidingMode(_BatchLaw):
 class _Record:
     """What the metrics need from each control instant, and the series asked for."""
 
-    def __init__(self, periods: int, n: int, keep: bool):
+    def __init__(self, periods: int, n: int, keep: bool, sliding_mode: bool):
         self.keep = keep
-        names = SERIES if keep else ("finger_angle",)
+        names = (SERIES + FSMC_SERIES if sliding_mode else SERIES) if keep else ("finger_angle",)
         self._series = {name: np.empty((periods, n)) for name in names}
         self.peak_force = np.full(n, -np.inf)
         self.tail_force = np.zeros(n)
@@ -591,7 +600,7 @@ class _Record:
         self.slip = np.zeros(n)
         self.slip_rate = np.zeros(n)
 
-    def take(self, k: int, c: Any, s: GripperState, u: Any, tail: bool) -> None:
+    def take(self, k: int, c: Any, s: GripperState, u: Any, tail: bool, law: _BatchLaw) -> None:
         normal = c.stiffness * np.maximum(
             c.contact_radius * (s.finger_angle - c.contact_angle), 0.0
         )
@@ -601,7 +610,8 @@ class _Record:
         np.maximum(self.peak_angle, s.finger_angle, out=self.peak_angle)
         torque = np.abs(s.torque)
         np.maximum(self.peak_torque, torque, out=self.peak_torque)
-        self.saturated += torque >= c.torque_limit
+        saturated = torque >= c.torque_limit
+        self.saturated += saturated
         outside = np.abs(s.slip_rate) > SETTLED_SLIP_RATE_M_PER_S
         self.last_outside[outside] = k
         self.slip, self.slip_rate = s.slip, s.slip_rate
@@ -613,7 +623,11 @@ class _Record:
             series["normal_force"][k] = normal
             series["drive_angle"][k] = s.drive_angle
             series["applied_torque"][k] = s.torque
+            series["saturated"][k] = saturated
             series["effort"][k] = u
+            if isinstance(law, _BatchSlidingMode):
+                series["rest_position"][k] = law.rest_position
+                series["slip_rate_gain"][k] = law.slip_rate_gain
 
     def metrics(
         self, time: FloatArray, c: Any, drive: Any, release: float, tail_count: int

@@ -89,7 +89,7 @@ from interact.gripper.otoole import (
     SlipPDController,
     linear_control_gains,
 )
-from interact.gripper.otoole_trials import FSMC_SERIES, GripperTrials
+from interact.gripper.otoole_trials import FSMC_SERIES, SERIES, GripperTrials
 from interact.log import Log, settling_time
 from interact.loop import run as run_loop
 from interact.sim.gripper_plant import (
@@ -234,15 +234,7 @@ def simulate(case: Case, duration: float, progress: bool = False) -> Log:
     return run_loop(plant, controller, duration, period, progress=progress, metadata=metadata)
 
 
-TRUTH_SERIES = (
-    "slip",
-    "slip_rate",
-    "normal_force",
-    "finger_angle",
-    "drive_angle",
-    "applied_torque",
-    "saturated",
-)
+TRUTH_SERIES = tuple(name for name in SERIES if name != "effort")
 """The truth (``true.*``) the case metrics are computed from."""
 
 

@@ -2,8 +2,10 @@
 
 Both layers on the SMART3-S2's nominal model, on the same random states, in
 microseconds and in ``pin.rnea`` calls measured in the same run (medians of repeats).
-The QP runs under the model's torque limits and joint limits; its cost is OSQP's
-setup and solve of a 3-variable problem with 6 inequality rows and bounds.
+The QP runs under the model's torque limits and joint limits, a 3-variable problem
+with 6 constraint rows, two ways: OSQP's workspace kept over the steps and warm-started
+(the default), and a fresh ``qpsolvers.solve_qp`` setup every step. The steps are a
+drifting sequence (the state moves as in a 1 kHz loop), as a control loop sees them.
 """
 
 from __future__ import annotations
@@ -29,6 +31,17 @@ def _median_us(fn, number: int, repeat: int) -> float:
     return statistics.median(samples)
 
 
+def _drifting_steps(layer, inverse, q, dq, task, y):
+    """Return a step of ``layer`` whose task acceleration drifts a little call to call."""
+    calls = iter(range(10**9))
+
+    def step() -> None:
+        wobble = 0.01 * np.sin(1e-3 * next(calls))
+        layer.torque_values(q, dq, task, [v + wobble for v in y], inverse)
+
+    return step
+
+
 def main() -> None:
     """Print the cost of one step of each layer and their ratio."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -45,19 +58,17 @@ def main() -> None:
     results = {}
     for name, layer in (
         ("analytic eq 23-24", TaskInverseDynamics(robot)),
-        ("QP (OSQP), limits on", QPInverseDynamics(robot)),
+        ("QP, OSQP warm-started", QPInverseDynamics(robot)),
+        ("QP, fresh qpsolvers setup", QPInverseDynamics(robot, warm_start=False)),
     ):
         inverse, _ = layer.inverse_values(task.jacobian)
-        results[name] = _median_us(
-            lambda layer=layer, inverse=inverse: layer.torque_values(q, dq, task, y, inverse),
-            200,
-            repeat,
-        )
+        results[name] = _median_us(_drifting_steps(layer, inverse, q, dq, task, y), 200, repeat)
     print(f"baseline pin.rnea: {rnea:.2f} us")
     for name, us in results.items():
-        print(f"{name:>24}: {us:8.1f} us  {us / rnea:7.1f} rnea")
-    analytic, qp = results.values()
-    print(f"{'QP / analytic':>24}: {qp / analytic:8.1f} x")
+        print(f"{name:>26}: {us:8.1f} us  {us / rnea:7.1f} rnea")
+    analytic, warm, fresh = results.values()
+    print(f"{'warm QP / analytic':>26}: {warm / analytic:8.1f} x")
+    print(f"{'fresh QP / warm QP':>26}: {fresh / warm:8.1f} x")
 
 
 if __name__ == "__main__":

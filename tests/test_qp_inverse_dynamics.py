@@ -73,6 +73,27 @@ def test_under_a_torque_limit_the_qp_tracks_the_task_better_than_clipping(smart,
     assert checked >= 10
 
 
+def test_the_warm_started_workspace_solves_as_a_fresh_qpsolvers_setup_each_step(smart, rng):
+    """A drifting sequence of problems with the torque and rate limits active."""
+    limits = np.array([40.0, 30.0, 4.0])
+    layers = [
+        QPInverseDynamics(smart, torque_limits=limits, rate_limit=np.full(3, 2e3), warm_start=w)
+        for w in (True, False)
+    ]
+    q, dq, task, y = _state(smart, rng)
+    active = 0
+    for step in range(60):
+        q = q + 1e-3 * dq
+        task = smart.planar_task_map("tip").values(q, dq)
+        y = [v + 0.5 * np.sin(0.2 * step) for v in y]
+        (warm, warm_qdd), (fresh, fresh_qdd) = (_solve(layer, q, dq, task, y) for layer in layers)
+        assert [layer.last_status for layer in layers] == ["solved", "solved"]
+        assert np.max(np.abs(warm - fresh)) < 1e-6  # N m, the solver's tolerance
+        assert np.max(np.abs(warm_qdd - fresh_qdd)) < 1e-6
+        active += bool(np.any(np.abs(fresh) >= limits * (1 - 1e-6)))
+    assert active >= 10  # the limits shaped the answer, not only the cost
+
+
 def test_the_rate_limit_bounds_the_torque_step(smart, rng):
     qp = QPInverseDynamics(smart, rate_limit=np.full(3, 1000.0), use_joint_limits=False)
     q, dq, task, y = _state(smart, rng)

@@ -25,7 +25,11 @@ If the bounds contradict one another, or the solver fails, the command is the
 analytic torque clipped to the torque limits: the documented safe command. It is
 counted in :attr:`QPInverseDynamics.fallbacks`, with the reason in
 :attr:`QPInverseDynamics.last_status`. The solver is any one qpsolvers has installed
-(``solver=``; OSQP by default, at tight tolerances).
+(``solver=``; OSQP by default, at tight tolerances). OSQP, the default, keeps one
+workspace over the run and starts each period from the last solution
+(:class:`~interact.control._osqp_workspace.OSQPWorkspace`); any other solver, and OSQP
+with ``warm_start=False``, is called through ``qpsolvers.solve_qp``, which sets the
+problem up afresh each period.
 """
 
 from __future__ import annotations
@@ -35,15 +39,18 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import qpsolvers
 from scipy import sparse
 
+from interact.control._osqp_workspace import OSQPWorkspace
 from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.errors import ConfigurationError, check_positive, check_positive_vector
 from interact.robot import Robot, TaskValues
 
 __all__ = ["QPInverseDynamics"]
 
+_FREE = 1e9  # rad, rad/s: the stand-in for a limit the URDF does not declare
 _OSQP_SETTINGS = {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": False, "max_iter": 20000}
 
 
@@ -62,6 +69,9 @@ class QPInverseDynamics:
             limits (a joint whose URDF declares none is left free).
         regularisation: ``mu`` (1/s^4 scale of the cost), > 0.
         solver: A qpsolvers backend name (``qpsolvers.available_solvers``).
+        warm_start: With OSQP, keep its workspace over the run and start each period
+            from the last solution (the default); False calls ``qpsolvers.solve_qp``,
+            which sets the problem up afresh each period.
 
     Raises:
         ConfigurationError: An unknown solver or non-positive limits.
@@ -78,6 +88,7 @@ class QPInverseDynamics:
         use_joint_limits: bool = True,
         regularisation: float = 1e-6,
         solver: str = "osqp",
+        warm_start: bool = True,
     ):
         if solver not in qpsolvers.available_solvers:
             raise ConfigurationError(
@@ -95,9 +106,20 @@ class QPInverseDynamics:
         self.use_joint_limits = use_joint_limits
         self.regularisation = check_positive("regularisation", regularisation)
         self.solver = solver
-        self._lower, self._upper = robot.declared_position_limits
-        self._velocity = robot.declared_velocity_limits
+        # A joint without a declared limit gets one no torque reaches, so that the
+        # bounds stay finite without a per-step clean-up (qpsolvers wants them finite).
+        lower, upper = robot.declared_position_limits
+        self._lower = np.maximum(lower, -_FREE)
+        self._upper = np.minimum(upper, _FREE)
+        self._velocity = np.minimum(robot.declared_velocity_limits, _FREE)
+        self._data = robot.make_data()
+        self._below_diagonal = np.tril_indices(robot.nv, -1)
         self._previous: np.ndarray | None = None
+        self._workspace = (
+            OSQPWorkspace(robot.nv, 2 * robot.nv, _OSQP_SETTINGS)
+            if solver == "osqp" and warm_start
+            else None
+        )
         self.fallbacks = 0
         self.last_status = "not run"
 
@@ -107,8 +129,10 @@ class QPInverseDynamics:
         return self.analytic.friction_velocity
 
     def reset(self) -> None:
-        """Forget the previous torque (the rate limit starts afresh)."""
+        """Forget the previous torque (the rate limit starts afresh) and the warm start."""
         self._previous = None
+        if self._workspace is not None:
+            self._workspace.reset()
         self.fallbacks = 0
         self.last_status = "not run"
 
@@ -136,29 +160,14 @@ class QPInverseDynamics:
         if not (np.all(np.isfinite(tau_a)) and np.all(np.isfinite(qdd_a))):
             self.last_status = "non-finite analytic solution"
             return torque_a, ddq_a  # the caller's own fallback handles it
-        mass = self.robot.mass_matrix(q)
+        mass = self._mass_matrix(q)
         bias = tau_a - mass @ qdd_a
         low, high = self._torque_bounds()
         lb, ub = self._acceleration_bounds(q, dq)
         jacobian = np.array(task.jacobian)
         cost = jacobian.T @ jacobian + self.regularisation * np.eye(len(qdd_a))
         linear = -cost @ qdd_a
-        rows = np.vstack([mass, -mass])
-        limits = np.concatenate([high - bias, bias - low])
-        with warnings.catch_warnings():
-            # OSQP 1.0 announces a change of its raise_error default on every solve;
-            # a failure is handled below either way.
-            warnings.filterwarnings("ignore", "The default value of raise_error")
-            solution = qpsolvers.solve_qp(
-                sparse.csc_matrix(cost),
-                linear,
-                sparse.csc_matrix(rows),
-                limits,
-                lb=lb,
-                ub=ub,
-                solver=self.solver,
-                **self._settings(),
-            )
+        solution = self._solve(cost, linear, mass, bias, low, high, lb, ub)
         if (
             solution is None
             or not np.all(np.isfinite(solution))
@@ -172,6 +181,43 @@ class QPInverseDynamics:
 
     # ------------------------------------------------------------------ parts
 
+    def _solve(
+        self,
+        cost: np.ndarray,
+        linear: np.ndarray,
+        mass: np.ndarray,
+        bias: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+        lb: np.ndarray,
+        ub: np.ndarray,
+    ) -> np.ndarray | None:
+        """Return the QP's ``qddot`` (rows ``low <= B qddot + b <= high``, bounds ``lb, ub``)."""
+        if self._workspace is not None:
+            rows = np.vstack([mass, np.eye(len(bias))])
+            return self._workspace.solve(
+                cost,
+                linear,
+                rows,
+                np.concatenate([low - bias, lb]),
+                np.concatenate([high - bias, ub]),
+            )
+        with warnings.catch_warnings():
+            # OSQP 1.0 announces a change of its raise_error default on every solve;
+            # a failure is handled by the caller either way.
+            warnings.filterwarnings("ignore", "The default value of raise_error")
+            solution: np.ndarray | None = qpsolvers.solve_qp(
+                sparse.csc_matrix(cost),
+                linear,
+                sparse.csc_matrix(np.vstack([mass, -mass])),
+                np.concatenate([high - bias, bias - low]),
+                lb=lb,
+                ub=ub,
+                solver=self.solver,
+                **self._settings(),
+            )
+        return solution
+
     def _torque_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         low, high = -self.torque_limits, self.torque_limits.copy()
         if self.rate_limit is not None and self._previous is not None:
@@ -180,16 +226,20 @@ class QPInverseDynamics:
             high = np.minimum(high, self._previous + step)
         return low, high
 
+    def _mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """``B(q)`` from ``pin.crba`` (its upper triangle), mirrored below the diagonal."""
+        mass = pin.crba(self.robot.model, self._data, q)
+        mass[self._below_diagonal] = mass.T[self._below_diagonal]
+        return mass
+
     def _acceleration_bounds(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        lb, ub = np.full(len(dq), -np.inf), np.full(len(dq), np.inf)
         if not self.use_joint_limits:
-            return lb, ub
+            free = np.full(len(dq), 1e12)
+            return -free, free
         t, h = self.horizon, self.period
-        with np.errstate(invalid="ignore"):
-            lb = np.maximum(2.0 * (self._lower - q - dq * t) / (t * t), (-self._velocity - dq) / h)
-            ub = np.minimum(2.0 * (self._upper - q - dq * t) / (t * t), (self._velocity - dq) / h)
-        # qpsolvers wants finite bounds: a free direction gets a bound no torque reaches.
-        return np.nan_to_num(lb, nan=-1e12, neginf=-1e12), np.nan_to_num(ub, nan=1e12, posinf=1e12)
+        lb = np.maximum(2.0 * (self._lower - q - dq * t) / (t * t), (-self._velocity - dq) / h)
+        ub = np.minimum(2.0 * (self._upper - q - dq * t) / (t * t), (self._velocity - dq) / h)
+        return lb, ub
 
     def _feasible(
         self,
@@ -205,10 +255,12 @@ class QPInverseDynamics:
         tau = mass @ qdd + bias
         slack = 1e-6 * (1.0 + np.abs(self.torque_limits))
         return bool(
-            np.all(tau >= low - slack)
-            and np.all(tau <= high + slack)
-            and np.all(qdd >= lb - 1e-6 * (1.0 + np.abs(lb)))
-            and np.all(qdd <= ub + 1e-6 * (1.0 + np.abs(ub)))
+            np.all(
+                (tau >= low - slack)
+                & (tau <= high + slack)
+                & (qdd >= lb - 1e-6 * (1.0 + np.abs(lb)))
+                & (qdd <= ub + 1e-6 * (1.0 + np.abs(ub)))
+            )
         )
 
     def _accept(self, torque: np.ndarray, qdd: np.ndarray) -> tuple[list[float], list[float]]:

@@ -6,33 +6,26 @@ Position Sensors", ICRA 2005) on the simulated finger of
 springs and limits, almost non-backdrivable drive, eight FSR taxels with the eq 3-6
 board), controlled from its sensors only by :mod:`interact.gripper.birglen`. The hand
 holds a bottle from the side (finger plane horizontal, the bottle's axis vertical).
-Cases:
+Cases: ``release`` (constant-torque closing, then zero torque: the drive's friction keeps
+"almost 50 %" of the grasp force, sec IV-B); ``step_test`` (the open-loop torque step
+that tunes the PID); ``fuzzy`` and ``pid`` (Fig. 6's square-wave force command, the
+fuzzy controller in the complete scheme of Fig. 8 with the slip reflex armed, the PID
+the baseline); ``small_step_fuzzy`` and ``small_step_pid`` (a 1 N correction, smaller
+than the drive's stick-slip step; metrics only); ``slip_reflex`` and
+``slip_no_reflex`` (Fig. 7: the arm jerks the hand upward, the tapered bottle slips
+and the phalanx forces drop at a constant torque, sec IV-C; with and without the
+10 % reflex, and when not ``quick`` for two more jerk amplitudes); ``deformation``
+(the bottle's surface slowly recedes: the reflex must not fire); ``pinch`` (a light
+pinch of an egg's 44 mm section by the distal phalanx, the precision range, sec V,
+Fig. 9).
 
-* ``release``: close at a constant torque, then zero torque: the drive's friction keeps
-  "almost 50 %" of the grasp force (sec IV-B).
-* ``step_test``: the open-loop torque step a practitioner records to tune the PID.
-* ``fuzzy`` and ``pid``: the square-wave force command of Fig. 6, after the same
-  closing sequence; the fuzzy controller runs in the complete scheme of Fig. 8 (the
-  slip reflex armed), the PID is the baseline.
-* ``small_step_fuzzy`` and ``small_step_pid``: a correction of 1 N, smaller than the
-  drive's stick-slip step (metrics only: the paper makes no claim about it).
-* ``slip_reflex`` and ``slip_no_reflex``: Fig. 7's episode. The finger holds the
-  bottle at its closing force under fuzzy force control; the arm jerks the hand
-  upward (a base-acceleration pulse), the bottle slips, and its taper makes the
-  phalanx forces drop at a constant torque with the finger still: the event of
-  sec IV-C. With and without the 10 % reflex (and, when not ``quick``, for two more
-  jerk amplitudes).
-* ``deformation``: the same grasp while the bottle's surface slowly recedes (a local
-  deformation): the reflex must not fire.
-* ``pinch``: fuzzy force control of a light pinch: an egg (its 44 mm section) held
-  against the thumb by the distal phalanx alone, in the precision range (sec V, Fig. 9).
+Why each choice below and the findings in full: docs/experiments/birglen2005.md.
 
 Parameters and sources:
     Finger, transmission, springs, drive friction, skin: the defaults of
         :mod:`interact.sim.underactuated_finger` and ``urdf/mars_finger.urdf`` (our
         choices where the paper is silent; the drive's friction ``Fc = 0.3``,
-        ``Fs = 0.4 N m`` is sized so that the release case keeps about half of a
-        10 N grasp, sec IV-B).
+        ``Fs = 0.4 N m`` sized after sec IV-B's "almost 50 %").
     FSR calibration: eq 4 (``p1 = 0.89``, ``q1 = -1.18`` distal; ``6.95``, ``-4.51``
         otherwise), the board's ranges 0-2 / 0-10 kg (sec III; distal 0-1 / 0-5 kg, our
         choice), the power-grasp range (``mu = 1``) for the bottle, the precision range
@@ -67,11 +60,7 @@ Parameters and sources:
         0.1 N within 30 ms, no torque decrease beyond 5e-3 N m and no motion
         (encoder 2e-4 rad, potentiometers 2e-3 rad) within 80 ms.
     Deformation: the surface recedes by 0.3 mm along a cosine ramp over 2 s (our
-        choice). For its first 0.3 s the torque stays constant, and the force falls by
-        at most about 0.04 N in a 30 ms window, against the detector's bound of 0.21 N.
-        After that, a correction smaller than the drive's stick-slip step makes the
-        fuzzy loop hunt (as in ``small_step_fuzzy``), at about 3.7 N peak to peak. The
-        reflex stays silent then because each drop follows a commanded decrease.
+        choice).
     Pinch: egg section of radius 22 mm where the straight finger's distal phalanx
         meets it at 25 deg (our choice), closed at 0.6 N m (the impact leaves about
         2.2 N), then held at 3 N.
@@ -79,22 +68,16 @@ Parameters and sources:
         device's sensitivity ``p1`` within +-5 % (what eq 5's gain ``G`` is there to
         tune out; the controllers keep the nominal calibration), the board's 5 mV of
         electrical noise and the potentiometers' 5e-4 rad (the defaults of
-        :mod:`interact.sim.fsr` and :class:`FingerSensors`). Every case of a seed
-        builds its finger from that seed: one physical board for all of them.
+        :mod:`interact.sim.fsr` and :class:`FingerSensors`), one board for every case
+        of the seed.
     Claims: each paper claim must hold on >= 80 % of the seeds.
 
 What the simulation shows (seeds 0-19 full, 0-9 quick): every claim holds on every
-seed. The release keeps 56 % of a 10.2 N grasp on every seed (the drive's friction; the
-seeds change only sensors). Over the square wave the fuzzy controller overshoots by at
-most 1.5 % against the PID's 12.6-19.1 %, and holds its plateaus still (the PID hunts by
-1.5-2.0 N peak to peak in the drive's stick-slip limit cycle). The reflex fires 58-63 ms
-after the jerk and cuts the slip to 0.11-0.13 of the slip without it (on seed 11 of the
-full run it fired twice: 0.39); it never fires on the wave's steps nor on the
-deformation, whose largest drop at constant torque (0.03-0.04 N) stays far below the
-detector's 0.21 N. The full run's sweep (no claim): at 3 m/s^2 the reflex halves the
-slip (2.7-3.5 mm against 5.8-7.6 mm); at 6 m/s^2, and when the hold is 0.5 N lower, the
-bottle slides out with or without it (150-170 mm against 166-184 mm; 261-314 mm against
-281-326 mm): a 10 % torque step cannot catch those.
+seed. The release keeps 56 % of a 10.2 N grasp. Over the square wave the fuzzy
+controller overshoots by at most 1.5 % against the PID's 12.6-19.1 % and holds its
+plateaus still (the PID hunts by 1.5-2.0 N in the drive's stick-slip limit cycle). The
+reflex fires 58-63 ms after the jerk and cuts the slip to 0.11-0.13 of the slip without
+it; it never fires on the wave's steps nor on the deformation.
 """
 
 from __future__ import annotations

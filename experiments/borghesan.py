@@ -15,44 +15,19 @@ the stick-slip (eq 1), Dahl (eq 3-4) or momentum-observer (eq 9-10) feed-forward
   (peak-to-peak slider position over its last 0.5 s, settled below 5 encoder counts =
   20 um, and the peak-to-peak tension), the cone (RMS of the tension about the
   wall line ``0.4 + K_wall (x - 60 mm)`` from the first contact to the end of the hold)
-  and the deepest penetration. Where the wall sits against the cogging's 20 mm period
-  is unknown and decides how much uncompensated cogging the model-based schemes hold at
-  the wall, so each seed draws the cogging phase, uniform over the period, for all its
-  runs (free space too).
+  and the deepest penetration. Each seed draws where the wall sits against the
+  cogging's period (the cogging phase), for all its runs.
 
-  Our reading of the seed's wall protocol (sec 4.2): a user, 3 s per scheme, moves in
-  free space left of the wall ("for position < 60 mm ... while moving back and forth,
-  the user feels different forces depending on the motion direction"), enters it and
-  stays until the tension settles "on the reference force, i.e. the line of slope
-  K_wall" (the cone and "the number of oscillations needed to stabilise"); Fig. 6(b)
-  is "the time evolution of the position" and the penetration is "the depth of
-  penetration ... in the virtual wall" read off it, so we take the deepest point. The
-  seed states neither the user's force, nor the approach speed, nor the number of
-  entries.
+How the seed's protocol and damaged numbers were read, the gains tried, and the
+findings in full: docs/experiments/borghesan.md.
 
 What the simulation shows (seeds 0-19, full run; the quick run's seeds 0-9 agree):
 7 of the 8 claims hold on every seed. The penetration holds on 12 of 20 (60 %, short
-of the 80 % the claim asks for; deepest-point ratio 0.967 to 1.033). Holding still, the
-depth is statics: the observer renders the wall line exactly (0.891 to 0.893 mm on
-every seed, its static tension error under 1 mN), Dahl leaves a static tension error
-from cogging and stiction that shifts its depth by ``-e / (k_h + K_wall)`` either way,
-depending on the seed's cogging phase (0.864 to 0.924 mm). Since the approach speed is
-unknown, the approach alone (1 s, no hold) is repeated at peak hand speeds of 0.2, 0.3
-and 0.4 m/s (the last the seed's free-space speed, sec 4.1) for Dahl and the observer
-(cases ``wall_approach_*``, no claim): the observer-to-Dahl depth ratio spans 0.968 to
-1.036, 0.900 to 0.983 and 0.934 to 1.097 over the seeds. Only near 0.3 m/s, where the
-impact starts to saturate the 15 N drive and the observer overshoots its settled depth
-less than Dahl, does the observer penetrate less on every seed; quasi-static the
-statics above decide, and at 0.4 m/s both saturate for 4-7 samples, overshoot alike
-and Dahl's phase spread decides again. A softer, lightly damped user (100 N/m, 1 N s/m,
-nearer a force source; tried once, at four fixed phases, not run here) makes Dahl
-itself oscillate without settling at phases 0 and 90 deg (1.4 mm peak to peak),
-against the seed's "stable behaviour", and leaves Dahl shallower at 180 and 270 deg.
-The claim stays on the hold, as the figures show it. The margins of the claims that
-hold: the observer's free-space RMS error is 0.61-0.85 of the best other scheme's; its
-direction bias at most 8 mN (bound 20 mN); Dahl's near-zero-velocity error 0.88-0.98 of
-the stick-slip scheme's; stick-slip oscillates 72-76 um at the wall, Dahl and the
-observer settle within 3-11 um and 7-10 um (bound 20 um); the cone ratio is 0.23-0.91.
+of the 80 % the claim asks for; deepest-point ratio 0.967 to 1.033): holding still,
+the depth is statics; the observer renders the wall line exactly (0.891 to 0.893 mm),
+while Dahl's static tension error from cogging and stiction shifts its depth either
+way with the seed's cogging phase (0.864 to 0.924 mm). The observer's free-space RMS
+error is 0.61-0.85 of the best other scheme's, its direction bias at most 8 mN.
 
 Parameters and sources ("seed": seed 003; its extraction dropped zeros, our readings
 marked "printed"):
@@ -70,11 +45,7 @@ marked "printed"):
     stick-slip: F_c = 1.7 N, F_b = 2 N (seed), dead zone v_min = 5 mm/s (our choice).
     Dahl: F_c = 1.7 N (seed), alpha = 1 (seed), sigma = 5e4 N/m (our choice).
     momentum observer: L = 1000 rad/s (printed "L = 1 rad/s"; our reading: the limit
-        that 1 kHz position sampling sets, sec 3.3; L T = 1). With L = 100 rad/s its
-        10 ms lag at each reversal shrinks its lead in free space (quick run, seed 0,
-        cogging phase 0, tried once: RMS 0.121 N against Dahl's 0.145 N, direction bias
-        0.016 N; a tie with Dahl at phase 180 deg); with L = 10 rad/s it is worse than
-        no compensation (0.270 N against 0.259 N).
+        that 1 kHz position sampling sets, sec 3.3; L T = 1).
     pretension 0.4 N, peak hand speed 0.4 m/s (printed ".4"): seed sec 4.1.
     free space 10 s (printed "1s"), 4 s when quick; strokes between 5 mm and 55 mm
         (our choice: left of the wall, as in Fig. 6(a)), 75-100 % of that length,
@@ -88,10 +59,10 @@ marked "printed"):
     metric windows: the direction bias from ``|v| > 0.15 m/s``, the near-zero-velocity
         error from ``|v| < 0.03 m/s``, both after the first 0.3 s (our choices).
     Seeds (5 with --quick, 20 without) draw the controllers' nominal mass, the
-        free-space strokes and the load cell's noise (all from ``default_rng(seed)``, as
-        before seeds were judged together), and the cogging phase, uniform in
-        [0, 2 pi) from its own stream ``default_rng([seed, 3])`` (our choice: where the
-        slider's travel sits against the magnet pitch is not known).
+        free-space strokes and the load cell's noise (all from ``default_rng(seed)``),
+        and the cogging phase, uniform in [0, 2 pi) from its own stream
+        ``default_rng([seed, 3])`` (our choice: where the slider's travel sits against
+        the magnet pitch is not known).
     Claims: each must hold on >= 80 % of the seeds.
 """
 

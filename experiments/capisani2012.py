@@ -7,117 +7,74 @@ to the path when the contact vanishes or the path comes out of the obstacle, and
 arm ends at the goal. Three control laws (PD, first-order SM, sub-optimal second-order
 SM, eq 32-39) run on two trajectories x two obstacles.
 
-Setup (seed 004 sec VIII-A unless said otherwise):
-    control period 1 ms; physics 0.1 ms (our choice); force samples every 2 ms;
-    sensor bias (0.9 N, -1.4 N, 0.03 N m) and noise (0.15 N, 0.15 N, 0.004 N m, 1 sigma),
-    ranges 130 N / 10 N m (ATI Gamma SI-130-10; bias and noise our choice);
-    quantised joint angles: 12-bit resolvers behind assumed 1:160/1:160/1:80 reducers;
-    drive velocity: backward difference + 100 Hz low-pass (our choice); the force loop's
-        rate chi_2 = -u . Pdot from an observer driven by the commanded acceleration
-        (eq 25) with its poles at 40 Hz, for every law (hybrid.py step 5; our choice);
-    joint friction: the identified Fv, Fs (Calanca et al. 2011), Coulomb with sticking;
-    contact: wheel of radius 15 mm, stiffness 2e4 N/m, damping 60 N s/m (our choice).
-Controller's knowledge (our choices, the issue's example): a nominal model with each
-    link's mass and inertia off by up to +-10 % (seeded draw) and friction identified at
-    90 % (the issue suggests 80 %; there the wrist's uncompensated Coulomb friction alone
-    is 0.2 x 8.3 N m / 0.30 kg m^2 = 5.5 rad/s^2, twice the 90 % figure); the tip
-    dynamics identified by least squares from a 10 s free-space excitation (eq 5-6,
-    accelerations from zero-phase Savitzky-Golay differentiation of the quantised
-    joint angles and Pinocchio's frame acceleration of the sensor);
-    a virtual spring K_s = 1.5e4 N/m (25 % below the true contact stiffness); the
-    Coulomb term's sign on ``J^-1 Sigma_p (Pdot_r + beta e)`` with the laws' beta (ours,
-    see below).
-Task (the paper's Table I values were lost in extraction; ours):
-    trajectory 1: (1.12, -0.52) -> (1.20, -0.68) -> (1.32, -0.68) -> (1.40, -0.52) m,
+Why each choice below, how the tuning was settled, and the findings in full:
+docs/experiments/capisani2012.md.
+
+Parameters and sources (seed 004 sec VIII-A unless said otherwise; "ours": our choice):
+    Setup: control period 1 ms; physics 0.1 ms (ours); force samples every 2 ms;
+        sensor bias (0.9 N, -1.4 N, 0.03 N m) and noise (0.15 N, 0.15 N, 0.004 N m,
+        1 sigma), ranges 130 N / 10 N m (ATI Gamma SI-130-10; bias and noise ours);
+        quantised joint angles: 12-bit resolvers behind assumed 1:160/1:160/1:80
+        reducers; drive velocity: backward difference + 100 Hz low-pass (ours); the
+        force loop's rate chi_2 = -u . Pdot from an observer driven by the commanded
+        acceleration (eq 25), poles at 40 Hz, for every law (hybrid.py step 5; ours);
+        joint friction: the identified Fv, Fs (Calanca et al. 2011), Coulomb with
+        sticking; contact: wheel of radius 15 mm, stiffness 2e4 N/m, damping 60 N s/m
+        (ours).
+    Controller's knowledge (ours, the issue's example): a nominal model with each
+        link's mass and inertia off by up to +-10 % (the seed's draw) and friction
+        identified at 90 % (the issue suggests 80 %); the tip dynamics identified by
+        least squares from a 10 s free-space excitation (eq 5-6, accelerations from
+        zero-phase Savitzky-Golay differentiation of the quantised joint angles and
+        Pinocchio's frame acceleration of the sensor); a virtual spring K_s = 1.5e4 N/m
+        (25 % below the true contact stiffness); the Coulomb term's sign on
+        ``J^-1 Sigma_p (Pdot_r + beta e)`` with the laws' beta (ours).
+    Task (the paper's Table I values were lost in extraction; ours):
+        trajectory 1: (1.12, -0.52) -> (1.20, -0.68) -> (1.32, -0.68) -> (1.40, -0.52) m,
         phi = 2.79 rad throughout; trajectory 2: (1.10, -0.50, 2.70) -> (1.19, -0.70,
         2.76) -> (1.31, -0.72, 2.84) -> (1.40, -0.55, 2.88); s_i = 0, 1/3, 2/3, 1;
-    speed profile: trapezoid, 0.06 m/s cruise, 0.5 s ramps;
-    planar obstacle: a block with its top face at y = -0.64 m, x in [1.05, 1.39] m;
-    curved obstacle: a cylinder of radius 0.34 m centred at (1.26, -0.98) m;
-    R_d = 20 N, R_th = 4 N, R_TH = 8 N, N = 10 samples, V_max = 2 rad/s,
-    delta = 0.5 s, arrival tolerance 2 mm (the paper prints no values for these);
-    the replanner's other defaults (our choices, :class:`Replanner`): temporary
-        segments at 0.05 m/s with 0.1 s ramps, alignment within 12 deg, 0.1 s of
-        position control after a direction jump, 1 mm crossing margin, and a 0.5 s
-        rejoin timeout once a return segment has ended;
-    each run lasts the time law's duration plus 2.5 s to settle at the goal (ours).
-Measurement (our choices): the tip excitation, 10 s of per-joint sines at 0.3, 0.45,
-    0.7 Hz (amplitudes 0.08, 0.12, 0.35 rad, plus a 2.7x harmonic) about
-    q = (135, -85, 80) deg under joint PD + gravity (Kp 20000/8000/800, Kd 1500/400/30);
-    the compensation check at 0.4, 0.6, 0.9 Hz, faster than the excitation; "sliding
-    contact" for the +-10 % claim is the force loop on and more than 0.3 s from any
-    switch of it (impact and lift-off transients excluded); the momentum observer's
-    gain K_O = 50 1/s (20 ms).
-Fair tuning (the same closed-loop rate for all laws, each law's amplitude from the same
-    measured and physical bounds; the rules below were settled while this experiment
-    was developed on these very runs, and each says why it is what it is):
-    all laws: error decay rate beta = w = 40 rad/s, the position law acting per joint
-        (eq 33: "the subscript i denotes the joint"), the force law along the normal;
-    PD: Kp = w^2, Kd = 2 w (double pole at -w), both loops;
-    eta_joint: 99th percentile of |qddot - qddot_cmd| per joint, measured with the PD in
-        free space on both paths (the uncertain term of eq 25, per joint); eta_normal:
-        the same for the tip acceleration (the larger of x and y), for the force loop;
-    breakaway: Fs / B_ii of the nominal model, the acceleration a stuck joint needs;
-    first-order SM: U_M = 1.5 max(eta_joint, breakaway) (eq 34 needs U_M > |eta|, and a
-        law bounded by U_M must break a stuck joint loose), boundary layer
-        w_b = U_M / (2 w), so that inside it the law has the PD's derivative gain;
-    sub-optimal SM: alpha* = 0.5, F = w eta, U_M = 2.5 x the minimum of the convergence
-        condition max(F / alpha*, 4 F / (3 - alpha*)) = 2.5 x 2F; the integrated output
-        clamped at 3 eta (anti-windup); extremum hysteresis 5e-3 on the joint channels
-        (units of s, about three sigmas of its noise); none on the force law, which runs
-        at the 2 ms force rate: there the hysteresis delays each detected extremum by
-        2-3 samples, a good part of the half period of the residual oscillation, and the
-        late switching grows it; without it, noise-fired extrema make the law the
-        twisting algorithm with gains (alpha* U_M, U_M), convergent for U_M > 4F at
-        alpha* = 0.5, which U_M = 5F meets. In contact the position law keeps acting
-        per joint on the two joints the constraint leaves free (hybrid.py step 6).
+        speed profile: trapezoid, 0.06 m/s cruise, 0.5 s ramps;
+        planar obstacle: a block with its top face at y = -0.64 m, x in [1.05, 1.39] m;
+        curved obstacle: a cylinder of radius 0.34 m centred at (1.26, -0.98) m;
+        R_d = 20 N, R_th = 4 N, R_TH = 8 N, N = 10 samples, V_max = 2 rad/s,
+        delta = 0.5 s, arrival tolerance 2 mm (the paper prints no values for these);
+        the replanner's other defaults (ours, :class:`Replanner`): temporary segments
+        at 0.05 m/s with 0.1 s ramps, alignment within 12 deg, 0.1 s of position
+        control after a direction jump, 1 mm crossing margin, and a 0.5 s rejoin
+        timeout once a return segment has ended; each run lasts the time law's
+        duration plus 2.5 s to settle at the goal.
+    Measurement (ours): the tip excitation, 10 s of per-joint sines at 0.3, 0.45,
+        0.7 Hz (amplitudes 0.08, 0.12, 0.35 rad, plus a 2.7x harmonic) about
+        q = (135, -85, 80) deg under joint PD + gravity (Kp 20000/8000/800, Kd
+        1500/400/30); the compensation check at 0.4, 0.6, 0.9 Hz; "sliding contact"
+        for the +-10 % claim: the force loop on and more than 0.3 s from any switch of
+        it; the momentum observer's gain K_O = 50 1/s (20 ms).
+    Fair tuning (ours: the same closed-loop rate for all laws, each amplitude from the
+        same measured and physical bounds):
+        all laws: error decay rate beta = w = 40 rad/s, the position law per joint
+        (eq 33), the force law along the normal; PD: Kp = w^2, Kd = 2 w, both loops;
+        eta_joint: 99th percentile of |qddot - qddot_cmd| per joint, measured with the
+        PD in free space on both paths; eta_normal: the same for the tip acceleration
+        (the larger of x and y); breakaway: Fs / B_ii of the nominal model;
+        first-order SM: U_M = 1.5 max(eta_joint, breakaway), boundary layer
+        w_b = U_M / (2 w); sub-optimal SM: alpha* = 0.5, F = w eta, U_M = 2.5 x
+        max(F / alpha*, 4 F / (3 - alpha*)) = 2.5 x 2F, the integrated output clamped
+        at 3 eta, extremum hysteresis 5e-3 on the joint channels and none on the force
+        law.
+    Seeds (5 with --quick, 20 without) draw the nominal model's mass and inertia
+        errors and the identification's and every run's sensor noise; --quick shortens
+        only the compensation check (3 s of fast free motion instead of 5 s). The paper's
+        claims must hold on >= 80 % of the seeds, the library's own checks on every one.
 
-What the simulation shows (quick seeds 0-4 and full seeds 0-19, one run of each while
-writing this; metrics.json has every seed's number): 21 of the 25 claims hold in both.
-On every seed: the compensated free-motion force (0.43-0.45 N RMS), the goal (worst run
-0.74-0.85 mm), finite torques, and every run meets its obstacle and hands back. On the
-cylinder the paper's ranking holds in full (second-order SM < first-order SM < PD on
-position and on force) on 85-100 % of the seeds, first-order SM / PD at 0.51-0.56 on
-position on every seed. Over the plane first-order SM beats PD on every seed; the two
-sliding modes are closer: on trajectory 1 second-order SM wins on position and force on
-19 of 20 seeds, on trajectory 2 on position on 12 of 20 only (ratio 0.59-3.1; quick:
-3 of 5), on force on 18 of 20 (quick: 3 of 5, ratio 0.28-2.08). There the chattering
-law meets the block's corners, and the run parts from any perturbation within
-milliseconds; one seed's ranking is not evidence either way. Second-order SM keeps the
-force within +-10 % of R_d in sliding contact on 19 of 20 seeds (worst deviation
-6.0-11.1 %), and 99.8-100 % of the samples on every seed. Besides that position
-ranking, three claims fail on the full run: the tip identification (bias, m and m l_g
-within 5 % on 10 of 20 seeds, worst 0.5-15.7 %; I within 10 % on 10 of 20, 1.2-25.5 %),
-whose three worst parameters come from the sensor's torque channel and move together
-with the seed (not yet pinned down; the 1 ms physics step makes them worse, which is
-why this experiment keeps 0.1 ms), and the torque limits: second-order SM over the
-plane demands up to 4.0x a joint's limit on seeds 13 and 19 (every other run stays
-within 0.69-0.97; the command is clipped to the limit). On seed 13, trajectory 2, that
-is the shoulder for the 52 ms between a ``path_crossed`` hand-back at 8.148 s and the
-rejoin: position control takes over while the tip still presses 27-29 N on the block.
-With the encoder velocity as chi_2 (an earlier version, seed 0) second-order SM did
-not keep the force within +-10 % (97-99 % of the samples, worst 14-19 %): along the
-normal that velocity is mostly quantisation noise (2.2 mm/s against 0.5 mm/s of true
-motion, worth 0.8 N in s_f), and a law that integrates the sign of s_f turns it into a
-random walk of its output (with exact encoders the same law stayed within 6 %); a
-low-pass on the rate instead adds lag the loop cannot take (50 Hz: 93 % deviation).
-The Coulomb feed-forward follows the velocity the laws' sliding surface asks for,
-``J^-1 Sigma_p (Pdot_r + beta e)`` (``ContactSettings.friction_error_rate = beta``).
-On the reference velocity alone, as first built, the arm stalled after some hand-backs
-at the block's edge: the return segment had ended, the reference rested a few mm away,
-every joint stuck, and a bounded law could not beat the uncompensated stiction (the
-wrist's 24.9 rad/s^2 against a second-order SM clamp of 3 eta = 15 rad/s^2; the
-shoulder's through the coupling ``B_12 u_2``) until the 0.5 s rejoin timeout. Seed 0
-then had three such stalls and five claims failing, the position ranking broken over
-the plane both ways. Raising the clamp to the breakaway instead fixed one stall and made
-seeds 1-2 worse (up to 3.1 mm), so that route was not taken.
-The sensor-less momentum observer (issue 6) reads the shoulder's friction error (10 %
-of 66 N m, about 5 N at the tip, and stiction while sliding slowly) and the 10 % mass
-error as contact force: its estimate is biased by about 14 N against the sensor's 20 N
-(mean 34.1 N, RMS difference 15.3 N, lag 61 ms on trajectory 1 over the plane with
-PD). On the plant's own model the bias falls to 3 N (23.0 N, RMS 7.2 N): the rest is
-the friction a smoothed sign of the filtered encoder velocity cannot follow through
-the joints' stiction and reversals.
+What the simulation shows (quick seeds 0-4, full seeds 0-19): 21 of the 25 claims
+hold in both. On every seed the free-motion force is compensated (0.43-0.45 N RMS), the
+goal reached (worst run 0.74-0.85 mm), and every run meets its obstacle and hands back.
+On the cylinder the ranking second-order SM < first-order SM < PD holds in full on
+85-100 % of the seeds; over the plane on trajectory 2 second-order SM beats first-order
+SM on position on 12 of 20 seeds only (quick: 3 of 5, and on force 3 of 5). The tip
+identification is within 5 % (bias, m, m l_g) and 10 % (I) on 10 of 20 seeds only, and
+second-order SM over the plane demands up to 4.0x a joint's torque limit on seeds 13
+and 19 (the command is clipped).
 """
 
 from __future__ import annotations

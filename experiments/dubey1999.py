@@ -11,53 +11,42 @@ loop at the paper's 16 Hz. Each holding force is reported next to the paper's an
 to ``m g / mu`` for the simulated object, and the controller's achievable loop rate
 next to the paper's 16 Hz.
 
+Why each choice below, how the relaxation's steps were sized and revised, and the
+findings in full: docs/experiments/dubey1999.md.
+
 Parameters and sources (see :mod:`interact.sim.dubey_rig` and :mod:`interact.gripper.dubey`):
     Objects: 0.063 kg stainless steel, 0.075 kg brass (sec 5); shapes 50 x 25 x 6.4 mm
         and 50 x 25 x 7.0 mm bars (our choice). Friction: kinetic coefficients of the
-        two faces summing to the paper's mu = 0.52 (sec 5, measured at an arrested slip:
-        "the paper's own accounting", both faces in one coefficient), 0.26 each (our
-        split); static 5 % higher (our choice: in Fig. 12 the arresting force was already
-        the least that held). ``m g / mu`` below uses the paper's mu = 0.52:
-        1.189 N (steel) and 1.415 N (brass); the static minimum m g / mu_s is 4.8 % lower.
-        LuGre sigma0 = 1e4 N/m, sigma1 = 20 N s/m, sigma2 = 0.05 N s/m per face,
-        vs = 1 mm/s (our choices; vs from Canudas de Wit et al. 1995).
-    Finger: lever 56.1 mm and 0.069 N m offset (the least-squares line through the
-        paper's steady torque-force pairs of Figs. 8-10), split into a 0.064 N m return
-        spring preload and 0.005 N m of gearhead Coulomb friction (break-away 1.3 times
-        higher, our choice); torque limit 0.256 N m (3.33 N at the tip, sec 3); inertia
-        1e-3 kg m^2 and gearhead viscous 0.03 N m s/rad (our choices); foam pad 3000 N/m,
+        two faces summing to the paper's mu = 0.52 (sec 5), 0.26 each (our split);
+        static 5 % higher (our choice). ``m g / mu`` below uses the paper's mu = 0.52:
+        1.189 N (steel) and 1.415 N (brass). LuGre sigma0 = 1e4 N/m, sigma1 = 20 N s/m,
+        sigma2 = 0.05 N s/m per face, vs = 1 mm/s (our choices; vs from Canudas de Wit
+        et al. 1995).
+    Finger: lever 56.1 mm and 0.069 N m offset (fitted to the paper's steady
+        torque-force pairs of Figs. 8-10), split into a 0.064 N m return spring preload
+        and 0.005 N m of gearhead Coulomb friction (break-away 1.3 times higher, our
+        choice); torque limit 0.256 N m (3.33 N at the tip, sec 3); inertia 1e-3 kg m^2
+        and gearhead viscous 0.03 N m s/rad (our choices); foam pad 3000 N/m,
         Hunt-Crossley 3 s/m (our choices).
     Sensors: PES range 1.7 N (sec 2), 12 bits, 0.4 mN noise, sampled at 2 kHz (our
-        choice; the paper's card ran at 100 kHz); slip signal amplitude 0.2 N_s
-        (1 - exp(-v / 10 mm/s)), frequency 200 Hz + v / 5 um up to 800 Hz (our model,
-        stated in interact.sim.dubey_rig); FSR 30 ms response plus 10 % creep at 0.8 s
-        (sec 5: steady "after around 2.5 s"), 5 mN noise (our choices).
+        choice); slip signal amplitude 0.2 N_s (1 - exp(-v / 10 mm/s)), frequency
+        200 Hz + v / 5 um up to 800 Hz (our model, :mod:`interact.sim.dubey_rig`); FSR
+        30 ms response plus 10 % creep at 0.8 s (sec 5: steady "after around 2.5 s"),
+        5 mN noise (our choices).
     Controller: Fig. 5's FAM, triangular evenly overlapping sets, max-min, centroid
         (sec 4); slip universe 0-0.15 N, force 0-2 N, torque peaks 80 mN m + 45 mN m k
-        (our tuning on the no-object case, as the paper tuned on its rig); Fig. 4: a
-        fourth-order 100 Hz high-pass for the AC/DC split, the rectified peak of each
-        10 ms block released at 10 ms between blocks, 2 mN noise floor (our choices).
-        Control period 10 ms (100 Hz, our choice; the paper's MATLAB loop ran at 16 Hz,
-        which case ``steel_16hz`` runs).
-        The full sensor and controller chain is what the arm will carry: the module
-        reads only ``pes_samples``, ``pes_sample_count`` and ``fsr_force``.
-    Relaxation (Fig. 11): armed by a slip (above 5 mN of AC peak) after the grasp has
-        first been stable for 3 s, relaxing after 3 s without slip (Fig. 12: relaxation
-        at 14 s after a pull at 10-11 s); back to the fuzzy loop after 0.3 s without slip
-        (our choices). Steps and dwells from the rig's physics, sized against the band
-        the claim allows, 0.1 m g / mu = 0.119 N for steel (6.7 mN m over the lever):
-        3 mN m down (0.053 N, under half the band) every 2 s (the paper's 2-4 s); up
-        every 10 ms period (the object is falling) by 1.8 mN m, so that the two steps
-        that come in before the arrest is seen (one 10 ms block of the peak detector,
-        one period to compare) plus the 0.053 N at which the broken-loose gearhead
-        locks, ``2 (F_b - F_c) / lever``, stay within the band; the first step up also
-        crosses the gearhead's Coulomb friction, ``2 F_c`` = 10 mN m (F_c = 5 mN m,
-        read from the URDF), which moves no force but would otherwise cost 60 ms of
-        free fall. Stepping up stops once the slip input falls (the object decelerates:
-        the force already arrests it); a slip input above 0.15 N while relaxing (a pull)
-        hands over to the fuzzy loop, but not in the increment loop (there the slip is
-        the relaxation's own, answered by the steps). See
-        :class:`interact.gripper.dubey.ForceRelaxation`.
+        (our tuning on the no-object case); Fig. 4: a fourth-order 100 Hz high-pass for
+        the AC/DC split, the rectified peak of each 10 ms block released at 10 ms
+        between blocks, 2 mN noise floor (our choices). Control period 10 ms (100 Hz,
+        our choice; the paper's 16 Hz runs in case ``steel_16hz``).
+    Relaxation (Fig. 11; our choices, sized from the rig's physics against the claim's
+        band 0.1 m g / mu = 0.119 N for steel): armed by a slip (above 5 mN of AC
+        peak) after 3 s of stable grasp, relaxing after 3 s without slip (Fig. 12),
+        back to the fuzzy loop after 0.3 s without slip; 3 mN m down every 2 s (the
+        paper's 2-4 s); 1.8 mN m up every 10 ms period, the first step also crossing
+        the gearhead's Coulomb friction (2 F_c = 10 mN m); a slip input above 0.15 N
+        while relaxing hands over to the fuzzy loop, except in the increment loop
+        (:class:`interact.gripper.dubey.ForceRelaxation`).
     Hand: lets the object go over 0.5 s from 2.5 s (our choice). Pulls (our choice, the
         paper gives none): 0.2 N at 5-6 s, 0.4 N at 7-9 s and 0.6 N at 11-11.3 s on the
         steel bar, 0.3 N at 10-11 s in the relaxation runs; raised-cosine edges of 0.1 s
@@ -65,53 +54,20 @@ Parameters and sources (see :mod:`interact.sim.dubey_rig` and :mod:`interact.gri
     Durations: no object 6 s, steel 14 s, brass 8 s, relaxation runs 40 s; --quick
         shortens the first three to 4 s, 13 s and 6 s and keeps the relaxation runs
         (their claims need the whole relaxation).
+    Seeds (5 with --quick, 20 without) draw the sensors' noise: the PES's 0.4 mN and
+        the FSR's 5 mN (:class:`interact.sim.dubey_rig.RigSensors`, from
+        ``default_rng(seed)``); the objects, the finger and the pulls are the same on
+        every seed. Each paper claim must hold on >= 80 % of the seeds; the shipped
+        .fis file's agreement (deterministic) on every seed.
 
-Seeds (5 with --quick, 20 without) draw the sensors' noise: the PES's 0.4 mN and the
-FSR's 5 mN (:class:`interact.sim.dubey_rig.RigSensors`, from ``default_rng(seed)``);
-the objects, the finger and the pulls are the same on every seed. Each paper claim must
-hold on >= 80 % of the seeds; the shipped .fis file's agreement (deterministic) on every
-seed.
-
-What the simulation says against the paper (seeds 0-19 full; the quick run's seeds 0-9
-agree): 12 of the 14 claims hold, 11 of them on every seed. The fuzzy grasp lands
-1.2-6.6 % (brass) and 3.4-10.0 % (steel) above ``m g / mu``, at 1.43-1.51 N and
-1.23-1.31 N, as the paper's 1.45 N and 1.25 N do. The relaxation brings a pull-locked
-grasp (+25 % to +45 %) down to +2.3 to +7.7 % (brass) and +6.8 to +10.2 % (steel), with
-under 1 mm of slip: "just above the minimum", within the issue's +10 % on 19 of 20
-seeds for steel (it holds on >= 80 %). The steel bar's margin is thin by construction:
-its steps were sized so that the worst case (two steps of latency and the gearhead's
-lock) fills its 0.119 N band. On seed 6, the one above (+10.2 %), the finger, broken
-loose by the step across the gearhead's friction, climbed at about 6 N/s, twice the
-3.2 N/s of the 1.8 mN m staircase that the step size assumed, so the two periods of
-latency cost 0.12 N, not 0.065 N (the sizing above leaves this out).
-The no-object touch rests at 0.71-0.76 N (paper: 1 N): with a gentle touch the impact
-does not lock a higher state. At the paper's 16 Hz the steel bar is held at +19 to +29 %,
-within +25 % on only 12 of 20 seeds (60 %): one period of 62.5 ms between torque steps
-locks the grasp wherever the last step left it, and that claim fails. The bar recovers
-from the 0.2 N pull on every seed, but the 0.4 N pull at 7-9 s, our choice like every
-pull, pulls it out of the grip on every seed: it slips 19.7-19.8 mm against 6.9-8.8 mm
-at 100 Hz, the torque at its 256 mN m limit in both, so the claim that the grasp
-recovers after each pull fails at the paper's rate. With one period of 62.5 ms between
-torque steps, the finger closes too late on a bar that is already sliding.
-
-What changed in the relaxation, and why (it had ended at +9.9 % steel and +12.6 % brass
-on seed 0, +5.7 to +16.4 % over seeds 0-3, with steps chosen by scanning seeds against
-this claim; those choices are gone). The slip that ends a relaxation starts when a step
-down breaks the stalled gearhead loose and the finger, swinging, locks some 0.1 N below
-``m g / mu_s``. Stepping up, the force then waited for the torque to cross the
-gearhead's friction band (about ``2 F_c``, 60 ms at 1.8 mN m a period) while the object
-fell; the faster it fell, the later the slip input, which saturates with the slip rate
-(``1 - exp(-v / 10 mm/s)``), showed the arrest, and the torque overshot by the steps
-that came in meanwhile. Crossing the band in the first step keeps the slip slow (at most
-about 11 mm/s, the input's saturation scale, against up to 50 mm/s without it: the input
-still responds), so the arrest is seen two periods after the
-force passes ``m g / mu``, as the step size assumed. The new step sizes without the band
-crossing did not help (+7.1 to +10.6 %, 3-11 mm of slip on seeds 0-3: a slower climb, a
-faster slip, a later sign of the arrest). Three fixes besides: dwells were compared with
-``>=`` on sums of floats, so the "every 10 ms" of the increment loop had run every 20
-ms; the 2 s dwell needs 40 s relaxation runs; and the relaxation's own slip, whose input
-can reach the top of the slip universe, had been taken for a pull and handed to the
-fuzzy loop, which locked the grasp at +16 % (brass, seed 3).
+What the simulation shows (seeds 0-19 full; the quick run's seeds 0-9 agree): 12 of
+the 14 claims hold, 11 of them on every seed. The fuzzy grasp lands 1.2-6.6 % (brass)
+and 3.4-10.0 % (steel) above ``m g / mu``, as the paper's 1.45 N and 1.25 N do; the
+relaxation brings a pull-locked grasp (+25 % to +45 %) down to +2.3 to +7.7 % (brass)
+and +6.8 to +10.2 % (steel). At the paper's 16 Hz two claims fail: the steel bar is
+held within +25 % on only 12 of 20 seeds, and the 0.4 N pull at 7-9 s pulls it out of
+the grip on every seed (one period of 62.5 ms between torque steps closes the finger
+too late). At 100 Hz every claim holds.
 """
 
 from __future__ import annotations

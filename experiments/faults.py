@@ -8,97 +8,49 @@ safe one, the plant's torque limits, a torque-rate limit, a watchdog on the prim
 signal with a fallback controller, controller exceptions caught into safe mode). The
 same controller's fault-free run (through the same layer) is the baseline.
 
-Controllers and the signals faulted (a row of the heat map is a controller and a
-faulted channel):
+Controllers (channels faulted): ``hybrid_pd``, ``hybrid_fosm``, ``hybrid_sosm``, seed
+004's hybrid scheme with the three laws (capisani2012) sliding on the planar block
+(trajectory 1) at R_d = 20 N (``wrench``; ``encoders``: ``q`` and ``dq`` together);
+``otoole_fsmc``, ``otoole_pd`` on the rig of sec 3.2, catching the released object
+(``slip``); ``dubey_fuzzy`` holding the brass bar through a 0.3 N pull (``pes``,
+``fsr``); ``birglen_reflex`` holding the bottle through the arm's upward jerk
+(``taxels``); ``borghesan_dahl``, ``borghesan_observer`` in free space (``load_cell``,
+``position``). Each pair (controller, channel, fault kind, severity) is one case
+``CONTROLLER.CHANNEL.KIND.SEVERITY``; ``CONTROLLER.fault_free`` is the baseline. Each
+case reports the commands that reached the plant non-finite or beyond a limit, the
+layer's interventions, the task ``metric`` and its ``degradation_rel`` (faulty minus
+fault-free, over the task's tolerance; the heat map).
 
-* ``hybrid_pd``, ``hybrid_fosm``, ``hybrid_sosm``: seed 004's hybrid position/force
-  scheme with the three laws (capisani2012), the SMART3-S2 sliding on the planar block
-  (trajectory 1) at R_d = 20 N; channels ``wrench`` (the wrist sensor) and
-  ``encoders`` (``q`` and ``dq`` together, one fault of each, as a failing drive
-  delivers both).
-* ``otoole_fsmc``, ``otoole_pd``: O'Toole's fuzzy sliding mode controller (Fig 10's
-  ``w = 10``) and the PD on the rig of sec 3.2 (1 kHz, quantised sensors, filters),
-  catching the released object (otoole2010); channel ``slip``.
-* ``dubey_fuzzy``: Dubey's fuzzy grasp (dubey1999, brass bar) holding the bar through a
-  0.3 N pull; channels ``pes`` (the photoelastic sensor's samples) and ``fsr``.
-* ``birglen_reflex``: Birglen's fuzzy force control with the slip reflex (birglen2005)
-  holding the bottle through the arm's 4 m/s^2 upward jerk; channel ``taxels`` (the
-  eight FSR voltages).
-* ``borghesan_dahl``, ``borghesan_observer``: Borghesan's Dahl and momentum-observer
-  friction compensation on the haptic rig in free space (borghesan, 0.4 N
-  pretension, the user's strokes); channels ``load_cell`` and ``position``.
-
-Each pair (controller, channel, fault kind, severity) is one case
-``CONTROLLER.CHANNEL.KIND.SEVERITY``; ``CONTROLLER.fault_free`` is the baseline. Per
-case: ``controller_non_finite`` (periods in which the bare controller returned a NaN or
-infinite torque; a diagnostic, may be > 0), ``controller_errors`` (its exceptions,
-caught by the layer), ``plant_non_finite`` (commands with a non-finite entry that
-reached the plant: must be 0), ``limit_violations`` (command components beyond the
-torque limit plus steps beyond the rate limit, at the plant: must be 0), ``completed``
-(1: the run ended without an exception), the layer's ``interventions``,
-``replaced``, ``safe_mode_periods``, ``rate_limited`` and ``clipped`` counts,
-``restarts`` (resets of the controller when the watchdog hands back), ``fault_hits``
-(samples the faults changed), ``peak_rate_fraction`` (the largest torque step at the
-plant over the rate limit's step), the task ``metric``, its ``degradation`` (faulty
-minus fault-free, the metric's units) and ``degradation_rel`` (over the task's
-tolerance; the heat map). The arm also reports ``tip_deviation_mm``: the RMS distance of
-the true tip path from the fault-free run's.
-
-Task metrics and tolerances (``degradation_rel`` = degradation / tolerance):
-    arm: RMS of |true contact force| - R_d over the window (N; 0 N while contact is
-        lost counts as 20 N of error); tolerance 2 N (the +-10 % band of R_d).
-    O'Toole, Dubey, Birglen: slip over the window (mm, true); tolerance 10 mm (O'Toole's
-        specification, sec 3; transport uses it for the others too).
-    haptic rig: RMS of the true wire tension about the 0.4 N pretension (N); tolerance
-        0.1 N (the seed's figure for the direction bias it set out to remove).
+The per-case metrics in full, why each choice below, the fixes this experiment led to
+and the findings in full: docs/experiments/faults.md.
 
 Claims (each on every seed; the value is the worst count over all pairs of the seed):
 no non-finite command reaches a plant; no torque or rate-limit violation at a plant;
-every run completes; and the fault-free runs never hit the rate limit (the scaling
-below is not what keeps the baselines' numbers).
+every run completes; and the fault-free runs never hit the rate limit.
 
 What the simulation shows (full run, seeds 0-19; the quick run's seeds 0-4 agree): the
 four claims hold on every seed: over 450 pairs x 20 seeds no non-finite command and no
-command beyond a limit reached a plant, and every run completed. No controller ever
-returned a NaN or infinite torque itself (``controller_non_finite`` 0 in every pair):
-the grippers' and the haptic rig's controllers gate their bad samples, and the hybrid
-scheme drops a non-finite force sample (in the wrench NaN/Inf pairs its force error
-grows by at most 0.5 N RMS). A non-finite joint reading the hybrid scheme replaces by
-its last good one (until this experiment found it, the scheme raised a ``ModelError``
-from its kinematics in every encoder NaN/Inf pair, about 3100 times per law over the
-full run, and only the layer's ``catch_errors`` kept the runs going). The layer never
-replaced a non-finite command (``replaced`` 0): its work was the watchdog, the rate
-limit and the clipping. Degradation (median over the seeds, in task tolerances; the
-quick run's seeds 0-4, measured after the two fixes this experiment led to): 10 of the
-150 light pairs exceed one tolerance, 32 moderate and 66 severe ones. The fixes: the
-hybrid scheme holds its last good joint reading over a non-finite one (encoder NaN/Inf
-pairs now cost nothing), and the layer's hand-back after a watchdog trip resumes the
-hybrid controller where it was on its path (``HybridForceMotionController.resume``; the
-reset it called before restarted the a-priori path from ``s = 0``, and the arm left the
-block and lost the contact for a third to two thirds of the window). Of what is left, a
-single light direction jump of the encoders (a 0.2 rad turn of ``(q1, q2)``) slams the
-tip into the block (the PD: 330-510 N RMS). O'Toole's laws lose the object only to
-severe dropouts (the torque held from before the catch: median 145 mm of slip for the
-FSMC, 296 mm for the PD) and frozen readings (FSMC 49-67 mm); Dubey's bar is dropped (20
-mm, the grip's length) on most seeds when its PES is frozen, 160 ms late or loses 20
-samples in a row; Birglen's loop reads a light bias drift of the taxels (50 mV by the
-window's end) as more force and lets the bottle slide (50-59 mm); light position faults
-(delay, jitter, a frozen reading) cost the haptic observer, which differentiates the
-position, 1-5 tolerances, a frozen or 16 ms late load cell 26-36; and the second-order
-SM reads light encoder quantisation (0.5 mrad steps) as 9 tolerances of force error. A
-frozen driver (``stuck``) is invisible to the watchdog by design.
+command beyond a limit reached a plant, and every run completed; no controller ever
+returned a non-finite torque itself. Degradation (median over the seeds, in task
+tolerances, quick run): 10 of the 150 light pairs exceed one tolerance, 32 moderate and
+66 severe ones; a frozen driver (``stuck``) is invisible to the watchdog by design.
 
 Parameters and sources:
+    Task metrics and tolerances (``degradation_rel`` = degradation / tolerance):
+        arm: RMS of |true contact force| - R_d over the window (N; 0 N while contact is
+        lost counts as 20 N of error); tolerance 2 N (the +-10 % band of R_d).
+        O'Toole, Dubey, Birglen: slip over the window (mm, true); tolerance 10 mm
+        (O'Toole's specification, sec 3; transport uses it for the others too).
+        haptic rig: RMS of the true wire tension about the 0.4 N pretension (N);
+        tolerance 0.1 N (the seed's figure for the direction bias it set out to remove).
     Arm (capisani2012's setup unless said): control 1 ms at the fast physics step
-        ``FAST_PHYSICS_DT`` = 1 ms (``tests/test_fast_mode.py`` bounds it against the
-        0.1 ms reference on the README loop; the tip identification, which suffers at
-        1 ms, is not run here); sensor bias and noise as capisani2012; nominal model
-        with masses and inertias +-10 % and friction at 90 % (per seed). Not measured
-        here, to keep the runs short (our choice): the tip model is the plant's
-        nominal tool (``capisani2012.TRUE_TIP``: what a perfect identification gives),
-        and the laws' bounds are fixed at the medians of capisani2012's full run
-        (seeds 0-19): eta_joint = (0.21, 0.56, 3.43) rad/s^2, eta_normal = 1.37 m/s^2;
-        the breakaway accelerations come from the seed's nominal model as there.
+        ``FAST_PHYSICS_DT`` = 1 ms; sensor bias and noise as capisani2012; nominal model
+        with masses and inertias +-10 % and friction at 90 % (per seed). Our choices,
+        to keep the runs short: the tip model is the plant's nominal tool
+        (``capisani2012.TRUE_TIP``), and the laws' bounds are fixed at the medians of
+        capisani2012's full run (seeds 0-19): eta_joint = (0.21, 0.56, 3.43) rad/s^2,
+        eta_normal = 1.37 m/s^2; the breakaway accelerations come from the seed's
+        nominal model as there.
         Warm-up: the scheme runs fault-free from the path's start (contact at 2.1 s)
         to 2.6 s; every run then continues from a copy of that state for the window
         (0.3 s), in sliding contact along the block's top.
@@ -116,42 +68,32 @@ Parameters and sources:
         and strokes drawn per seed as there); warm-up 0.2 s, window 0.2-0.5 s.
     Safety layer: torque limits = the plant's (arm: the URDF's 600, 300, 60 N m;
         O'Toole rig 60 N m; Dubey 0.256 N m; MARS 2.5 N m; haptic 15 N). Rate limit =
-        the torque limit per ``RATE_PERIODS`` = 2 control periods (half the range in
-        one period: 2 ms for the 1 kHz loops, 20 ms for Dubey's 100 Hz loop). The
-        fault-free runs' largest step against it (``peak_rate_fraction`` of the
-        ``fault_free`` cases, full run, seeds 0-19): hybrid PD 0.14-0.21, first-order
-        SM 0.15-0.28, second-order SM 0.16-0.18; O'Toole FSMC 0.09-0.17, PD 0.02-0.04;
-        Dubey 0.14-0.36; MARS 0.06; Dahl 0.03-0.09, observer 0.22-0.29: never above a
-        third of it (the fourth claim counts the rate-limited components). Watchdog
-        (stale after 5 sample periods): arm ``wrench`` 10 ms and ``q`` 5 ms, O'Toole
+        the torque limit per ``RATE_PERIODS`` = 2 control periods (our choice: 2 ms for
+        the 1 kHz loops, 20 ms for Dubey's 100 Hz loop). Watchdog (stale after 5
+        sample periods): arm ``wrench`` 10 ms and ``q`` 5 ms, O'Toole
         ``slip`` 5 ms, Dubey ``pes_samples`` 50 ms, MARS ``fsr_voltage`` 5 ms, haptic
         ``load_cell`` 5 ms. Fallback: the arm holds the pose where safe mode began
         (joint PD + gravity on the nominal model, hold_and_press's gains); the grippers
         and the haptic rig hold the last safe command (keep the grip).
         ``catch_errors`` on: a controller that raises goes to safe mode.
-    Severities (``S`` the channel's working size, ``T`` its sample period, ``W`` the
-        window): light, what a healthy installation shows now and then; moderate, a
-        failing cable or driver; severe, a broken sensor:
+    Severities (our choices; ``S`` the channel's working size, ``T`` its sample
+        period, ``W`` the window): light, what a healthy installation shows now and
+        then; moderate, a failing cable or driver; severe, a broken sensor:
         nan, inf: rate 0.01 / 0.05 / 0.2 of the fresh samples;
-        dropout: rate 0.01 / 0.03 / 0.1, losing 2 / 5 / 20 samples (only the last two
-            outlast the watchdog's 5 periods);
+        dropout: rate 0.01 / 0.03 / 0.1, losing 2 / 5 / 20 samples;
         spike: rate 0.01 / 0.05 / 0.2, size 0.5 S / 2 S / 5 S;
         bias_drift: 0.1 S / 0.5 S / 2 S by the window's end (size S b / W per second);
-        stuck: rate 0.01 / 0.03 / 0.1, frozen 5 T / 20 T / 100 T (still reported fresh:
-            the watchdog cannot see it);
+        stuck: rate 0.01 / 0.03 / 0.1, frozen 5 T / 20 T / 100 T (reported fresh);
         delay: 1 T / 4 T / 16 T; jitter: up to 1 T / 4 T / 16 T late;
         quantisation: step 0.05 S / 0.2 S / 1 S;
-        direction_jump: rate 0.01 / 0.05 / 0.2, turning by 0.2 / 1.0 / 3.0 rad. On a
-            one-component signal (O'Toole's slip, the FSR force, the haptic rig's two)
-            the library's direction jump needs two components: this experiment lifts
-            the reading to ``[x, 0]``, lets the fault turn it and reads back the first
-            component, ``x cos(size)``: the projection of the turned force on the
-            sensor's axis (3.0 rad: nearly a sign flip).
-        ``S``: wrench 20 N (R_d; the same number in N m on the torque channel, which is
-        10 times its working size there), encoders 0.01 rad and rad/s, slip 5 mm, PES
-        0.2 N (its slip signal's amplitude), FSR 1.5 N (the holding force), taxels
-        0.5 V, load cell 0.4 N, position 1 mm. ``T``: wrench 2 ms, encoders, slip,
-        taxels, load cell and position 1 ms, PES and FSR 10 ms.
+        direction_jump: rate 0.01 / 0.05 / 0.2, turning by 0.2 / 1.0 / 3.0 rad (on a
+            one-component signal: the first component of the turned ``[x, 0]``,
+            ``x cos(size)``).
+        ``S``: wrench 20 N (R_d; the same number in N m on the torque channel), encoders
+        0.01 rad and rad/s, slip 5 mm, PES 0.2 N (its slip signal's amplitude), FSR
+        1.5 N (the holding force), taxels 0.5 V, load cell 0.4 N, position 1 mm. ``T``:
+        wrench 2 ms, encoders, slip, taxels, load cell and position 1 ms, PES and FSR
+        10 ms.
     Seeds (5 with --quick, 20 without): each draws every plant's and controller's own
         randomness as in its paper's experiment (the arm's nominal model and sensor
         noise; O'Toole's object; Dubey's PES and FSR noise; MARS's FSR devices and
@@ -159,10 +101,6 @@ Parameters and sources:
         phase) and, for each pair, the fault generator's seed
         ``SeedSequence([seed, controller, channel, kind, severity])``. --quick runs
         every pair on fewer seeds; nothing else is shortened.
-    Times (measured on the 2-core VM this was written on, 2 worker processes):
-        ``interact run faults --quick`` 1 min 53 s, the full run 6 min 0 s (one seed
-        takes about 35 s in one process: 3 and 10 rounds of 2 seeds). With another
-        user's jobs keeping the load at 3-5, 3 min 53 s and 11 min 27 s.
 """
 
 from __future__ import annotations

@@ -5,6 +5,7 @@ model with masses +-10 %), then its reference moves the tip 15 mm below a table 
 not been told about, while a -25 N force feed-forward pushes down. The run checks the
 plant's physics through the loop: the pose is held, the contact settles at a
 penetration of F/k, and the wrist sensor reads contact + the tool's own load + bias.
+Why it is set up so, and the findings: docs/experiments/hold_and_press.md.
 
 Parameters and sources:
     q0 = (120, -60, 120) deg: our choice, an elbow-down pose inside the SMART joint
@@ -17,6 +18,11 @@ Parameters and sources:
     Seeds (5 with --quick, 20 without) draw the nominal model's link masses and
         inertias (each within +-10 %, ``Robot.perturbed``) and the sensor's noise. The
         claims are the library's physics, so each must hold on every seed.
+
+What the simulation shows (quick, seeds 0-4): 4 of 4 claims hold on every seed. The tip
+drifts 0.000 mm while holding; pressed, it rests on the table at 58-72 N, 2.9-3.6 mm
+deep, the penetration F/k to rounding, and the sensor's residual is 1.02-1.10 noise
+sigmas RMS on its worst channel.
 """
 
 from __future__ import annotations

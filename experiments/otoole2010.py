@@ -11,13 +11,15 @@ observer's output for both objects (Fig 8); and the test rig of sec 3.2 (1 kHz
 sampling, quantised sensors, second-order recursive filters and Euler differentiation,
 saturated motor, no backlash) with w = 1 and w = 10 (Fig 10).
 
+How the seed's damaged numbers were read, why the seeds draw the objects, and the
+findings in full: docs/experiments/otoole2010.md.
+
 Parameters and sources (damaged numbers of the seed decoded as DESIGN.md says):
     Mobj = 0.3 kg, mu_s = 0.8, mu_d = 0.6: Table 2. Heavy object 1 kg, 0.4, 0.2: the
         caption of Fig 8 (the object of Fig 7's runs).
     LuGre sigma0 = 1e5 N/m ("16105"), sigma1 = 1e2 N s/m ("16102"), sigma2 = 1 N s/m,
-        vs = 1e-3 m/s: Table 2 (the text's "same as" 1995 would be sigma1 = sqrt(1e5),
-        sigma2 = 0.4; we keep the table). Ds = sigma2 = 1 N s/m counted once (the plant's
-        viscous term is LuGre's sigma2; the observer's nominal Ds is 1 N s/m).
+        vs = 1e-3 m/s: Table 2 (not the text's "same as" 1995). Ds = sigma2 = 1 N s/m
+        counted once (the observer's nominal Ds is 1 N s/m).
     Je = 0.05 kg m^2 (Table 2 "J 0.05 kg m", from the URDF via Pinocchio's crba),
         De = 1 N m s/rad (Table 2 "D 1 N s/m", URDF damping), K = 5000 N/m, L = 0.1 m,
         n = 2e-6 m ("261026"): Table 2.
@@ -43,23 +45,17 @@ Parameters and sources (damaged numbers of the seed decoded as DESIGN.md says):
     Chatter measure: RMS of the true finger angle high-passed at 50 Hz (4th-order
         Butterworth, zero phase) over the 0.4 s after the release (urad).
     Durations: 1 s (0.5 s with --quick); every slip has stopped by 0.45 s.
-    Seeds (5 with --quick, 20 without): the grasped objects are unknown to the
-        controllers (they keep Table 2's nominal grasp), so each seed draws the plant's
-        object around the nominal one: mass, mu_s and mu_d each scaled by its own factor
-        uniform in [0.9, 1.1] (our choice: an object known to within 10 %), one draw for
-        the nominal object and one for the heavy one, shared by every case that grasps
-        it (the comparisons between cases are paired). Nothing else is random.
+    Seeds (5 with --quick, 20 without) draw the plant's objects, unknown to the
+        controllers (they keep Table 2's nominal grasp): mass, mu_s and mu_d each scaled
+        by its own factor uniform in [0.9, 1.1] (our choice), one draw for the nominal
+        object and one for the heavy one, shared by every case that grasps it. Nothing
+        else is random.
     Claims: each paper claim must hold on >= 80 % of the seeds.
 
-What the simulation shows (seeds 0-19 full, 0-9 quick; the drawn objects are the same
-in both): 18 of the 19 claims hold, each on every seed. The FSMC slips 4.3-5.3 mm; the
-PD slips 10.5-14.5 mm, not under the 10 mm specification, on every seed: its slip is
-the finger travel its drive needs (``k_p x = De (theta_m,end - theta_m,start)``, to
-0.01 %), and closing from 0.5 N to the ``M g / mu_d`` (4.2-5.5 N over the draws) that
-arrests the slide takes about that much with Table 3's gain and Table 2's damping, a
-little less with the viscous help. The thinnest margins among the claims that hold:
-Fig 5's backlash and delay raise the slip by 1.2-2.8 %, and the heavy object's final
-grip reaches 0.93-0.99 of ``1.5 M g / mu_d``.
+What the simulation shows (seeds 0-19 full, 0-9 quick): 18 of the 19 claims hold, each
+on every seed. The FSMC slips 4.3-5.3 mm; the PD slips 10.5-14.5 mm, not under the
+10 mm specification, on every seed: its slip is the finger travel its drive needs to
+close from 0.5 N to the ``M g / mu_d`` that arrests the slide, with Table 3's gain.
 """
 
 from __future__ import annotations

@@ -1,73 +1,53 @@
 """Transport: the SMART3-S2 carries a grasped object fast, its gripper's slip controller on board.
 
 The arm (seed 004) holds still while its gripper takes the object, then follows an
-a-priori cubic path with the seed 004 planner and time law under the hybrid controller
-in free space, and holds at the end. The gripper rides on the arm's ``tip``
-(:class:`~interact.sim.mounted.MountedPlant`): each physics step the mount's Pinocchio
-acceleration, orientation and angular rates load the grasped object, and the gripper
-and the object load the arm. One :class:`~interact.control.composite.CompositeController`
-runs the arm's controller (1 kHz) and the end-effector module (at its paper's rate)
-side by side; the modules are the very objects of ``otoole2010``, ``dubey1999`` and
-``birglen2005``.
+a-priori cubic path under the hybrid controller in free space, and holds at the end.
+The gripper rides on the arm's ``tip`` (:class:`~interact.sim.mounted.MountedPlant`,
+coupled both ways); a :class:`~interact.control.composite.CompositeController` runs the
+arm's controller (1 kHz) and the end-effector module of ``otoole2010``, ``dubey1999`` or
+``birglen2005`` (at its paper's rate) side by side.
 
 Cases, each in two orientations (``hanging``: the slip axis along gravity, the object
 below the hand; ``sideways``: the slip axis horizontal, along the path's main
 direction, so that only the arm's acceleration drives the slip):
-
-* ``fixed``: O'Toole's gripper without slip control, a fixed grip at the static minimum
-  times a margin, ``N = 1.2 m g / mu_d`` of the very object (drawn, known exactly), its
-  motor torque constant (``n N``, eq 1 at rest). The minimum is over the kinetic
-  coefficient: under Table 2's LuGre friction an object loaded above ``mu_d N`` creeps
-  and, past ``vs``, slides (the Stribeck branch), so ``m g / mu_s`` does not hold even
-  at rest;
-* ``fsmc``, ``pd``: O'Toole's fuzzy sliding mode controller with the disturbance
-  observer, and the PD (seed 000, Table 3), on the rig of sec 3.2 (1 kHz, quantised
-  sensors, filters; Fig 10's ``w = 10``), catching the object from 0.5 N after its
-  release as in ``otoole2010``, then holding it through the transport;
-* ``dubey``: Dubey's fuzzy grasp with force relaxation (seed 001, Fig 11) on its rig,
-  the brass bar, released at 2.5 s as in ``dubey1999``;
-* ``birglen``: the MARS finger with the fuzzy force controller and the slip reflex
-  (seed 002) holding the 0.5 kg bottle it closed on (``birglen2005``'s closing, before
-  the run); the bottle's axis is the slip axis, which fits both orientations;
-* ``press_hanging``: the FSMC case, but the path's end lies 8 mm below a table under
-  the held object's lower end: the replanner sees the contact and the hybrid force
-  loop presses the object on the table (``R_d`` = 20 N) while the slip controller runs.
+``fixed`` (O'Toole's gripper without slip control: a constant grip
+``N = 1.2 m g / mu_d`` of the very object); ``fsmc``, ``pd`` (O'Toole's FSMC with the
+disturbance observer, and the PD, seed 000 Table 3, on the rig of sec 3.2 with Fig 10's
+``w = 10``, catching the object after its release as in ``otoole2010``); ``dubey``
+(Dubey's fuzzy grasp with force relaxation, seed 001 Fig 11, the brass bar of
+``dubey1999``); ``birglen`` (the MARS finger with the fuzzy force controller and the
+slip reflex, seed 002, holding ``birglen2005``'s 0.5 kg bottle); ``press_hanging`` (the
+FSMC case with the path's end 8 mm below a table under the held object: the hybrid
+force loop presses it on the table, ``R_d`` = 20 N, while the slip controller runs).
 
 Reported per case: slip (mm, from the release, and during the transport), peak and mean
 grip force (N), the grip's least margin over the instantaneous need during the
-transport (O'Toole: ``N`` over ``max(m g_eff . axis, 0) / mu_d``, ``g_eff`` the effective
-gravity at the object, arm acceleration and rotation terms included, only a pull out of
-the hand counting, over the kinetic coefficient above which Table 2's LuGre creeps;
-a need below 1e-9 N counting as 1e-9 N; Dubey: the rig's holding
-capacity over the gravity load; MARS: ``mu_s`` times the normal load the friction sees
-over the axial load), whether the object was dropped, the peak acceleration of the
-gripper's base (10 ms means, m/s^2) and the tracking error; the press also its contact
-force and slip over its last 0.5 s.
+transport, whether the object was dropped, the peak acceleration of the gripper's base
+(10 ms means, m/s^2) and the tracking error; the press also its contact force and slip
+over its last 0.5 s.
+
+How each margin is defined, why each choice below, and the findings in full:
+docs/experiments/transport.md.
 
 Parameters and sources:
     Path: a cubic through (s; x, y, phi) = (0; 1.00, -0.55, pi), (1/3; 1.08, -0.42, pi),
         (2/3; 1.22, -0.42, pi), (1; 1.30, -0.55, pi) (m, rad; seed 004 eq 10-12): an arch
-        up and down with the tool pointing down, our choice inside the SMART joint
-        limits (with the tool vertical they leave a strip 0.3 m wide).
+        up and down with the tool pointing down (our choice).
     Time law: trapezoidal speed, cruise 0.5 m/s, ramps 0.2 s (seed 004 eq 17; our
-        choice): peak accelerations of the gripper's base about 3 m/s^2. Faster paths
-        saturate the shoulder (600 N m against its 190 N m s/rad viscous friction and
-        the arm's inertia: 0.8 m/s with 0.2 s ramps needs ~750 N m) and the tracking
-        goes (20 mm); "several m/s^2" is beyond this arm model with the tool vertical.
+        choice): peak accelerations of the gripper's base about 3 m/s^2.
     Arm controller: seed 004's hybrid scheme, PD position law and first-order sliding
         mode force law (U_M = 4 m/s^2, boundary layer U_M / 2 beta, our choice), beta =
         40 rad/s, the contact settings of capisani2012 (without its Coulomb error
-        feedback, which bounced the press's contact off), on a nominal arm (link masses
-        and inertias +-10 %, per seed) that carries the gripper's known payload; before
-        the path joint PD + gravity on the same model holds the start pose. Force
-        sensor: tip model from the nominal payload and the nominal object, its bias
-        tared at rest at t = 0 (our choice, instead of an identification run).
+        feedback), on a nominal arm (link masses and inertias +-10 %, per seed) that
+        carries the gripper's known payload; before the path joint PD + gravity on the
+        same model holds the start pose. Force sensor: tip model from the nominal
+        payload and the nominal object, its bias tared at rest at t = 0 (our choice).
     Mount: the rig's base on the arm's ``tip``, placed so that the object's centre lies
         on the tool axis 0.1 m beyond the tip (our choice).
     O'Toole gripper and object: Table 2-3 as otoole2010, Mobj 0.3 kg, mu_s 0.8, mu_d
         0.6, each drawn per seed within +-10 % (the controllers keep the nominal grasp);
         release at 10 ms; the rig's 60 N m motor, no backlash; a palm the object is
-        seated against (it cannot slide into the hand: our choice, Table 2 has none).
+        seated against (our choice, Table 2 has none).
     Dubey rig: dubey1999's brass bar, rig and 100 Hz loop. MARS finger: birglen2005's
         bottle, its closing (0.7 N m for 1 s), its 1 kHz sensors.
     Physics: the arm at the 1 ms fast step, the rigs at their own (50 us, 0.5 ms, 0.5 ms)
@@ -84,15 +64,9 @@ Parameters and sources:
 
 What the simulation shows (seeds 0-4, quick): 16 of 17 claims hold. O'Toole's PD
 slips 15.7-19.1 mm with the object hanging, against the 10 mm specification, as in
-otoole2010 (most of it the catch, before the arm moves); the FSMC 7.7-8.4 mm. The
-fixed grip holds the object at rest and sideways but slips 17-18 mm during the lift (the arch's
-upward acceleration asks ~1.3 m g of friction); every slip controller holds through
-the transport. Held sideways, O'Toole's laws see only the slip that pulls the object
-out of the hand (the palm stops the other way), Dubey's and Birglen's hold it without
-effort. The press holds the force within 10 % of R_d on 4 of 5 seeds (0.9-12.2 %):
-once the press stands still the arm's joints stick and the force stays where the
-impact left it. Pressed from below, the object is pushed back onto the palm (the
-FSMC reads that as a negative slip and opens the finger: its law is one-sided).
+otoole2010 (most of it the catch, before the arm moves); the FSMC 7.7-8.4 mm. The fixed
+grip slips 17-18 mm during the lift; every slip controller holds through the transport.
+The press holds the force within 10 % of R_d on 4 of 5 seeds (0.9-12.2 %).
 """
 
 from __future__ import annotations

@@ -1,50 +1,31 @@
 """What an experiment returns, how its claims are judged over seeds, and how results are written.
 
 Every module in ``experiments/`` exposes ``run(quick=False, progress=False, seed=None,
-seeds=None, workers=None) -> Result`` and ``main(argv=None)``.
-
-**Seeds.** A seed fixes every random draw of one repetition of the whole experiment
-(sensor noise, the controller's model errors, the unknown object); each experiment's
-docstring says what its seeds draw. ``--quick`` runs :data:`QUICK_SEEDS` seeds, the full
-run :data:`FULL_SEEDS`. One *showcase* seed (the first, or ``--seed``) also keeps its
-logs, from which the figures and the replay are drawn.
-
-**The per-seed run.** An experiment writes one module-level function
+seeds=None, workers=None) -> Result`` and ``main(argv=None)``, and one module-level
 ``run_seed(seed, *, quick, keep_logs, progress) -> SeedRun`` that builds everything from
-scratch and returns plain data: the metrics of each case, and the logs only when
-``keep_logs``. :func:`run_over_seeds` calls it for every seed, in a pool of worker
-processes (started fresh, from a fork server or by spawning: nothing is shared between
-seeds, so the numbers do not depend on the worker count or on which worker ran which
-seed; ``workers=1`` runs in-process).
+scratch for one seed and returns plain data: each case's metrics, and the logs only when
+``keep_logs``. :func:`run_over_seeds` calls it for every seed in fresh worker processes
+(``workers=1``: in-process), so the numbers do not depend on the worker count. A seed
+fixes every random draw of one repetition of the whole experiment; each experiment's
+docstring says what its seeds draw. ``--quick`` runs :data:`QUICK_SEEDS` seeds, the
+full run :data:`FULL_SEEDS`; the *showcase* seed (the first, or ``--seed``) also keeps
+its logs for the figures and the replay.
 
-**Claims.** A :class:`SeedClaim` is a per-seed value (a function of that seed's case
-metrics), a comparison with a fixed bound, and the fraction ``p`` of seeds on which the
-comparison must hold: :data:`EVERY_SEED` (1), :data:`MOST_SEEDS` (0.8), :data:`HALF_OF_SEEDS`
-(0.5, the median). Judged over ``n`` seeds it becomes a :class:`Claim` whose ``value``
-is the statistic: with ``k = ceil(p n)``, the k-th best per-seed value (for "at most",
-the k-th smallest; for "at least", the k-th largest; ``p = 1``: the worst). So ``holds``
-(``value`` against ``bound``) is exactly "the comparison holds on at least ``p`` of the
-seeds"; for ``p = 0.5`` the value is the median (for an even ``n``, the middle value on
-the claim's good side). A seed whose value is NaN counts as not holding.
+A :class:`SeedClaim` is a per-seed value (a function of that seed's case metrics), a
+comparison with a fixed bound, and the fraction ``p`` of seeds on which it must hold
+(:data:`EVERY_SEED` 1, :data:`MOST_SEEDS` 0.8, :data:`HALF_OF_SEEDS` 0.5). Judged over
+``n`` seeds it becomes a :class:`Claim` whose ``value`` is the ``ceil(p n)``-th best
+per-seed value, so ``holds`` is exactly "holds on at least ``p`` of the seeds"; a NaN
+seed counts as not holding.
 
-**metrics.json** (DESIGN.md's contract, every key kept)::
-
-    {"experiment": NAME,
-     "cases": {CASE: {METRIC: median over seeds}},
-     "claims": [{"claim": "text [on >= 80 % of 5 seeds]", "holds": true,
-                 "value": statistic, "bound": bound,
-                 "comparison": "at_most", "required_fraction": 0.8,
-                 "statistic": "4th smallest of 5", "fraction_holding": 1.0,
-                 "seed_values": [one per seed]}],
-     "parameters": {..., "seed": showcase, "seeds": [...]},
-     "seeds": [0, 1, 2, 3, 4], "showcase_seed": 0,
-     "case_spread": {CASE: {METRIC: {"median", "p05", "p95", "min", "max"}}},
-     "case_seeds": {CASE: {METRIC: [one per seed, in "seeds" order]}}}
-
-``cases[CASE][METRIC]`` is the median over the seeds (NaN seeds left out); the 5 % and
-95 % points of ``case_spread`` are per-seed values (inverted empirical CDF), never
-interpolated. Non-finite numbers are written as ``null``. A claim compares per-seed
-values, never medians of cases: a ratio of medians is not the median of the ratios.
+``metrics.json`` (DESIGN.md's contract): ``experiment``; ``cases`` (``{CASE: {METRIC:
+median over seeds}}``, NaN seeds left out); ``claims`` (each ``claim``, ``holds``,
+``value``, ``bound``, ``comparison``, ``required_fraction``, ``statistic``,
+``fraction_holding``, ``seed_values``); ``parameters`` (with ``seed`` and ``seeds``);
+``seeds``; ``showcase_seed``; ``case_spread`` (``{CASE: {METRIC: {median, p05, p95, min,
+max}}}``, per-seed values, never interpolated); ``case_seeds`` (``{CASE: {METRIC: [one
+per seed]}}``). Non-finite numbers are written as ``null``. The document in full and
+why claims compare per-seed values: docs/design/experiments-and-claims.md.
 """
 
 from __future__ import annotations

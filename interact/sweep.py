@@ -8,28 +8,18 @@ process per core by default, or the scheduler at ``scheduler`` (``tcp://HOST:POR
 unchanged. An experiment says what may be swept in ``SWEEP_PARAMETERS``
 (``{name: description}``, the keywords its ``run_seed`` takes).
 
-The store. Every finished task is one line of ``records.jsonl`` in the output folder:
+The store: every finished task is one line of ``records.jsonl`` in the output folder,
 ``{"task": key, "seed": s, "parameters": {...}, "cases": {...}, "seconds": t}``, written
-by the client alone, flushed and fsynced as the task completes. Why one JSON line per
-task rather than a columnar file such as Parquet: a task's record is small and arrives
-alone, and an append of one line is all-or-nothing in practice where a Parquet file
-must be rewritten (or split into many files) to grow; a crash can at worst leave a torn
-last line, which the store drops on reading (the task then runs again). It needs no
-new dependency, and pandas or pyarrow read it as it is. Rerunning the same sweep
-resumes: tasks whose key is in the store are not run again, and a record is never
-written twice (the client keeps the keys it has written).
-
-Workers that die: the scheduler reruns their tasks on the others (a task is a pure
-function of its key), and the client writes each key once. A client that dies: the
-records written so far stay; the rerun computes the rest.
+by the client alone, flushed and fsynced as the task completes; a torn last line is
+dropped on reading. Rerunning the same sweep resumes: tasks whose key is in the store
+are not run again, and a record is never written twice. A worker that dies has its
+tasks rerun on the others (a task is a pure function of its key); a client that dies
+leaves the records written so far.
 
 The summary (``summary.json`` and PNG band plots): per claim, the fraction of the
 sweep's tasks on which it holds, overall and per parameter value; per metric of each
-case, the median and the 5-95 % band per parameter value.
-
-What crosses the network per task: the experiment's name, the seed, the parameter
-values and ``quick`` (a few hundred bytes) to the worker, the case metrics back (a few
-kB); the scheduler holds only the task graph, one small task per key, and no data.
+case, the median and the 5-95 % band per parameter value. Why JSON lines, and what
+crosses the network: docs/design/sweeps.md.
 """
 
 from __future__ import annotations

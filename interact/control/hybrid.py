@@ -9,40 +9,23 @@ One control period, on the controller's own nominal model and identified tip dyn
 4. projectors ``Sigma_p = r r^T``, ``r = [cos phi, -sin phi]`` (eq 26) on the position
    part of the task, the orientation always position-controlled;
 5. errors (eq 18, 31): ``e_p = Sigma_p (P_r - P)``; the force error through the virtual
-   spring, along the normal ``u = [sin phi, cos phi]`` that ``I - Sigma_p`` keeps:
-   ``chi_1 = (R_d - R) / K_s`` (a deflection, m), so the force loop is a position loop
-   (sec VI); ``chi_2`` is its rate, ``-u . Pdot`` on a rigid surface (Assumption 5),
-   with ``Pdot`` from an observer driven by the commanded acceleration (eq 25,
-   ``Pddot = y + eta``) and corrected by the measured ``P``: in contact the tip barely
-   moves along the normal (0.5 mm/s), and the encoder velocity's quantisation noise
-   along it (2.2 mm/s at 12 bits behind 1:160, after the drive's 100 Hz filter) is
-   worth ``K_s / beta x 2.2 mm/s = 0.8 N`` of force error in ``s_f``. A law that
-   switches on the sign of ``s_f`` and integrates it (eq 38) turns that noise into a
-   random walk of its output; the observer filters the position at
-   ``rate_observer_hz`` instead of differencing it, and the commanded acceleration
-   keeps the fast part without lag (a first-order filter on the rate would add it);
+   spring along the normal ``u = [sin phi, cos phi]``, ``chi_1 = (R_d - R) / K_s`` (m),
+   and its rate ``chi_2 = -u . Pdot`` (Assumption 5), ``Pdot`` from an observer driven
+   by the commanded acceleration (eq 25) and corrected by the measured ``P``
+   (``ContactSettings.rate_observer_hz``);
 6. ``y = Sigma_p C1(e_p) + (I - Sigma_p) C2(chi) + Sigma_p Pddot_r + n_ff`` (eq 27-28,
-   37, 39), ``n_ff`` the feed-forward of the acceleration normal to the surface. The
-   position law acts per joint, as eq 33 says ("the subscript i denotes the joint of
-   the manipulator"): ``C1(e) = J C1_joint(J^-1 e, J^-1 edot)``. For PD with equal gains
-   this is the same law; for the sliding modes it makes each switching term act on one
-   joint's acceleration, so the uncertainty of one joint (the wrist's friction, say)
-   is rejected by that joint instead of by all three. In contact the joint channels are
-   not independent: ``J^-1 Sigma_p J`` is an oblique projector whose diagonal entries
-   shrink and change sign along the surface, so projecting per-joint outputs feeds each
-   joint's switching term into the others' channels and can reverse a channel's own
-   gain. There the joint that moves the tip most along the normal is slaved to the
-   constraint and its channel carries the normal coordinate: with rows
-   ``(J^-1 Sigma_p)_j, (J^-1 Sigma_p)_k, u^T``, ``Sigma_p`` becomes a plain selection and
-   the two remaining joint channels are decoupled with unit gain (eq 36-37 per
-   coordinate, ``y_p = Sigma_p y_c1``);
+   37, 39), ``n_ff`` the feed-forward of the acceleration normal to the surface; the
+   position law acts per joint (eq 33), ``C1(e) = J C1_joint(J^-1 e, J^-1 edot)``, and in
+   contact the joint that moves the tip most along the normal is slaved to the
+   constraint, its channel carrying the normal coordinate (eq 36-37 per coordinate,
+   ``y_p = Sigma_p y_c1``);
 7. inverse dynamics (eq 23-24) with ``p J^T f_cd`` in contact.
 
-Faulty force samples (NaN, infinite) are discarded: the estimate holds, and after
-``max_bad_samples`` in a row the contact is declared lost (position control), so a
-sensor fault never reaches the torque. A non-finite joint reading is replaced by the
-last good one (a fault, counted as a bad force sample is). A non-finite torque is never
-returned.
+Faults: a non-finite force sample is discarded (the estimate holds; after
+``max_bad_samples`` in a row the contact is declared lost), a non-finite joint reading
+is replaced by the last good one (counted as a bad force sample is), and a non-finite
+torque is never returned. Units SI, the task ``P = [x, y, phi]`` in the arm's plane.
+Why steps 5 and 6 are built so: docs/design/hybrid-controller.md.
 """
 
 from __future__ import annotations
@@ -87,19 +70,14 @@ class ContactSettings:
         acceleration_cutoff_hz: Filter of the joint acceleration used by the tip
             compensation (Hz).
         rate_observer_hz: Poles of the observer of the tip velocity that gives the force
-            loop its rate ``chi_2`` (Hz, step 5), the acceleration filter's 40 Hz:
-            6 times the loops' 40 rad/s, and a quarter of the 1 ms sample rate
-            (``w T = 0.25``). ``None``: the measured velocity ``J qdot``.
+            loop its rate ``chi_2`` (Hz, step 5; 40 Hz, the acceleration filter's).
+            ``None``: the measured velocity ``J qdot``.
         max_bad_samples: Consecutive faulty force samples before contact is declared lost.
         friction_error_rate: ``k`` (1/s) of the velocity the Coulomb feed-forward's sign
             follows, ``J^-1 Sigma_p (Pdot_r + k (P_r - P))`` (see
-            :class:`~interact.control.inverse_dynamics.TaskInverseDynamics`): with ``k``
-            the laws' error decay rate ``beta``, the velocity on their sliding surface
-            ``s = edot + beta e = 0`` (up to the ``Sigma_p_dot e`` term), so a joint
-            stuck short of a resting reference gets its stiction compensated in the
-            direction the laws drive it. 0 (the
-            default): the reference velocity alone, which leaves a bounded law alone
-            against the full stiction once the reference stops.
+            :class:`~interact.control.inverse_dynamics.TaskInverseDynamics`); the laws'
+            ``beta`` puts it on their sliding surface. 0 (the default): the reference
+            velocity alone. Why: docs/design/hybrid-controller.md.
     """
 
     desired_force: float = 20.0

@@ -4,32 +4,27 @@
 command it returns before the plant sees it, in this order:
 
 1. **Watchdog.** Each watched signal (say ``"wrench"`` or ``"q"``) must have been
-   sampled anew within its ``stale_after`` time (s). The time is counted from the last
-   observation that named it in ``fresh``. While any watched signal is stale, or the
-   inner controller raised, the layer is in *safe mode*. The inner controller is not
-   stepped, and the command is the fallback's (below). The layer leaves safe mode on
-   the first period in which every watched signal is fresh again. It then hands the
-   inner controller that observation, so that it restarts from the present and not
-   from its state before the fault: ``controller.resume(observation)`` when the
-   controller has one (it keeps its task's progress, e.g. the hybrid scheme's place on
-   its path), else ``controller.reset(observation)``.
-2. **Finite.** A command with any NaN or infinity is replaced by the last safe
-   command.
+   named in an observation's ``fresh`` within its ``stale_after`` time (s). While one
+   is stale, or the inner controller raised, the layer is in *safe mode*: the inner
+   controller is not stepped and the command is the fallback's. On the first period in
+   which every watched signal is fresh again the layer hands the inner controller that
+   observation, ``controller.resume(observation)`` when it has one (keeping its task's
+   progress), else ``controller.reset(observation)``.
+2. **Finite.** A command with any NaN or infinity is replaced by the last safe command.
 3. **Torque limit.** Each component is clipped to ``[-limit, limit]``.
 4. **Rate limit.** Each component moves at most ``rate_limit * dt`` from the last
    command sent (``dt`` the time since the previous step).
 
-The fallback, in safe mode, is ``fallback.step`` when a fallback controller is given,
-for example :class:`~interact.control.joint_pd.JointPDGravity` holding the pose. It
-runs on the same observation and passes through steps 2-4 itself. Without a fallback,
-the fallback is the last safe command.
+The fallback is ``fallback.step`` on the same observation when a fallback controller
+is given (e.g. :class:`~interact.control.joint_pd.JointPDGravity` holding the pose),
+through steps 2-4; without one, the last safe command.
 
-Every period the layer adds its own diagnostics (``safety.*``) to the command's:
-``safety.mode`` (0 normal, 1 safe mode), ``safety.replaced`` (1 if step 2 replaced the
-command), ``safety.clipped``, ``safety.rate_limited`` (components changed by steps 3
-and 4), and ``safety.interventions``, the running count of periods in which the layer
-changed anything. :attr:`SafetyLayer.events` lists ``(t, what)`` for every change of
-mode and every replaced command.
+Diagnostics added to the command's every period: ``safety.mode`` (0 normal, 1 safe
+mode), ``safety.replaced`` (1 if step 2 replaced the command), ``safety.clipped``,
+``safety.rate_limited`` (components changed by steps 3 and 4) and
+``safety.interventions`` (the running count of periods in which the layer changed
+anything). :attr:`SafetyLayer.events` lists ``(t, what)`` for every change of mode and
+every replaced command. More: docs/design/faults-and-safety.md.
 """
 
 from __future__ import annotations

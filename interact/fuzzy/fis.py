@@ -1,45 +1,23 @@
 """Reading and writing MATLAB Fuzzy Logic Toolbox ``.fis`` files.
 
 Seed 001 (sec 4) designs its controller in the toolbox and saves it "as a fuzzy
-inference system (FIS) file", which a program then evaluates; this module reads and
-writes that text format::
-
-    [System]
-    Name='grasp'
-    Type='mamdani'
-    Version=2.0
-    NumInputs=2
-    NumOutputs=1
-    NumRules=12
-    AndMethod='min'
-    OrMethod='max'
-    ImpMethod='min'
-    AggMethod='max'
-    DefuzzMethod='centroid'
-
-    [Input1]
-    Name='slip'
-    Range=[0 1]
-    NumMFs=4
-    MF1='AN':'trimf',[0 0 0.25]
-    ...
-
-    [Output1]
-    ...
-
-    [Rules]
-    1 1, 1 (1) : 1
+inference system (FIS) file", which a program then evaluates. :func:`load_fis` and
+:func:`loads_fis` read that text format and :func:`dumps_fis` writes it: a ``[System]``
+section (``Name``, ``Type``, ``NumInputs``, ``NumOutputs``, ``NumRules``, the methods;
+``Version`` optional on reading), one ``[InputN]`` / ``[OutputN]`` section per variable
+(``Name``, ``Range``, ``NumMFs``, ``MFk='name':'type',[params]``) and ``[Rules]``.
 
 A rule line gives, per input, the 1-based number of its set (0: don't care, negative:
 NOT), a comma, the set per output (0: none), the weight in parentheses and the
-connective after the colon (1: AND, 2: OR). ``Version`` is optional on reading. Lines
-that are blank or start with ``%`` are skipped. Anything else that does not fit raises
-:class:`~interact.errors.FisFormatError` with the line where the problem shows:
-a missing or extra section or key at the line that declares the count (``NumInputs``,
+connective after the colon (1: AND, 2: OR), e.g. ``1 1, 1 (1) : 1``. Lines that are
+blank or start with ``%`` are skipped. Anything else that does not fit raises
+:class:`~interact.errors.FisFormatError` with the line where the problem shows: a
+missing or extra section or key at the line that declares the count (``NumInputs``,
 ``NumMFs``, ``NumRules``) or at the section's header, a bad value at its own line.
 
 Numbers are written in the shortest form that reads back to the same float, so
-``load_fis(save_fis(system))`` gives a system equal to ``system``.
+``loads_fis(dumps_fis(system))`` gives a system equal to ``system``. An example file:
+docs/design/fis-files.md.
 """
 
 from __future__ import annotations

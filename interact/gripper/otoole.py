@@ -8,28 +8,20 @@ The parts, each a small object, composed into two controllers that follow the
   filters and Euler differentiation (sec 3.2's rig), giving slip ``x``, slip rate
   ``xdot``, slip acceleration ``xddot``, finger angle ``theta`` and rate ``thetadot``.
 * :class:`RestPositionObserver`: the disturbance observer of eq 8, an estimate of the
-  optimum rest position ``theta_d`` from a recursive low-pass filter (``F < 0``,
-  ``E > 0``).
+  optimum rest position ``theta_d`` (``F < 0``, ``E > 0``).
 * :class:`FuzzySlidingSurface`: the Takagi-Sugeno system of Table 1 and eq 15 that
   schedules the slip-rate gain ``S11`` of the sliding surface from slip and slip rate.
 * :func:`linear_control_gains`: the linear part ``u_L`` of eq 11 from the model of eq 9.
 * :class:`FuzzySlidingModeController` (eq 11-13 with Table 3's gains) and
-  :class:`SlipPDController` (Table 3's PD), whose laws are the functions
-  :func:`sliding_mode_torque` and :func:`slip_pd_torque`.
+  :class:`SlipPDController` (Table 3's PD), whose laws are :func:`sliding_mode_torque`
+  and :func:`slip_pd_torque`.
 
-The front end (:class:`Conditioner`, the running state of a :class:`SignalConditioning`),
-the observer, the surface and the two law functions work on floats (one controller) and
-on arrays with one entry per trial (``xp = numpy``): the batched trials of
-:mod:`interact.gripper.otoole_trials` run the same code over N trials at once.
-
-Conventions, those of :mod:`interact.sim.gripper_plant`: the finger angle ``theta``
-(rad) grows as the finger closes, the slip ``x`` (m) is positive along gravity, a
-positive torque (N m) closes. In them eq 3 reads ``xddot = -Ds/M xdot - mu_s K L
-(theta - theta0) / M + Psi``, and eq 11 with Table 3's linear gains ``(8, -1000, -15)``
-gives ``W = -20 1/s`` and ``S11`` near -10 (:func:`linear_control_gains`): the FSMC law
-holds as printed, with ``S11 < 0`` (a slip drives ``s`` negative and the switching term
-closes the finger). Table 3's PD, ``u = -0.7 xdot - 0.08 xddot``, would open the finger
-on a slip in these conventions; its signs are flipped: ``u = 0.7 xdot + 0.08 xddot``.
+The front end (:class:`Conditioner`), the observer, the surface and the laws work on
+floats and on arrays with one entry per trial (:mod:`interact.gripper.otoole_trials`).
+Conventions, those of :mod:`interact.sim.gripper_plant`: ``theta`` (rad) grows as the
+finger closes, the slip ``x`` (m) is positive along gravity, a positive torque (N m)
+closes. In them the FSMC law holds as printed, with ``S11 < 0``; Table 3's PD has its
+signs flipped, ``u = 0.7 xdot + 0.08 xddot``. Why: docs/design/otoole-gripper.md.
 """
 
 from __future__ import annotations

@@ -4,59 +4,24 @@
 and one controller (:class:`~interact.gripper.otoole.FuzzySlidingModeController` or
 :class:`~interact.gripper.otoole.SlipPDController`), and what varies from trial to
 trial: the object's mass and friction coefficients, the finger's inertia, the
-controller's gains. :meth:`GripperTrials.run` runs every trial at once, each quantity an
-array with one entry per trial, through the same code as the scalar plant and
-controllers: :func:`~interact.sim.gripper_plant.gripper_physics_step` (eq 1-4, backlash,
-output delay, LuGre) on arrays, the controllers' front end, the eq 8 observer, one
-Takagi-Sugeno evaluation of the eq 15 surface over all trials
-(:meth:`~interact.gripper.otoole.FuzzySlidingSurface.slip_rate_gain`) and the law of eq
-11-13 (:func:`~interact.gripper.otoole.sliding_mode_torque`). The Pinocchio-derived
-constants (``Je``, ``Mobj``, the slip's drive force) are computed once per distinct
-inertia and mass, from the design's model scaled as
-:func:`~interact.sim.gripper_plant.gripper_variant` scales it.
+controller's gains. :meth:`GripperTrials.run` runs every trial at once through the same
+code as the scalar plant and controllers (eq 1-4 with backlash, delay and LuGre; the
+eq 8 observer; the eq 15 surface; the law of eq 11-13), each quantity an array with one
+entry per trial. :meth:`GripperTrials.trial` returns trial ``k`` as a scalar plant and
+controller: :func:`interact.run` on them gives trial ``k`` of the batch (to 1e-9).
 
-:meth:`GripperTrials.trial` returns trial ``k`` as a scalar plant and controller:
-:func:`interact.run` on them gives trial ``k`` of the batch (its metrics and time series
-agree to 1e-9; they are the same operations on the same numbers). The metrics are those
-of the ``otoole2010`` experiment, per trial (:data:`METRICS`):
+Per-trial metrics (:data:`METRICS`, those of ``otoole2010``): ``slip_mm`` (mm, at the
+last control instant); ``peak_normal_force_n``, ``final_normal_force_n`` (N, the largest
+``K dl`` and its mean over the last tenth); ``peak_finger_travel_mrad``;
+``chatter_urad`` (RMS of the finger angle above 50 Hz over the 0.4 s after the release,
+:func:`chatter_urad`); ``slip_settling_s`` (s, when the slip rate entered +-1 mm/s for
+good; inf if never); ``dropped`` (1 if ``mu_s`` times the final normal force is below
+``Mobj (alpha g + xddot_g)``); ``peak_torque_nm`` and ``saturated_fraction``.
 
-* ``slip_mm``: the slip at the last control instant (mm).
-* ``peak_normal_force_n``, ``final_normal_force_n``: the largest normal load ``K dl``
-  and its mean over the last tenth of the trial (N).
-* ``peak_finger_travel_mrad``: how far the finger closed (mrad).
-* ``chatter_urad``: the RMS of the finger angle above 50 Hz over the 0.4 s after the
-  release (:func:`chatter_urad`, urad).
-* ``slip_settling_s``: when the slip rate entered +-1 mm/s for good (s; inf if never).
-* ``dropped``: 1 if the final grip cannot hold the object, else 0: the static friction
-  ``mu_s`` times the final normal force is below the force that drives the slip,
-  ``Mobj (alpha g + xddot_g)`` (the object then slides on, out of the fingers).
-* ``peak_torque_nm``, ``saturated_fraction``: the largest motor torque acting (N m) and
-  the share of instants at the motor's limit.
-
-The gripper model has no random parts (its sensors are exact or quantised), so seeds do
-not enter. A batch refuses what would shape the loop differently per trial or run user
-code per sample: a base acceleration that is a function of time, a sensor fault
-injector (``SlipSensors.corrupt``); run those trials one by one with :func:`interact.run`.
-
-Example::
-
-    import numpy as np
-    from interact.gripper.otoole import FuzzySlidingModeController
-    from interact.gripper.otoole_trials import GripperTrials
-    from interact.sim.gripper_plant import (
-        GripperParameters, GripperPlant, otoole_gripper, table2_friction)
-
-    plant = GripperPlant(otoole_gripper(), table2_friction(),
-                         GripperParameters(release_time_s=0.01))
-    rng = np.random.default_rng(0)
-    mu_d = rng.uniform(0.3, 0.6, 1000)
-    trials = GripperTrials(plant, FuzzySlidingModeController(),
-                           object_mass_kg=rng.uniform(0.2, 1.0, 1000),
-                           mu_d=mu_d, mu_s=mu_d + 0.2,
-                           gains={"switching_gain": rng.uniform(30, 60, 1000)})
-    results = trials.run(duration=0.5, control_period=1e-4)
-    results.metrics["slip_mm"]            # (1000,) mm, one per trial
-    plant_7, controller_7 = trials.trial(7)  # trial 7 alone, for interact.run
+The model has no random parts, so seeds do not enter. A batch refuses a base
+acceleration that is a function of time and a sensor fault injector
+(``SlipSensors.corrupt``); run those trials one by one with :func:`interact.run`.
+Example and implementation notes: docs/design/otoole-gripper.md.
 """
 
 from __future__ import annotations

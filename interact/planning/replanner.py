@@ -12,29 +12,19 @@ tracks and whether the force loop is on. Its modes:
 
 Events (each logged with its time):
 
-1. vanishing contact (sec V-A.1): in CONTACT or DETOUR, the detector drops the flag
-   (``R < R_th`` for N samples) -> RETURN. RETURN ends when contact is evident again
-   (``R > R_TH``, -> CONTACT) or when ``P`` is within ``arrival_tolerance`` of
-   ``Pd(s(T))`` (-> FREE).
-2. alignment (sec V-A.2): in CONTACT, the reference direction ``Pdot_r`` points into
-   the surface within ``alignment_angle`` of the force direction, so ``Sigma_p`` would
-   cancel all motion -> DETOUR towards ``Pd(s(T + delta))``.
+1. vanishing contact (sec V-A.1): in CONTACT or DETOUR, ``R < R_th`` for N samples ->
+   RETURN, which ends on ``R > R_TH`` (-> CONTACT) or within ``arrival_tolerance`` of
+   ``Pd(s(T))`` (-> FREE);
+2. alignment (sec V-A.2): in CONTACT, ``Pdot_r`` points into the surface within
+   ``alignment_angle`` of the force direction -> DETOUR towards ``Pd(s(T + delta))``;
 3. fast direction change (sec V-A.3): in CONTACT or DETOUR, ``|phidot_hat| > V_max``
-   (eq 19-21) -> RETURN (position control), which then keeps position control for at
-   least ``jump_dwell``, and until ``|phidot_hat|`` is back within ``V_max``, before
-   contact may switch hybrid control back on (else a normal still turning, as round a
-   corner, fires event 3 again at once).
+   (eq 19-21) -> RETURN, kept for at least ``jump_dwell`` and until ``|phidot_hat|`` is
+   back within ``V_max``;
+4. ``path_crossed`` (sec I's hand-back): in CONTACT, ``[sin phi, cos phi] . (Pd - P) <
+   -crossing_margin`` (the path lies on the free side of the surface) -> RETURN.
 
-And the hand-back of sec I, "until ... the a priori trajectory is crossed again so that
-this can be followed": in CONTACT, once ``Pd(s(t))`` lies on the free side of the
-surface (``[sin phi, cos phi] . (Pd - P) < -crossing_margin``) the force loop would keep
-the tip pressed on the obstacle for ever, so control returns to position (event
-``path_crossed``, -> RETURN along the short segment to ``Pd(s(T))``, then FREE) and the
-tip lifts off.
-
-While a temporary trajectory is followed the a-priori law is paused at ``s(T)`` (the
-paper leaves this open; pausing makes the hand-back continuous in position). A detour
-hands back at ``s(T + delta)``.
+While a temporary trajectory is followed the a-priori law is paused at ``s(T)``; a
+detour hands back at ``s(T + delta)``. Why each rule: docs/design/replanner.md.
 """
 
 from __future__ import annotations

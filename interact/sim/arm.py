@@ -11,31 +11,21 @@ Pinocchio's forward dynamics:
 4. ``q+ = q (+) dt v+``, and the kinematics and contact at ``(q+, v+)`` for the next
    step and for :meth:`Simulator.truth`.
 
-Two step lengths are documented (``physics_dt``):
-
-* :data:`REFERENCE_PHYSICS_DT` = 0.1 ms, the default and the reference: it resolves
-  the stiffest mode, the tip contact (about 20 Hz - 200 Hz here), many times over.
-* :data:`FAST_PHYSICS_DT` = 1 ms, the fast mode: one physics step per 1 ms control
-  period. Symplectic Euler is stable for this arm far beyond it (the contact's
-  ``k = 2e4 N/m`` against the tip's inertia: limit ~15 ms; the joint stops ~2.5 ms);
-  ``tests/test_fast_mode.py`` bounds its departure from the reference on the README's
-  closed loop (tip path, contact force, replanner events).
-
-Symplectic Euler keeps the energy of the frictionless arm bounded (no drift). The
-steps run compiled (:mod:`interact.sim.arm_kernel`, whose dynamics tests hold to
-Pinocchio's ``rnea``/``crba``/``aba``): inputs are checked at the API (construction,
+``physics_dt``: :data:`REFERENCE_PHYSICS_DT` = 0.1 ms, the default and the reference,
+or :data:`FAST_PHYSICS_DT` = 1 ms, one physics step per 1 ms control period
+(``tests/test_fast_mode.py`` bounds its departure from the reference). The steps run
+compiled (:mod:`interact.sim.arm_kernel`); inputs are checked at the API (construction,
 :meth:`Simulator.reset`, :meth:`Simulator.apply`), and one call advances the plant to
 the next sensor sample.
 
-Sensors: joint encoders (quantised, 1 kHz by default) and the wrist force/torque
-sensor (2 ms), each sample-and-held. The force sensor reads the wrench the tool
-(everything beyond the sensor frame: seed 004's "sensor tip") exerts on it, from the
-tool's spatial Newton-Euler equation with its true inertia:
-``f = f_gravity + f_contact - (Y a + v x* Y v)``, in the sensor frame.
-
-Observation signals (a :class:`~interact.signals.SignalRecord`): ``"q"`` (rad),
-``"dq"`` (rad/s), ``"wrench"`` ``[f_x, f_y, tau_z]`` (N, N, N m) in the sensor frame.
-Command effort: joint torques (N m), saturated at the model's effort limits.
+Sensors, each sample-and-held: joint encoders (quantised, 1 kHz by default) and the
+wrist force/torque sensor (2 ms), which reads the wrench the tool (everything beyond
+the sensor frame: seed 004's "sensor tip") exerts on it, from the tool's spatial
+Newton-Euler equation with its true inertia: ``f = f_gravity + f_contact - (Y a + v x*
+Y v)``, in the sensor frame. Observation (:class:`~interact.signals.SignalRecord`):
+``"q"`` (rad), ``"dq"`` (rad/s), ``"wrench"`` ``[f_x, f_y, tau_z]`` (N, N, N m) in the
+sensor frame. Command effort: joint torques (N m), saturated at the model's effort
+limits. Why these step lengths: docs/design/arm-plant.md.
 """
 
 from __future__ import annotations

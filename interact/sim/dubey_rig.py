@@ -1,87 +1,33 @@
 """The grasp test rig of Dubey, Crowder & Chappell 1999 (seed 001, Fig. 3): finger, object, sensors.
 
 A DC-motor-driven finger presses the object against a rigid support that carries the
-photoelastic sensor (PES); the object hangs between the two by friction. The bodies
-come from ``urdf/dubey_finger.urdf`` through Pinocchio: the finger's inertia (rotor and
-gearhead lumped in) from ``pin.crba``, the gearhead's viscous and Coulomb torques and
-the motor's torque limit from the finger joint's ``<dynamics>`` and ``<limit effort>``,
-the fingertip and sensor-face positions and the fingertip Jacobian from the model's
-frames, and the gravity load of both joints from ``pin.computeGeneralizedGravity``
-under the effective gravity of the (possibly accelerating and turning) rig frame,
-``R^T (g - a_base)`` plus the rotation terms of a turning base, which are included and
-evaluated at the reference point, the object's centre where it was first held
-(:mod:`interact.sim.base_motion`). In the rig frame x points from the finger to the
-support (the contact normal) and z up; the finger angle ``theta`` grows as the finger
-closes, the slip ``s`` is the object's displacement along -z (positive downwards) and a
-positive torque closes.
+photoelastic sensor (PES); the object hangs between the two by friction. The finger's
+inertia, gearhead friction and torque limit, the frames and the gravity load come from
+``urdf/dubey_finger.urdf`` through Pinocchio, under the effective gravity of the rig's
+moving base (rotation terms at the object's first centre, :mod:`interact.sim.base_motion`).
+Rig frame: x from the finger to the support (the contact normal), z up; ``theta`` grows
+as the finger closes, the slip ``s`` is the object's displacement along -z, a positive
+torque closes. Per physics step (semi-implicit Euler at ``physics_step_s``):
 
-The model, per physics step (semi-implicit Euler at ``physics_step_s``):
+* finger: ``J thetaddot = tau_a - F_drive - b thetadot``, ``tau_a = tau -
+  tau_spring(theta) + J_tip^T f_pad - g_theta``, ``tau`` saturated, ``tau_spring =
+  preload + k theta``, ``F_drive`` the gearhead's :class:`~interact.friction.Karnopp`
+  stick-slip friction;
+* pad (foam over the FSR), Hunt-Crossley: ``N_f = max(k_pad delta (1 + alpha deltadot), 0)``;
+* support, quasi-static: ``N_s = max(N_f + P_n + m g_x, 0)``;
+* slip: ``m sddot = f_gravity - H + P_t - F_pad - F_support``, each face a
+  :class:`~interact.friction.NormalLoadLuGre` under its own load: the object holds while
+  ``m g <= mu_s (N_f + N_s)`` (sec 5's ``m g / mu``); the hand's push ``H`` fades from the
+  weight to 0 over ``release_duration_s`` from ``release_time_s``; past
+  ``grip_length_m`` of slip the object has fallen out.
 
-* Finger: ``J thetaddot = tau_a - F_drive - b thetadot`` with the applied torque
-  ``tau_a = tau - tau_spring(theta) + J_tip^T f_pad - g_theta``: the motor torque
-  ``tau`` saturated at the effort limit; a return spring ``tau_spring = preload + k
-  theta`` that opens the finger when the motor is off; the pad's force on the finger
-  ``f_pad = (-N_f, 0, -F_pad)`` mapped by the fingertip's Jacobian; the gearhead's
-  viscous torque ``b`` (URDF damping) and its stick-slip friction ``F_drive``, an
-  :class:`interact.friction.Karnopp` in rotational units (Coulomb level the URDF
-  friction): below its velocity band the finger sticks for as long as ``|tau_a|`` stays
-  under the break-away torque, which is what keeps a stalled finger where a slip left
-  it. A finger whose velocity crosses zero in a step with ``|tau_a|`` under the
-  break-away torque stops there. (A bristle model such as LuGre creeps under the
-  controller's sensor noise, a drift that real gear trains do not show.)
-* Pad contact (foam over the FSR), Hunt-Crossley: ``N_f = max(k_pad delta (1 + alpha
-  deltadot), 0)`` with ``delta`` the fingertip's penetration past the object's face (or
-  the sensor's face when there is no object, Fig. 8): the damping grows with the
-  penetration, so the force starts from zero at the touch instead of jumping.
-* Normal balance of the object against the rigid support (its normal motion is taken
-  as quasi-static): ``N_s = N_f + P_n + m g_x``, ``P_n`` the normal part of a
-  perturbation and ``g_x`` the effective gravity along the normal; a load that would
-  pull the object off the support is clamped (``N_s >= 0``).
-* Slip: ``m sddot = f_gravity - H + P_t - F_pad - F_support``, each face a
-  :class:`interact.friction.NormalLoadLuGre` under its own normal load (``N_f`` for the
-  pad, ``N_s`` for the support); the pad's slip velocity counts the fingertip's own
-  vertical motion. The object can hold still only while ``m g <= mu_s (N_f + N_s)``:
-  the paper's minimum holding force ``m g / mu`` (sec 5) with ``mu`` the two faces'
-  coefficients together, which it calls their average.
-* Before ``release_time_s`` the experimenter's hand holds the object still; then it
-  lets go over ``release_duration_s``, its upward push ``H`` fading from the object's
-  weight to zero along a raised cosine. Once the slip exceeds ``grip_length_m`` the
-  object has fallen out of the grip, and the finger closes on the bare sensor.
-
-For a carrier, :meth:`DubeyRig.held_object` reports the object's mass, its centre (the
-body of ``slip_joint``, moved down by the slip), the slip axis (-z), its acceleration
-along it in the last physics step, and ``held`` until it has fallen out of the grip
-(False from the start when the rig has no object).
-
-Sensors (:class:`RigSensors`, sec 2-3):
-
-* PES, sampled at every physics step (the data acquisition card): the support's normal
-  load (the DC part) plus the slip signal ``A(v, N_s) sin(phi)`` (the AC part), through
-  the sensor's saturating response ``R tanh(x / R)`` with its narrow range ``R = 1.7 N``
-  (the force reading flattens towards ``R`` and a slip riding on a large load shows
-  smaller, ``sech^2(N_s / R)``), plus noise, quantised over ``[0, R]``. The slip
-  signal's amplitude ``A = a N_s (1 - exp(-|v| / v_a))`` and frequency ``f = min(f_0 +
-  |v| / lambda, f_max)`` (``phi' = 2 pi f``) both grow with the slip rate ``v`` (sec 2:
-  "the magnitude and frequency of the slip signal are a function of the contact
-  materials and the rate of the slippage"; Fig. 2 shows a cyclic signal). Why this
-  model: the object's surface drags the sensor's enhanced (textured) contact layer into
-  stick-slip oscillations, which start at the layer's own frequency ``f_0`` and come
-  faster as the asperities pass faster, one per period ``lambda`` (capped by the
-  support's bandwidth); the stress swing is a share of the shear the face carries,
-  which grows with the normal load and, through the micro-slip of the asperities,
-  saturates with the slip rate; no contact, no signal. A fast change of the normal load
-  (the impact of Fig. 8) still reaches the AC part through the processing's high-pass
-  filter, as the paper observes; keeping the slip band (200-800 Hz) above the grasp's
-  force changes (below 20 Hz) is what lets a high-pass separate the two.
-* FSR on the finger: the pad force through the slow response of a force sensing
-  resistor on a flexible finger, ``(1 - c) LP(N_f, tau_fast) + c LP(N_f, tau_creep)``
-  (first-order lags; sec 5: "acceptable" at first, steady "after around 2.5 s"), plus
-  noise, clipped to its range; read at every observation.
-
-Observation signals: ``"fsr_force"`` (N), ``"pes_samples"`` (N, the last
-``pes_window`` PES samples, oldest first, one per physics step) and
-``"pes_sample_count"`` (samples taken since the start, so that a processor can pick out
-the new ones). The command effort is the motor torque ``[tau]`` (N m).
+Sensors (:class:`RigSensors`, sec 2-3): the PES at every physics step, the support's load
+plus the slip signal ``A sin(phi)``, ``A = a N_s (1 - exp(-|v| / v_a))``, ``phi' = 2 pi
+min(f_0 + |v| / lambda, f_max)``, through ``R tanh(x / R)`` (``R = 1.7 N``), noise and
+quantisation; the FSR, ``(1 - c) LP(N_f, tau_fast) + c LP(N_f, tau_creep)`` plus noise,
+clipped. Observation: ``"fsr_force"`` (N), ``"pes_samples"`` (N, the last ``pes_window``
+samples, oldest first), ``"pes_sample_count"``. Command: the motor torque ``[tau]`` (N m);
+:meth:`DubeyRig.held_object` for a carrier. The model in full: docs/design/dubey-rig.md.
 """
 
 from __future__ import annotations

@@ -2,41 +2,29 @@
 
 :class:`FaultyPlant` wraps a plant. It passes ``apply``, ``advance``, ``truth`` and
 ``time`` through untouched and corrupts what ``observe`` returns, as a failing sensor,
-cable or driver would. The truth the log records stays the plant's. Each
-:class:`Fault` acts on one signal from ``start`` for ``duration`` seconds. Faults that
-hit samples act on the samples the plant reports as fresh; ``rate`` is the probability
-that a fresh sample is hit, and ``size`` is in the signal's own units unless said
-otherwise:
+cable or driver would; the truth the log records stays the plant's. Each
+:class:`Fault` acts on one signal from ``start`` for ``duration`` seconds; ``rate`` is
+the probability that a fresh sample is hit (unused by the kinds that act on every
+reading), ``size`` is in the signal's own units unless said otherwise. The kinds:
 
-``nan``, ``inf``
-    The hit sample reads NaN (or +inf) in every component.
-``dropout``
-    From a hit sample on, ``size`` samples are lost: the controller keeps the last
-    delivered reading, and the signal is not in ``fresh``.
-``spike``
-    One random component of the hit sample is offset by ``+-size``.
-``bias_drift``
-    Every reading is offset by ``size * (t - start)`` in every component (``size`` in
-    units per second, ``rate`` unused).
-``stuck``
-    From the first hit sample on, the reading freezes for ``size`` seconds while
-    still reported fresh (a frozen driver).
-``delay``
-    Every reading is the one the sensor gave ``size`` seconds before (the first one
-    until then; ``rate`` unused).
-``jitter``
-    Each fresh sample is delivered late by a random whole number of plant
-    observations, up to ``size`` seconds; until it arrives the last delivered reading
-    is held (``rate`` unused).
-``quantisation``
-    Every reading is rounded to a step of ``size`` (``rate`` unused).
-``direction_jump``
-    The hit sample's force, its first two components, turns by ``size`` rad with its
-    magnitude kept. For a planar wrench ``[f_x, f_y, tau]``: a sudden jump of the
-    measured contact direction.
+* ``nan``, ``inf``: the hit sample reads NaN (or +inf) in every component.
+* ``dropout``: from a hit sample on, ``size`` samples are lost: the last delivered
+  reading is kept and the signal is not in ``fresh``.
+* ``spike``: one random component of the hit sample is offset by ``+-size``.
+* ``bias_drift``: every reading is offset by ``size * (t - start)`` (units per second).
+* ``stuck``: from the first hit sample on, the reading freezes for ``size`` seconds
+  while still reported fresh (a frozen driver).
+* ``delay``: every reading is the one the sensor gave ``size`` seconds before (the
+  first one until then).
+* ``jitter``: each fresh sample arrives late by a random whole number of plant
+  observations, up to ``size`` seconds; until then the last delivered reading is held.
+* ``quantisation``: every reading is rounded to a step of ``size``.
+* ``direction_jump``: the hit sample's force, its first two components, turns by
+  ``size`` rad with its magnitude kept (for ``[f_x, f_y, tau]``: a jump of the measured
+  contact direction).
 
 Everything random comes from one ``numpy`` generator seeded by ``seed``, so a faulty
-run is repeatable.
+run is repeatable. How the faults experiment sizes them: docs/experiments/faults.md.
 """
 
 from __future__ import annotations

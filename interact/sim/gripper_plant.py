@@ -1,55 +1,32 @@
 """The slip-prevention gripper of O'Toole et al. 2010 (seed 000): finger, object, sensors.
 
-The finger and the grasped object come from ``urdf/otoole_gripper.urdf`` through
-Pinocchio: the finger's effective inertia ``Je`` and the object's mass ``Mobj`` are the
-diagonal of ``pin.crba``, the damping ``De`` and the motor's torque limit are the finger
-joint's ``<dynamics damping>`` and ``<limit effort>``, the contact radius ``L`` is the
-distance of the ``fingertip`` frame from the finger axis, and the force that drives the
-slip (gravity and the gripper's own acceleration, ``alpha g + xddot_g`` of eq 4) is
-Pinocchio's generalised gravity of the slip joint under the effective gravity
-``R^T (g - a_base)`` of the gripper's (non-inertial) frame. The rest are 1-D models:
+The finger and the object come from ``urdf/otoole_gripper.urdf`` through Pinocchio:
+``Je`` and ``Mobj`` the diagonal of ``pin.crba``, ``De`` and the torque limit the finger
+joint's ``<dynamics damping>`` and ``<limit effort>``, the contact radius ``L`` the
+``fingertip`` frame's distance from the finger axis, and the force that drives the slip
+(``alpha g + xddot_g`` of eq 4) the slip joint's generalised gravity under the effective
+gravity ``R^T (g - a_base)`` of the gripper's frame. The rest are 1-D models:
 
-* Finger, eq 1: ``Je thetaddot_m = tau(t - T_d) - De thetadot_m - n K dl``, with the
-  motor torque ``tau`` saturated at the effort limit and delayed by ``T_d`` (Table 2:
-  0.1 ms "at the controller output").
-* Backlash between the drive and the finger (Table 2: 1.2e-3 rad): the play operator of
-  Simulink's Backlash block, total width ``b``. The finger angle ``theta`` follows the
-  drive angle ``theta_m`` once the gap is taken up (``theta = theta_m -+ b/2``) and stays
-  put inside it; the contact torque reaches the drive only while the closing flank
-  carries the finger (``theta_m - theta = b/2``).
-* Contact, eq 2: ``dl = L (theta - theta0)`` and normal load ``N = K max(dl, 0)``.
-* Object, eq 3-4: ``Mobj xddot = f_drive - F_LuGre(z, xdot; N)``, where
-  ``f_drive = Mobj (alpha g + xddot_g)`` and ``F_LuGre`` is
-  :class:`interact.friction.NormalLoadLuGre` under the load ``N``: its ``sigma2 xdot``
-  *is* the viscous term ``Ds xdot`` of eq 3, which is therefore not added again
-  (Table 2 lists ``sigma2 = Ds = 1 N s/m``). Friction acts once, as in eq 3: the finger
-  presses the object on a low-friction jaw.
-* Before ``release_time`` the object is held still (the grasp at 0.5 N of sec 3).
-* Optionally a palm (``palm_gap_m``): a rigid stop the object meets after sliding that
-  far into the hand (a slip of ``-palm_gap``). Table 2's model has none; a carried
-  gripper pressing its object on a surface needs one.
+* finger, eq 1: ``Je thetaddot_m = tau(t - T_d) - De thetadot_m - n K dl``, ``tau``
+  saturated at the effort limit and delayed by ``T_d`` (Table 2: 0.1 ms);
+* backlash of total width ``b`` between drive and finger (Table 2: 1.2e-3 rad), the
+  play operator of Simulink's Backlash block;
+* contact, eq 2: ``dl = L (theta - theta0)``, ``N = K max(dl, 0)``;
+* object, eq 3-4: ``Mobj xddot = f_drive - F_LuGre(z, xdot; N)``, ``f_drive = Mobj (alpha
+  g + xddot_g)``, :class:`~interact.friction.NormalLoadLuGre` under ``N`` (its ``sigma2
+  xdot`` is eq 3's ``Ds xdot``, not added again); held still before ``release_time``;
+  optionally stopped by a palm ``palm_gap_m`` into the hand.
 
-Conventions: ``theta`` (rad) grows as the finger closes, ``x`` (m) is the slip of the
-object relative to the gripper, positive downwards when the gripper stands upright, and
-a positive torque closes. Integration: semi-implicit Euler at ``physics_step_s`` (50 us
-by default) for both bodies; the bristle state takes :meth:`NormalLoadLuGre.step`'s exact
-exponential step and the body its mean force over the step (stable for steps below
-``2 sqrt(Mobj / sigma0)`` = 3.5 ms for Table 2's values). :meth:`GripperPlant.advance`
-takes whole physics steps (:class:`~interact.sim.rig.RigPlant`).
+Conventions: ``theta`` (rad) grows as the finger closes, ``x`` (m) is the object's slip
+relative to the gripper, positive downwards when the gripper stands upright, a positive
+torque closes. Semi-implicit Euler at ``physics_step_s`` (50 us by default), the bristle
+state on its exact exponential step. One step is :func:`gripper_physics_step`, on floats
+or on arrays over trials (:mod:`interact.gripper.otoole_trials`); the plant runs its
+compiled twin :mod:`interact.sim.gripper_kernel`, equal to the last bit.
 
-One physics step is :func:`gripper_physics_step`, written once for floats and for arrays
-over a batch of trials (:mod:`interact.gripper.otoole_trials`): state
-:class:`GripperState`, coefficients :class:`GripperConstants`, with Pinocchio's numbers
-from :func:`model_constants` and :func:`slip_drive_force`. This plant runs its compiled
-twin, :mod:`interact.sim.gripper_kernel` (the steps of a control period in one call,
-equal to the float path to the last bit, a test holds them to it); the plant's
-``_physics_step`` is the float path, the reference.
-
-Observation signals (sampled by :class:`SlipSensors`, held between samples):
-``"finger_angle"`` (rad, the encoder on the finger), ``"slip"`` (m) and, when the
-sensors include rates, ``"finger_rate"`` (rad/s) and ``"slip_rate"`` (m/s), each a
-read-only 0-d array of one :class:`~interact.signals.ArrayRecord` (logged in one
-write). The command effort is the motor torque ``[tau]`` (N m).
+Observation (:class:`SlipSensors`, held between samples): ``"finger_angle"`` (rad),
+``"slip"`` (m) and, with rates, ``"finger_rate"`` (rad/s) and ``"slip_rate"`` (m/s).
+Command: the motor torque ``[tau]`` (N m). More: docs/design/otoole-gripper.md.
 """
 
 from __future__ import annotations

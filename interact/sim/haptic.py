@@ -4,36 +4,27 @@ Borghesan & Melchiorri, "Model and Modeless Friction Compensation: Application t
 Defective Haptic Interface" (seed 003), sec 2 and Fig. 1. One LinMot P01-23Sx80 slider
 (``urdf/linmot_haptic.urdf``: a prismatic joint along world +z, 0.18 kg moving mass)
 carries a load cell; a wire runs from the load cell over a pulley straight above it to
-a thimble on the user's fingertip. The user is a simulated hand: a position source
-(:class:`HandTrajectory`) behind its own compliance (:class:`SimulatedHand`), so the
-wire tension is ``T = max(0, k_h (x_h - q) + c_h (xdot_h - qdot))`` while taut and 0
-when slack (a wire cannot push). The slider sits right under the pulley, so the wire
-pays out one to one with the slider's travel and ``x_h`` is written in slider
-coordinates.
+a thimble on the user's fingertip. The user is a position source
+(:class:`HandTrajectory`) behind its own compliance (:class:`SimulatedHand`): the wire
+tension is ``T = max(0, k_h (x_h - q) + c_h (xdot_h - qdot))`` while taut and 0 when
+slack; ``x_h`` is in slider coordinates (the wire pays out one to one).
 
-Physics (one step of ``physics_dt``, 0.2 ms by default: 60 steps per period of the
-stiffest mode, the slider stuck on its friction bristles at 84 Hz), semi-implicit Euler:
+Physics (one step of ``physics_dt``, 0.2 ms by default), semi-implicit Euler:
 
-1. wire tension ``T`` from the hand and the slider state; its generalised force
-   ``J_anchor^T f_wire`` (Pinocchio's frame Jacobian of the anchor, constant for one
-   prismatic joint and so computed once; the force along the anchor-to-pulley line);
-2. friction of the drive from an :mod:`interact.friction` model stepped with the velocity
-   held (default :class:`~interact.friction.LuGre`: break-away 2 N, Coulomb 1.7 N, as
-   identified in seed 003 sec 2; its bristle state gives true sticking), the optional
-   cogging force (:class:`Cogging`, "approximately 1 N", not compensated in the seed),
-   and end stops at the stroke limits;
+1. the wire tension ``T`` and its generalised force ``J_anchor^T f_wire`` (Pinocchio's
+   frame Jacobian of the anchor, constant, computed once);
+2. the drive's friction from an :mod:`interact.friction` model stepped with the velocity
+   held (default :class:`~interact.friction.LuGre`: break-away 2 N, Coulomb 1.7 N, seed
+   003 sec 2), the optional cogging force (:class:`Cogging`) and the end stops;
 3. ``a = ABA(q, v, f_motor + J^T f_wire - F_friction + F_cogging)`` (gravity is in
    Pinocchio's model), ``v+ = v + dt a``, ``q+ = q + dt v+``.
 
 Sensors, both sampled every 1 ms (seed 003 sec 2) and held: the encoder (4 um counts,
-:class:`~interact.sim.sensors.Encoders`) and the load cell (:class:`LoadCell`: the wire
-tension plus noise, clipped to its range, with an optional fault injector).
-
-Observation signals: ``"position"`` (shape (1,), m, quantised to 4 um, the paper's
-position of Fig. 6) and ``"load_cell"`` (shape (1,), N, wire tension, positive when
-pulling; raw: the controllers filter it). Command effort: the motor force on the
-slider along +z (shape (1,), N; negative pulls the wire taut), clipped at the URDF's
-effort limit (the saturated force output, 15 N).
+:class:`~interact.sim.sensors.Encoders`) and the load cell (:class:`LoadCell`: tension
+plus noise, clipped to its range, optional fault injector). Observation:
+``"position"`` ((1,), m) and ``"load_cell"`` ((1,), N, positive when pulling; raw).
+Command: the motor force on the slider along +z ((1,), N; negative pulls the wire
+taut), clipped at the URDF's 15 N. More: docs/design/haptic-rig.md.
 """
 
 from __future__ import annotations

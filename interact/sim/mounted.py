@@ -4,42 +4,28 @@
 one-motor rig (:class:`~interact.sim.rig.RigPlant`: the O'Toole gripper, the Dubey
 finger rig, the MARS finger) fixed at an arm frame.
 
-Arm to end effector. Over each step of length ``H`` (the longer of the two physics
+Arm to end effector: over each step of length ``H`` (the longer of the two physics
 steps; the shorter must divide it) the arm advances first; its mean joint acceleration
-over the step, ``(v+ - v) / H`` (for one physics step exactly the integrator's
-acceleration, not a finite difference of positions), goes with the step's start state
-through Pinocchio's ``forwardKinematics`` and ``getFrameClassicalAcceleration`` at the
-rig's base frame. That frame's world orientation ``R``, its origin's classical
-acceleration ``a`` (world), its angular velocity ``w`` and angular acceleration
-``wdot`` (base frame) drive the rig over the same interval
-(:meth:`RigPlant.set_base_motion`): the rig's bodies feel
-``R^T (g - a) - wdot x r - w x (w x r)`` at the grasped object's centre ``r``
-(:mod:`interact.sim.base_motion` says which terms it keeps and why).
+``(v+ - v) / H`` and the step's start state give, through Pinocchio's
+``getFrameClassicalAcceleration``, the mount frame's world orientation ``R``, its
+origin's classical acceleration ``a`` (world), angular velocity ``w`` and angular
+acceleration ``wdot`` (base frame), which drive the rig over the same interval
+(:meth:`RigPlant.set_base_motion`): its bodies feel ``R^T (g - a) - wdot x r - w x (w x
+r)`` at the grasped object's centre ``r``.
 
-End effector to arm (two-way coupling). The rig without its object is a rigid payload:
-:meth:`RigPlant.payload_model` (every joint locked where it is at construction) is fixed
-onto the mount frame with ``pin.appendModel``, so its mass and inertia are in the arm's
-mass matrix and gravity (implicitly integrated, and beyond the wrist sensor, which
-reads them as part of the tool). The grasped object is carried by the grip's forces,
-so it loads the arm through them: the force of the object on the rig is
-``m_o (g - a_o)`` with ``a_o`` the object's world acceleration (the mount point's
-acceleration plus its slip acceleration along the slip axis), applied at the object's
-centre as an external wrench on the mount's joint (``ArmKernel.external``); once the
-object has left the grip it is zero. Why not ``pin.appendModel`` of the whole rig with
-its joints free: the rigs' own physics (backlash, output delay, LuGre bristles,
-set-valued friction, penalty pads) is not Pinocchio's rigid-body dynamics, so each rig
-keeps its own integrator and the arm sees what the rig transmits. The object's load
-acts one step late (explicit coupling): stable while ``m_o`` is small against the arm's
-effective mass at the tip (a 0.3 kg object against tens of kg), and exact at rest.
+End effector to arm: the rig without its object is a rigid payload appended to the arm
+at the mount (``pin.appendModel`` of :meth:`RigPlant.payload_model`, so in the arm's mass
+matrix and gravity, and beyond the wrist sensor); the object loads the arm through the
+grip, ``m_o (g - a_o)`` at its centre as an external wrench on the mount's joint, one
+step late (explicit coupling), zero once it has left the grip.
 
-Signals. The observation holds the arm's signals as ``"arm.q"``, ``"arm.dq"``,
-``"arm.wrench"`` and the rig's as ``"<name>.<signal>"`` (``"gripper.slip"``, ...; the
-rig's own documentation gives units and frames); ``fresh`` is namespaced alike. The
-command effort is the arm's joint torques followed by the rig's motor torque. The truth
-namespaces the same way and adds ``"mount.acceleration"`` (world, m/s^2),
-``"mount.angular_velocity"`` (base frame, rad/s), ``"mount.position"`` (world, m),
-``"mount.rotation"`` (3x3, world), ``"object.load"`` (the object's force on the rig,
-world, N) and ``"object.held"`` (0 or 1).
+Signals: the arm's as ``"arm.q"``, ``"arm.dq"``, ``"arm.wrench"``, the rig's as
+``"<name>.<signal>"`` (``"gripper.slip"``, ...), ``fresh`` alike. Command effort: the
+arm's joint torques, then the rig's motor torque. The truth adds
+``"mount.acceleration"`` (world, m/s^2), ``"mount.angular_velocity"`` (base frame,
+rad/s), ``"mount.position"`` (world, m), ``"mount.rotation"`` (3x3, world),
+``"object.load"`` (the object's force on the rig, world, N) and ``"object.held"`` (0 or
+1). Why the coupling is built so: docs/design/mounted-plant.md.
 """
 
 from __future__ import annotations

@@ -6,32 +6,25 @@ rig of seed 001 (:class:`~interact.sim.dubey_rig.DubeyRig`) and the MARS finger 
 motor torque (N m) and follow the :class:`~interact.types.Plant` protocol through
 :class:`RigPlant`, which owns what they share:
 
-* Time advances in physics steps of a fixed length ``h``: after ``k`` steps it is
-  ``k h`` (s), not a sum of steps that drifts. :meth:`RigPlant.advance` takes a whole
-  number of steps (:func:`interact.errors.check_whole_steps`) and refuses any other
-  duration, as the arm's :class:`~interact.sim.arm.Simulator` and the haptic rig do:
-  splitting a duration into shorter steps would change the integrator with the control
-  period, rounding it would change the period.
+* time in whole physics steps of a fixed length ``h`` (after ``k`` steps it is ``k h``);
+  :meth:`RigPlant.advance` refuses any duration that is not a whole number of steps
+  (:func:`interact.errors.check_whole_steps`);
 * :meth:`RigPlant.apply` checks the command (one finite torque, else
-  :class:`~interact.errors.ControllerError`) and hands it to the rig, which holds,
-  saturates or delays it.
-* Sensors sample and hold. A rig with a sample period of ``n`` physics steps reads them
-  at ``t = 0`` and after every ``n``-th step; one without reads them at each
-  :meth:`RigPlant.observe`. An observation holds the last readings and names in
-  ``fresh`` those read since the previous observation. Held readings are read-only
-  arrays, shared by the observations until the next sample.
-* :meth:`RigPlant.set_base_motion` keeps the effective gravity of the rig's base in the
-  rig's own Pinocchio model (:class:`~interact.sim.base_motion.ModelGravity`), its
-  rotation terms at the rig's reference point (the grasped object's centre).
-* What a carrier needs of a rig (:class:`~interact.sim.mounted.MountedPlant`):
-  :meth:`RigPlant.payload_model`, the rig as a rigid body without its grasped object
-  (every joint locked where it is), and :meth:`RigPlant.held_object`, the object's mass,
-  centre, slip axis and slip acceleration, and whether it is still in the grip.
+  :class:`~interact.errors.ControllerError`) and hands it to the rig;
+* sensors sample and hold: every ``n`` physics steps (from ``t = 0``), or at each
+  :meth:`RigPlant.observe`; ``fresh`` names those read since the previous observation;
+  held readings are read-only arrays;
+* :meth:`RigPlant.set_base_motion` keeps the effective gravity of the rig's base in
+  the rig's own Pinocchio model (:class:`~interact.sim.base_motion.ModelGravity`);
+* for a carrier (:class:`~interact.sim.mounted.MountedPlant`),
+  :meth:`RigPlant.payload_model` (the rig without its object, every joint locked) and
+  :meth:`RigPlant.held_object` (the object's mass, centre, slip axis, slip
+  acceleration, and whether it is still in the grip).
 
 A rig implements ``_reset_state()``, ``_physics_step(t, h)`` (one step from time ``t``),
 ``_read_sensors()``, ``truth()``, ``configuration()`` and ``held_object()``; one whose
 step is compiled overrides ``_physics_steps(n)`` too (the steps between two sensor
-samples in one call).
+samples in one call). Why whole steps: docs/design/rigs.md.
 """
 
 from __future__ import annotations

@@ -1,72 +1,33 @@
 """The underactuated MARS finger of seed 002 grasping an object: the Plant of interact.run.
 
 Birglen & Gosselin, "Fuzzy Enhanced Control of an Underactuated Finger Using Tactile
-and Position Sensors", ICRA 2005. One motor closes three phalanges through an
-underactuated transmission; springs and mechanical limits let the finger wrap the
-object (sec II); joint friction makes the drive almost non-backdrivable (sec IV-B);
-eight FSR taxels, two potentiometers and the motor's encoder are the sensors.
+and Position Sensors", ICRA 2005: one motor closes three phalanges through an
+underactuated transmission (sec II); joint friction makes the drive almost
+non-backdrivable (sec IV-B); eight FSR taxels, two potentiometers and the motor's
+encoder are the sensors. One physics step (``h``, default 0.5 ms), semi-implicit Euler:
 
-Model (one physics step of length ``h``, default 0.5 ms; semi-implicit Euler; the
-closed-loop square wave of the experiment agrees with a 0.1 ms step to 0.01 N):
+* phalanges: ``urdf/mars_finger.urdf``, a planar 3R chain in the finger's x-z plane
+  (joints about +y, ``q = 0`` extended along +z, ``q > 0`` flexes towards +x), Pinocchio's
+  ABA with one external contact force per phalanx;
+* transmission: drive coordinate ``s = t . q`` (rad), ``t = (1, R2, R3)``, motor torque
+  ``Ta`` (N m, positive closes) entering as ``tau = t Ta``, rotor inertia ``Jm t t^T``
+  added to the mass matrix; motion in the null space of ``t`` is the shape adaptation;
+* preloaded torsion springs on joints 2-3, penalty end stops at the URDF limits;
+* drive friction: set-valued Coulomb with sticking on ``s``, bound
+  ``Fc + (Fs - Fc) exp(-(sdot / vs)^2)``; viscous pivot damping from the URDF;
+* object: a cylinder normal to the finger's plane, wrapped (power grasp) or pinched by
+  the distal phalanx; contact with each phalanx capsule ``N = max(0, k delta + c
+  deltadot)``, frictionless in the plane; along its axis (finger +y) a
+  :class:`~interact.friction.NormalLoadLuGre` under ``sum N_i + |sum N_i n_i|``; an
+  optional taper and a receding ``deformation(t)``;
+* base motion: effective gravity ``R^T (g - a)`` plus the rotation terms at the
+  cylinder's starting centre (:mod:`interact.sim.base_motion`).
 
-* Phalanges: ``urdf/mars_finger.urdf`` through Pinocchio, a planar 3R chain in the
-  finger's x-z plane (joints about +y; ``q = 0`` extended along +z, ``q > 0`` flexes
-  towards +x). Pinocchio's ABA gives the acceleration under the generalised forces
-  below and the contact forces (``pin.aba`` external forces, one per phalanx).
-* Transmission (the underactuation): a tendon-like coupling with constant moment-arm
-  ratios ``t = (1, R2, R3)``. The drive coordinate is ``s = t . q`` (rad), the motor
-  torque ``Ta`` (N m, positive closes) enters as ``tau = t Ta`` (the transpose of the
-  transmission Jacobian ``ds/dq = t``), and the motor's reflected rotor inertia
-  ``Jm`` adds ``Jm t t^T`` to the mass matrix (a rank-one update of Pinocchio's
-  ``M^-1``, Sherman-Morrison). The finger can move with the drive locked, in the
-  null space of ``t``: that is the shape adaptation.
-* Springs and limits: torsion springs on joints 2 and 3, preloaded against the
-  extension stops (``q = 0``), keep the finger straight until contact. Every joint
-  has penalty end stops at its URDF limits.
-* Friction: set-valued Coulomb friction with sticking on the drive coordinate ``s``
-  (Moreau-Jean time stepping, the one-coordinate case of the LCP of
-  :mod:`interact.sim.joint_friction`, which has the closed-form solution: the impulse
-  that stops the drive if it lies within the bound, else the bound). It lumps the
-  reducer and the linkage's loaded pivots: the friction that makes the drive almost
-  non-backdrivable (sec IV-B). The bound follows the Stribeck curve
-  ``Fc + (Fs - Fc) exp(-(sdot / vs)^2)`` at the previous step's drive rate: a stuck
-  drive breaks away at ``Fs``, a sliding one rubs at ``Fc``. Viscous pivot damping is
-  the URDF's ``<dynamics damping>``.
-* Object: a cylinder whose axis is normal to the finger's plane: wrapped by the three
-  phalanges (power grasp) or, small, touched by the distal phalanx only (a pinch
-  against the thumb). The palm or the opposing thumb, not otherwise modelled, hold
-  it in the finger's plane; it can slide along its axis, the finger frame's y.
-  Contact with each phalanx (a capsule of radius ``w`` about its axis segment) is
-  exact: the closest point of the segment to the cylinder's axis; the normal force is
-  the Kelvin-Voigt penalty ``N = max(0, k delta + c deltadot)``, frictionless in the
-  plane (``deltadot`` from the phalanx's motion; the slow recession of taper and
-  deformation is left out of it). The holder carries the resultant, so the load that
-  friction along the axis sees is ``sum N_i + |sum N_i n_i|``, and the axial
-  friction is :class:`interact.friction.NormalLoadLuGre` under that load.
-  A taper narrows the object along +y (a slip presents a thinner section under the
-  finger) and ``deformation(t)`` recedes its surface (a slow local deformation).
-* Base motion: the finger base's linear acceleration ``a`` (world, m/s^2), orientation
-  ``R`` and angular rates make the bodies feel the effective gravity ``R^T (g - a)``
-  plus the Euler and centrifugal terms of a turning base in the finger frame:
-  Pinocchio's model gravity for the phalanges, ``m_o g_eff,y`` along the object's axis.
-  The rotation terms are included, evaluated at the reference point: the cylinder's
-  centre ``(x, 0, z)`` where the grasp starts (:mod:`interact.sim.base_motion`). ``a``
-  is a constant, a function of time, or set (with the rates) by
-  :meth:`UnderactuatedFinger.set_base_motion` before each control period (the arm
-  carrying the finger).
-
-For a carrier, :meth:`UnderactuatedFinger.held_object` reports the object's mass, its
-centre (the cylinder's axis point moved by the slip along the finger frame's +y), the
-slip axis +y and the slip acceleration of the last slide; ``held`` stays True: the
-model has no contact length along the axis, so no notion of the object leaving the grip.
-
-Observation signals (sampled every ``FingerSensors.period_s``, held between samples):
-``"fsr_voltage"`` (8,) V, the board's outputs (sim/fsr.py), in the order
-proximal 1-3, intermediate 1-2, distal 1-3 (sec II and Table I count eight FSRs,
-3 + 2 + 3; eq 8-9 sum over "i = 1..9", which we read as a misprint);
-``"actuator_angle"`` (1,) rad, the motor encoder at the drive coordinate ``s``;
-``"potentiometers"`` (2,) rad, the angles between the phalanges (``q2``, ``q3``).
-The command effort is the motor torque ``[Ta]`` (N m), saturated at the motor's limit.
+Observation (every ``FingerSensors.period_s``, held): ``"fsr_voltage"`` (8,) V, proximal
+1-3, intermediate 1-2, distal 1-3; ``"actuator_angle"`` (1,) rad, ``s``;
+``"potentiometers"`` (2,) rad, ``q2`` and ``q3``. Command: the motor torque ``[Ta]`` (N m),
+saturated. :meth:`UnderactuatedFinger.held_object` serves a carrier (``held`` stays True).
+The model in full and why: docs/design/mars-finger.md.
 """
 
 from __future__ import annotations

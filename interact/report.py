@@ -6,8 +6,11 @@ experiment and what it reproduces (its module docstring's summary), the claims t
 (claim, statistic, value, comparison sign, bound, how many seeds it held on, and the
 reason the experiment gives where it does not hold), the parameters with the sources
 the docstring states, the per-case metrics (median over the seeds and the 5-95 %
-band), every figure, and the meshcat replay. Figures are embedded as PNG data and the
-replay as the iframe's own document, so the page is one file with nothing fetched.
+band), every figure, the meshcat replay, and the experiment's documentation page
+(``docs/experiments/NAME.md``: its reasoning, tuning history, deviations and findings).
+Figures are embedded as PNG data, the replay as the iframe's own document and the
+documentation page as HTML (:func:`markdown_html`), so the page is one file with nothing
+fetched, readable offline wherever the results folder is moved.
 
 :func:`write_index` writes one page over several results folders: each experiment with
 its claim count, linked to its report.
@@ -17,8 +20,10 @@ from __future__ import annotations
 
 import base64
 import html
+import importlib.util
 import json
 import math
+import posixpath
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -27,7 +32,7 @@ from typing import Any
 from interact._io import atomic_write_text
 from interact.errors import ConfigurationError
 
-__all__ = ["REPORT_NAME", "write_index", "write_report"]
+__all__ = ["REPORT_NAME", "docs_page", "markdown_html", "write_index", "write_report"]
 
 REPORT_NAME = "index.html"
 """The report's file name in a results folder."""
@@ -45,6 +50,8 @@ pre { background: #f7f7f7; padding: 0.8em; overflow-x: auto; font-size: 0.88em; 
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
 iframe { width: 100%; height: 36em; border: 1px solid #ccc; }
 .scroll { overflow-x: auto; }
+.docs { border-left: 3px solid #ddd; padding-left: 1em; }
+.docs h3 { font-size: 1.1em; } .docs h4, .docs h5 { font-size: 1em; }
 """
 
 
@@ -123,7 +130,12 @@ def _page(folder: Path, metrics: Mapping[str, Any], docstring: str) -> str:
     ]
     findings = _section(docstring, "What the simulation shows")
     if findings:
-        parts += ["<h2>What the simulation shows</h2>", f"<p>{html.escape(findings)}</p>"]
+        parts += [
+            "<h2>What the simulation shows</h2>",
+            f"<p>{html.escape(findings)}</p>",
+            '<p>The reasoning and the full findings: <a href="#docs">documentation</a> '
+            "(below).</p>",
+        ]
     parts += ["<h2>Per-case metrics</h2>", _cases_table(metrics)]
     figures = sorted(folder.glob("*.png"))
     if figures:
@@ -142,7 +154,30 @@ def _page(folder: Path, metrics: Mapping[str, Any], docstring: str) -> str:
     if sources:
         parts += ["<p>Their sources, as the experiment states them:</p>"]
         parts.append(f"<pre>{html.escape(sources)}</pre>")
+    parts += _docs_section(name)
     return _document(f"interact: {name}", "\n".join(parts))
+
+
+def _docs_section(name: str) -> list[str]:
+    """Return the experiment's documentation page, embedded, or a note that it is missing."""
+    relative = f"docs/experiments/{name}.md"
+    heading = '<h2 id="docs">Documentation: reasoning, tuning history, deviations</h2>'
+    page = docs_page(name)
+    if page is None or not page.is_file():
+        where = "no docs folder beside the experiments" if page is None else str(page)
+        return [
+            heading,
+            f"<p>No documentation page for {html.escape(name)}: {html.escape(relative)} "
+            f"was not found ({html.escape(where)}). A source checkout of interact has "
+            "one per experiment.</p>",
+        ]
+    return [
+        heading,
+        f"<p>The page {html.escape(relative)} of the interact sources, embedded so that "
+        "this report stands alone (the files it names are paths in the sources).</p>",
+        f'<div class="docs">{markdown_html(page.read_text(encoding="utf-8"), "docs/experiments")}'
+        "</div>",
+    ]
 
 
 def _claims_table(claims: Iterable[Mapping[str, Any]], seeds: int) -> str:
@@ -253,6 +288,133 @@ def _experiment_docstring(name: str) -> str:
     except ImportError:
         return ""
     return module.__doc__ or ""
+
+
+def docs_page(name: str) -> Path | None:
+    """Return the path of experiment ``name``'s page, ``docs/experiments/NAME.md``.
+
+    The ``docs`` folder sits beside the ``experiments`` folder that
+    :mod:`interact.experiments` is loaded from: the repository's root in a source
+    checkout (and an editable install), ``interact/`` in a wheel, which ships it. The
+    path is returned whether or not the file exists; None when the experiments package
+    cannot be located or ``name`` is not a module name.
+    """
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+        return None
+    spec = importlib.util.find_spec("interact.experiments")
+    locations = list(spec.submodule_search_locations or []) if spec else []
+    if not locations:
+        return None
+    return Path(locations[0]).resolve().parent / "docs" / "experiments" / f"{name}.md"
+
+
+def markdown_html(text: str, base: str = "") -> str:
+    """Render the Markdown of a docs page as simple HTML, with no dependency.
+
+    What the pages use: ATX headings (``#`` renders as ``h3``, two levels below the
+    report's own), paragraphs, ``*``/``-`` and numbered lists (indented continuation
+    lines), fenced code blocks, tables, and inline code, bold and links. Everything else
+    is text, escaped. A link is written as text, not as a hyperlink (its target is a
+    file of the sources, which a moved results folder cannot reach): its text followed
+    by its target's path from the repository's root, ``base`` being the page's folder
+    there (``"docs/experiments"``); the path alone when it ends with the text.
+    """
+    out: list[str] = []
+    lines = text.splitlines()
+    index = 0
+    while index < len(lines):
+        line = lines[index]
+        stripped = line.strip()
+        if not stripped:
+            index += 1
+        elif stripped.startswith("```"):
+            end = next(
+                (k for k in range(index + 1, len(lines)) if lines[k].strip().startswith("```")),
+                len(lines),
+            )
+            code = "\n".join(lines[index + 1 : end])
+            out.append(f"<pre><code>{html.escape(code)}</code></pre>")
+            index = end + 1
+        elif heading := re.fullmatch(r"(#{1,6})\s+(.*?)\s*#*", stripped):
+            level = min(len(heading.group(1)) + 2, 6)
+            out.append(f"<h{level}>{_inline(heading.group(2), base)}</h{level}>")
+            index += 1
+        elif stripped.startswith("|"):
+            end = index
+            while end < len(lines) and lines[end].strip().startswith("|"):
+                end += 1
+            out.append(_table_html(lines[index:end], base))
+            index = end
+        elif _list_item(line):
+            ordered = bool(re.match(r"\s*\d+[.)]\s", line))
+            items: list[str] = []
+            while index < len(lines) and lines[index].strip():
+                item = _list_item(lines[index])
+                if item is not None:
+                    items.append(item)
+                else:
+                    items[-1] += " " + lines[index].strip()
+                index += 1
+            tag = "ol" if ordered else "ul"
+            body = "".join(f"<li>{_inline(item, base)}</li>" for item in items)
+            out.append(f"<{tag}>{body}</{tag}>")
+        else:
+            paragraph: list[str] = []
+            while index < len(lines) and lines[index].strip():
+                following = lines[index].strip()
+                if paragraph and (following.startswith(("#", "```", "|")) or _list_item(following)):
+                    break
+                paragraph.append(following)
+                index += 1
+            out.append(f"<p>{_inline(' '.join(paragraph), base)}</p>")
+    return "\n".join(out)
+
+
+def _list_item(line: str) -> str | None:
+    """Return the text of a list item starting on ``line`` (indented <= 3), else None."""
+    match = re.match(r" {0,3}(?:[*-]|\d+[.)])\s+(.*)", line)
+    return match.group(1) if match else None
+
+
+def _table_html(rows: Sequence[str], base: str) -> str:
+    cells = [
+        [cell.strip() for cell in row.strip().strip("|").split("|")]
+        for row in rows
+        if not re.fullmatch(r"\|?[\s:|-]+\|?", row.strip())
+    ]
+    if not cells:
+        return ""
+    header = "".join(f"<th>{_inline(cell, base)}</th>" for cell in cells[0])
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_inline(cell, base)}</td>" for cell in row) + "</tr>"
+        for row in cells[1:]
+    )
+    return f'<div class="scroll"><table><tr>{header}</tr>{body}</table></div>'
+
+
+def _inline(text: str, base: str) -> str:
+    """Escape ``text``; render its inline code, bold and links (as text and path)."""
+    parts = re.split(r"(`+)(.+?)\1", text)
+    out = []
+    for index in range(0, len(parts), 3):
+        plain = html.escape(parts[index])
+        plain = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", plain)
+        plain = re.sub(
+            r"\[([^\]]+)\]\(([^)\s]+)\)", lambda m: _link(m.group(1), m.group(2), base), plain
+        )
+        out.append(plain)
+        if index + 2 < len(parts):
+            out.append(f"<code>{html.escape(parts[index + 2])}</code>")
+    return "".join(out)
+
+
+def _link(text: str, target: str, base: str) -> str:
+    """Return a link as text: ``text (path)``, or the path alone when it ends with ``text``."""
+    if re.match(r"[A-Za-z][A-Za-z0-9+.-]*:", target) or target.startswith("#"):
+        path = target  # a URL or an anchor: kept as written
+    else:
+        path = posixpath.normpath(posixpath.join(base, target))
+    return path if path.endswith(text) else f"{text} ({path})"
 
 
 def _summary_line(docstring: str) -> str:

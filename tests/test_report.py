@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from interact import ConfigurationError
 from interact.cli import main
 from interact.experiment import Result, SeedClaim, write_result
-from interact.report import write_index, write_report
+from interact.report import docs_page, markdown_html, write_index, write_report
 
 SEED_CASES = {seed: {"grip": {"slip_mm": 4.0 + seed, "force_n": 2.0}} for seed in range(5)}
 CLAIMS = [
@@ -124,6 +124,72 @@ def test_the_index_lists_each_run_with_its_claim_count(tmp_path):
     text = " ".join(page.text)
     assert "grip" in text and "press" in text and text.count("1/2") == 2
     assert page.links == [(first / "index.html").as_uri(), (second / "index.html").as_uri()]
+
+
+def test_the_report_embeds_the_experiments_docs_page(tmp_path):
+    """An experiment with a page under docs/experiments/ gets it in its report, as HTML."""
+    page = docs_page("hold_and_press")
+    assert page is not None and page.is_file()
+    write_result(_result("hold_and_press"), tmp_path)  # the report reads the real module
+    report = (tmp_path / "index.html").read_text(encoding="utf-8")
+    text = " ".join(_parsed(tmp_path / "index.html").text)
+    assert "docs/experiments/hold_and_press.md" in text
+    first_heading = next(
+        line.lstrip("# ") for line in page.read_text().splitlines() if line.startswith("# ")
+    )
+    assert first_heading in text  # the page itself, not only a pointer to it
+    assert '<div class="docs">' in report and '<a href="#docs">' in report
+    assert "No documentation page" not in text
+    # The module's own sections are still there: its findings and its parameters' sources.
+    assert "What the simulation shows" in text and "Their sources" in text
+
+
+def test_a_missing_docs_page_is_said_so_and_the_report_is_still_written(tmp_path):
+    write_result(_result("grip"), tmp_path)  # no experiment, no page
+    text = " ".join(_parsed(tmp_path / "index.html").text)
+    assert "No documentation page for grip: docs/experiments/grip.md was not found" in text
+    assert str(docs_page("grip")) in text  # where it looked
+    assert "the slip stays below 10 mm (mm)" in text  # the rest of the report is whole
+
+
+def test_docs_page_refuses_names_that_are_not_module_names():
+    assert docs_page("../../etc/passwd") is None
+    assert docs_page("") is None
+    assert docs_page("hold_and_press").name == "hold_and_press.md"
+
+
+def test_markdown_is_rendered_simply_and_escaped():
+    text = """# Title <x>
+
+A paragraph with `a < b` code, **bold**, a [link](../x.md), [x.md](../x.md)
+and [a site](https://example.org/), continued on a second line.
+
+* one item
+  continued
+* two
+
+1. first
+2. second
+
+```
+y = a & b
+```
+
+| a | b |
+| --- | --- |
+| 1 | 2 |
+"""
+    rendered = markdown_html(text, "docs/experiments")
+    assert "<h3>Title &lt;x&gt;</h3>" in rendered
+    assert (
+        "<p>A paragraph with <code>a &lt; b</code> code, <b>bold</b>, a link (docs/x.md), "
+        "docs/x.md and a site (https://example.org/), continued on a second line.</p>" in rendered
+    )
+    assert "<ul><li>one item continued</li><li>two</li></ul>" in rendered
+    assert "<ol><li>first</li><li>second</li></ol>" in rendered
+    assert "<pre><code>y = a &amp; b</code></pre>" in rendered
+    assert "<tr><th>a</th><th>b</th></tr><tr><td>1</td><td>2</td></tr>" in rendered
+    assert "href" not in rendered  # links name files of the sources, not targets
 
 
 def test_a_folder_without_metrics_is_refused(tmp_path):

@@ -15,7 +15,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 # Exit status 3 means "ran and wrote its results, but some paper claims do not hold"
-# (the claims and the reasons are in metrics.json and the experiment's docstring).
+# (the claims and the reasons are in metrics.json and the experiment's docs page).
 demo: $(STAMP)
 	$(BIN)/interact run capisani2012 --quick --progress --out results/capisani2012; \
 	status=$$?; [ $$status -eq 0 ] || [ $$status -eq 3 ]

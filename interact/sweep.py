@@ -8,37 +8,22 @@ process per core by default, or the scheduler at ``scheduler`` (``tcp://HOST:POR
 unchanged. An experiment says what may be swept in ``SWEEP_PARAMETERS``
 (``{name: description}``, the keywords its ``run_seed`` takes).
 
-The store. Every finished task is one line of ``records.jsonl`` in the output folder:
+The store: every finished task is one line of ``records.jsonl`` in the output folder,
 ``{"task": key, "seed": s, "parameters": {...}, "cases": {...}, "seconds": t}``, written
-by the client alone, flushed and fsynced as the task completes. Why one JSON line per
-task rather than a columnar file such as Parquet: a task's record is small and arrives
-alone, and an append of one line is all-or-nothing in practice where a Parquet file
-must be rewritten (or split into many files) to grow; a crash can at worst leave a torn
-last line, which the store drops on reading (the task then runs again). It needs no
-new dependency, and pandas or pyarrow read it as it is. Rerunning the same sweep
-resumes: tasks whose key is in the store are not run again, and a record is never
-written twice (the client keeps the keys it has written).
-
-Workers that die: the scheduler reruns their tasks on the others (a task is a pure
-function of its key), and the client writes each key once. A client that dies: the
-records written so far stay; the rerun computes the rest.
+by the client alone, flushed and fsynced as the task completes; a torn last line is
+dropped on reading. Rerunning the same sweep resumes: tasks whose key is in the store
+are not run again, and a record is never written twice. A worker that dies has its
+tasks rerun on the others (a task is a pure function of its key); a client that dies
+leaves the records written so far.
 
 The summary (``summary.json`` and PNG band plots): per claim, the fraction of the
 sweep's tasks on which it holds, overall and per parameter value; per metric of each
 case, the median and the 5-95 % band per parameter value.
 
-Batches. An experiment whose trials run as arrays (``otoole2010``: the batched gripper
-trials of :mod:`interact.gripper.otoole_trials`) also defines ``run_batch(seeds, quick,
-**parameters)``, the case metrics of each seed, and ``SWEEP_BATCH``, its seeds per task.
-The sweep then sends the seeds of one parameter point in batches of ``batch``, each batch
-one Dask task that returns one record per seed: the store, the resumption and the
-summary are per seed as before (a batch with some seeds in the store runs the others).
-A batch's cost is nearly flat in its size, so batching pays for many seeds per point and
-not for a few (``batch=1`` sends one seed per task).
-
-What crosses the network per task: the experiment's name, the seed, the parameter
-values and ``quick`` (a few hundred bytes) to the worker, the case metrics back (a few
-kB); the scheduler holds only the task graph, one small task per key, and no data.
+Batches: an experiment whose trials run as arrays (``otoole2010``) also defines
+``run_batch(seeds, quick, **parameters)`` and ``SWEEP_BATCH``; the seeds of a parameter
+point then go in batches of ``batch``, one Dask task each, one record per seed. Why JSON
+lines, when batches pay, and what crosses the network: docs/design/sweeps.md.
 """
 
 from __future__ import annotations

@@ -15,21 +15,14 @@ looks for the acceleration closest to the analytic one in the task's metric:
          q + qdot T + qddot T^2 / 2 within [q_min, q_max]    position limits, horizon T
          |qdot + qddot period| <= qdot_max                   velocity limits
 
-With no bound active the optimum is ``qddot_a`` itself, so the torque is eq 23's (a
-test checks this to the solver's tolerance). With bounds active, the task-space error
-is the smallest the bounds allow, where clipping the torque would distort the
-direction of the task acceleration. ``mu`` (small) keeps the cost positive definite
-at a singularity.
-
-If the bounds contradict one another, or the solver fails, the command is the
-analytic torque clipped to the torque limits: the documented safe command. It is
-counted in :attr:`QPInverseDynamics.fallbacks`, with the reason in
-:attr:`QPInverseDynamics.last_status`. The solver is any one qpsolvers has installed
-(``solver=``; OSQP by default, at tight tolerances). OSQP, the default, keeps one
-workspace over the run and starts each period from the last solution
-(:class:`~interact.control._osqp_workspace.OSQPWorkspace`); any other solver, and OSQP
-with ``warm_start=False``, is called through ``qpsolvers.solve_qp``, which sets the
-problem up afresh each period.
+With no bound active the optimum is ``qddot_a``, so the torque is eq 23's (tested to
+the solver's tolerance); with bounds active the task-space error is the smallest they
+allow, where clipping would distort the task acceleration's direction. ``mu`` (small)
+keeps the cost positive definite at a singularity. Contradictory bounds or a failed
+solve give the analytic torque clipped to the torque limits (the safe command), counted
+in ``fallbacks`` with the reason in ``last_status``. The solver is any qpsolvers backend
+(``solver=``); OSQP, the default, keeps its workspace over the run and warm-starts each
+period (``warm_start=False``: a fresh ``qpsolvers.solve_qp`` setup each period).
 """
 
 from __future__ import annotations

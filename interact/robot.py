@@ -23,6 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from interact.errors import ModelError
+from interact.urdf_checks import check_urdf
 
 __all__ = [
     "PlanarTaskMap",
@@ -614,40 +615,13 @@ def _check_urdf_numbers(root: ElementTree.Element, path: Path) -> None:
                     )
 
 
-def _check_inertias(model: pin.Model, path: Path) -> None:
-    """Refuse a body that no physical object has (the URDF parser accepts them all).
-
-    That is: a negative or non-finite mass, a centre of mass or rotational inertia that
-    is not finite, or an inertia that is not positive semi-definite.
-    """
-    for joint, inertia in zip(list(model.names)[1:], list(model.inertias)[1:], strict=True):
-        rotational = np.asarray(inertia.inertia)
-        finite = (
-            math.isfinite(inertia.mass)
-            and np.all(np.isfinite(inertia.lever))
-            and np.all(np.isfinite(rotational))
-        )
-        scale = max(float(np.max(np.abs(rotational))), 1.0) if finite else 1.0
-        if (
-            not finite
-            or inertia.mass < 0.0
-            or np.linalg.eigvalsh(rotational).min() < -1e-12 * scale
-        ):
-            raise ModelError(
-                f"URDF {str(path)!r}: the body moved by joint {joint!r} is not physical "
-                f"(mass {inertia.mass:g} kg, inertia diagonal {np.diag(rotational).tolist()}); "
-                "it needs a finite mass >= 0 and a finite positive semi-definite inertia",
-                str(path),
-            )
-
-
 def _build(path: Path, name: str, package_dirs: Sequence[Path], lock: Sequence[str]) -> Robot:
     _check_urdf_file(path)
+    check_urdf(path)
     try:
         model = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as error:
         raise ModelError(f"Pinocchio could not build {str(path)!r}: {error}", str(path)) from error
-    _check_inertias(model, path)
     if lock:
         missing = [j for j in lock if not model.existJointName(j)]
         if missing:

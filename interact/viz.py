@@ -52,6 +52,7 @@ from interact.errors import (
     SignalError,
     check_positive,
 )
+from interact.urdf_checks import check_mesh_paths
 
 try:
     import meshcat
@@ -568,7 +569,10 @@ def _visual_model(robot: Robot) -> pin.GeometryModel:
 
     ``package://NAME/...`` resolves in a folder that contains ``NAME``; a package dir
     may be the package's own folder (example-robot-data's), so its parent is searched too.
+    A mesh that resolves outside the URDF's folder and package roots is refused
+    (:func:`~interact.urdf_checks.check_mesh_paths`).
     """
+    check_mesh_paths(robot.urdf_path, robot.package_dirs)
     dirs = [str(p) for p in robot.package_dirs] + [str(p.parent) for p in robot.package_dirs]
     try:
         return pin.buildGeomFromUrdf(

@@ -64,7 +64,7 @@ def test_a_body_of_negative_or_nan_mass_is_refused_by_name(mass, tmp_path):
     text = re.sub(r'<mass value="[^"]+"', f'<mass value="{mass}"', SMART_URDF, count=2)
     path = tmp_path / "bad_mass.urdf"
     path.write_text(text)
-    with pytest.raises(ModelError, match="not physical|not a finite number"):
+    with pytest.raises(ModelError, match="must be finite and >= 0|not a finite number"):
         load_robot(path)
 
 

@@ -14,7 +14,10 @@
     the pad carries puts no torque on the finger). Its link lumps the reflected rotor
     and gearhead inertia with the finger: 1.0e-3 kg m^2 about the axis (our choice: a
     coreless DC motor of about 1e-6 kg m^2 behind a 30:1 gearhead, plus an 8 g finger
-    whose centre of mass sits 10 mm below the axis). <dynamics damping> is the
+    whose centre of mass sits 10 mm below the axis), written as a body that exists: a
+    disk in the finger's x-z plane (ixx = izz = 5e-4 kg m^2, so that ixx + izz >= iyy, the
+    triangle inequality interact.urdf_checks asks for); only iyy acts on the finger's own
+    motion about its axis. <dynamics damping> is the
     gearhead's viscous torque (0.03 N m s/rad) and <dynamics friction> its Coulomb
     torque (0.005 N m, 2 % of the effort limit): both our choices. The effort limit
     0.256 N m gives the paper's maximum fingertip force of 3.33 N (sec 3) on the 7 mm
@@ -54,7 +57,7 @@
     <inertial>
       <origin xyz="0 0 -0.01" rpy="0 0 0"/>
       <mass value="0.008"/>
-      <inertia ixx="1e-6" ixy="0" ixz="0" iyy="0.0009992" iyz="0" izz="1e-6"/>
+      <inertia ixx="5e-4" ixy="0" ixz="0" iyy="0.0009992" iyz="0" izz="5e-4"/>
     </inertial>
     <visual>
       <origin xyz="-0.003 0 -0.028" rpy="0 0 0"/>

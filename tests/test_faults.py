@@ -193,3 +193,24 @@ def test_faulty_plants_pass_commands_and_time_through():
     plant.apply(Command(np.zeros(1)))
     plant.advance(0.005)
     assert plant.time == pytest.approx(0.005) and plant.every == 2  # attributes too
+
+
+def test_wrapping_a_plant_keeps_its_first_observations_fresh_flags():
+    """The wrapper reads an observation to check its faults; the run still sees it fresh."""
+    from interact.sim.gripper_plant import (
+        GripperParameters,
+        GripperPlant,
+        SlipSensors,
+        otoole_gripper,
+        table2_friction,
+    )
+
+    def rig():  # sampled at 1 kHz: the reset's sample is fresh until observed
+        sensors = SlipSensors(period_s=1e-3)
+        return GripperPlant(otoole_gripper(), table2_friction(), GripperParameters(), sensors)
+
+    bare = rig().observe()
+    wrapped = FaultyPlant(rig(), [Fault("spike", "slip", rate=0.0, size=1.0)])
+    assert bare.fresh == {"finger_angle", "finger_rate", "slip", "slip_rate"}
+    assert wrapped.observe().fresh == bare.fresh
+    assert wrapped.observe().fresh == frozenset()  # given back once, not twice

@@ -1056,3 +1056,16 @@ def test_systems_are_immutable_values_that_compare_by_definition():
         hash(grasp_system())
     with pytest.raises(AttributeError):
         grasp_system().rules = ()
+
+
+def test_fuzzy_systems_pickle_and_infer_the_same_after():
+    """Process pools and Dask workers receive systems by pickle (a read-only view did not)."""
+    import pickle
+
+    for system in (load_dubey_fis(), force_fuzzy_system()):
+        copied = pickle.loads(pickle.dumps(system))
+        rng = np.random.default_rng(3)
+        for _ in range(20):
+            inputs = {v.name: rng.uniform(*v.range) for v in system.inputs}
+            assert copied.evaluate(inputs) == system.evaluate(inputs)
+        assert [v.term_names for v in copied.inputs] == [v.term_names for v in system.inputs]

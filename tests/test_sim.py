@@ -260,3 +260,28 @@ def test_a_urdf_without_limits_gets_no_end_stops_and_no_saturation():
     assert sim.truth()["torque"].tolist() == [0.01, -0.01]
     sim.advance(0.5)
     assert np.max(np.abs(sim.truth()["q"])) > 0.1  # it swings through 0 freely
+
+
+def test_a_deep_copied_simulator_runs_on_as_the_original_does(smart):
+    """The copy's state is its own kernel's (the compiled step writes into flat buffers)."""
+    import copy
+
+    sim = Simulator(
+        smart, q0=np.radians([135.0, -85.0, 80.0]), physics_dt=1e-3, coulomb_friction=False
+    )
+    torque = smart.gravity(sim.truth()["q"]) * 0.9  # it sags: the state moves
+    for _ in range(50):
+        sim.apply(Command(torque))
+        sim.advance(1e-3)
+    twin = copy.deepcopy(sim)
+    paths = []
+    for plant in (sim, twin):
+        path = []
+        for _ in range(100):
+            plant.apply(Command(torque))
+            plant.advance(1e-3)
+            path.append(plant.truth()["q"].copy())
+        paths.append(np.array(path))
+    assert np.ptp(paths[1], axis=0).max() > 1e-3  # the copy moves: it is not frozen
+    np.testing.assert_array_equal(paths[0], paths[1])
+    assert twin._kernel.q is twin._q and twin._kernel.q is not sim._kernel.q

@@ -119,6 +119,10 @@ class Variable:
                 )
         object.__setattr__(self, "terms", MappingProxyType(terms))
 
+    def __reduce__(self) -> tuple[type[Variable], tuple[Any, ...]]:
+        """Pickle through the constructor (its read-only ``terms`` view does not pickle)."""
+        return (type(self), (self.name, self.range, dict(self.terms)))
+
     @property
     def term_names(self) -> tuple[str, ...]:
         """Set names in order."""

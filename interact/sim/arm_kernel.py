@@ -30,7 +30,7 @@ One physics step (the integrator of :mod:`interact.sim.arm`, semi-implicit Euler
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -1077,6 +1077,26 @@ class _Buffer:
             view[...] = value
             self.views[name] = view
             offset += size
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> _Buffer:
+        """Copy the array and make the copy's views views of it (numpy copies each apart).
+
+        The copied views are put in ``memo``, so that an owner's references to them (an
+        :class:`ArmKernel`'s ``q``, a simulator's alias of it) land on the copy's views.
+        """
+        copied = object.__new__(_Buffer)
+        copied.names = self.names
+        copied.array = self.array.copy()
+        copied.meta = self.meta.copy()
+        copied.views = {}
+        memo[id(self)] = copied
+        memo[id(self.array)], memo[id(self.meta)] = copied.array, copied.meta
+        for row, (name, view) in enumerate(self.views.items()):
+            offset = int(self.meta[row, 0])
+            twin = copied.array[offset : offset + view.size].reshape(view.shape)
+            copied.views[name] = twin
+            memo[id(view)] = twin
+        return copied
 
 
 @_jit

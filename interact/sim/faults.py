@@ -132,7 +132,10 @@ class FaultyPlant:
     def __init__(self, plant: Plant, faults: list[Fault] | tuple[Fault, ...], seed: int = 0):
         self.plant = plant
         self.faults = tuple(faults)
-        signals = plant.observe().signals
+        # Checking the signals reads an observation, which takes its fresh flags from the
+        # plant; the first observe() gives them back (unless time has passed since).
+        self._first: Observation | None = plant.observe()
+        signals = self._first.signals
         for fault in self.faults:
             if fault.signal not in signals:
                 raise ConfigurationError(
@@ -173,6 +176,11 @@ class FaultyPlant:
     def observe(self) -> Observation:
         """Return the plant's observation with every active fault applied."""
         observation = self.plant.observe()
+        first, self._first = self._first, None
+        if first is not None and first.time == observation.time:
+            observation = Observation(
+                observation.time, observation.signals, observation.fresh | first.fresh
+            )
         t = observation.time
         if self._last_time is not None and t > self._last_time:
             self._period = t - self._last_time  # the caller's observation period

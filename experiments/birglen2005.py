@@ -105,6 +105,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from interact.experiments._plotting import legend_below, new_figure
 
 from interact.experiment import (
     Cases,
@@ -680,49 +681,68 @@ CLAIMS = [
 """The paper's claims, each a function of one seed's case metrics."""
 
 
+CASE_STYLES = {
+    "pid": {"color": "tab:red", "lw": 0.9, "label": "PID"},
+    "fuzzy": {"color": "tab:blue", "lw": 0.9, "label": "fuzzy (eq 7-9)"},
+    "slip_no_reflex": {"color": "tab:red", "lw": 2.2, "alpha": 0.45, "label": "without the reflex"},
+    "slip_reflex": {"color": "tab:blue", "lw": 0.9, "label": "with the reflex"},
+}
+"""How the figures draw each case: without the reflex thick and light, behind the other."""
+
+
 def _figures(logs: dict[str, Log], reference: Callable[[float], float]) -> dict[str, Any]:
-    from matplotlib.figure import Figure
+    return {
+        "fig6_square_wave": _square_wave_figure(logs, reference),
+        "fig7_slip": _slip_figure(logs),
+    }
 
-    figures = {}
-    figure = Figure(figsize=(8, 6))
-    axes = figure.subplots(2, 1, sharex=True)
-    for name, colour in (("pid", "tab:red"), ("fuzzy", "tab:blue")):
-        log = logs[name]
-        axes[0].plot(
-            log.time, log["ctrl.measured_force"], lw=0.8, color=colour, label=f"{name}: F_m (eq 8)"
-        )
-        axes[1].plot(log.time, log["cmd.effort"][:, 0], lw=0.8, color=colour, label=name)
+
+def _square_wave_figure(logs: dict[str, Log], reference: Callable[[float], float]) -> Any:
+    figure = new_figure(8, 6.5)
+    force_axis, torque_axis = figure.subplots(2, 1, sharex=True)
     t = logs["fuzzy"].time
-    axes[0].plot(t, [reference(x) for x in t], "k--", lw=0.8, label="F_d")
-    axes[0].set_ylabel("grasp force [N]")
-    axes[0].legend(loc="upper right", fontsize=8)
-    axes[1].set_ylabel("actuator torque [N m]")
-    axes[1].set_xlabel("time [s]")
-    axes[1].legend(loc="upper right", fontsize=8)
-    figure.suptitle("Fig. 6: square-wave force command, fuzzy against PID")
-    figure.tight_layout()
-    figures["fig6_square_wave"] = figure
-
-    figure = Figure(figsize=(8, 7))
-    axes = figure.subplots(3, 1, sharex=True)
-    for name, colour in (("slip_no_reflex", "tab:red"), ("slip_reflex", "tab:blue")):
+    force_axis.plot(t, [reference(x) for x in t], "k--", lw=0.9, label="command F_d")
+    for name in ("pid", "fuzzy"):
         log = logs[name]
-        axes[0].plot(log.time, log["obs.fsr_voltage"], lw=0.6, color=colour, alpha=0.6)
-        axes[1].plot(log.time, log["true.sensed_force"], color=colour, label=name)
-        axes[2].plot(log.time, 1e3 * log["true.slip"], color=colour, label=name)
-    events = logs["slip_reflex"].time[logs["slip_reflex"]["ctrl.slip_event"] > 0]
-    for axis in axes:
-        for event in events:
-            axis.axvline(event, color="grey", lw=0.8)
-    axes[0].set_ylabel("FSR outputs [V]")
-    axes[1].set_ylabel("taxel force sum [N]")
-    axes[1].legend(fontsize=8)
-    axes[2].set_ylabel("slip [mm]")
-    axes[2].set_xlabel("time [s]")
-    figure.suptitle("Fig. 7: a slippage with and without the reflex (grey: detections)")
-    figure.tight_layout()
-    figures["fig7_slip"] = figure
-    return figures
+        force_axis.plot(log.time, log["ctrl.measured_force"], **CASE_STYLES[name])
+        torque_axis.plot(log.time, log["cmd.effort"][:, 0], **CASE_STYLES[name])
+    force_axis.set_ylabel("grasp force [N]")
+    force_axis.set_title("measured grasp force F_m (eq 8) against the command")
+    torque_axis.set_ylabel("actuator torque [N m]")
+    torque_axis.set_title("actuator torque")
+    torque_axis.set_xlabel("time [s]")
+    legend_below(figure, ncols=3)
+    figure.suptitle("Birglen & Gosselin 2005, Fig. 6: square-wave force command, fuzzy against PID")
+    return figure
+
+
+def _slip_figure(logs: dict[str, Log]) -> Any:
+    figure = new_figure(8, 8)
+    voltage_axis, force_axis, slip_axis = figure.subplots(3, 1, sharex=True)
+    for name in ("slip_no_reflex", "slip_reflex"):
+        log, style = logs[name], CASE_STYLES[name]
+        voltage_axis.plot(log.time, log["obs.fsr_voltage"], **{**style, "lw": 0.6 * style["lw"]})
+        force_axis.plot(log.time, log["true.sensed_force"], **style)
+        slip_axis.plot(log.time, 1e3 * log["true.slip"], **style)
+    reflex = logs["slip_reflex"]
+    for axis in (voltage_axis, force_axis, slip_axis):
+        for event in reflex.time[reflex["ctrl.slip_event"] > 0]:
+            axis.axvline(
+                event, color="0.4", ls=":", lw=1.0, label="slip detected: the reflex fires"
+            )
+    voltage_axis.set_ylabel("FSR output [V]")
+    voltage_axis.set_title("FSR outputs (one line per sensor)")
+    force_axis.set_ylabel("taxel force sum [N]")
+    force_axis.set_title("grasp force on the phalanges (sum of the taxels, true)")
+    slip_axis.set_ylabel("slip [mm]")
+    slip_axis.set_title("object slip (true)")
+    slip_axis.set_xlabel("time [s]")
+    legend_below(figure, ncols=3, axes=[force_axis])
+    figure.suptitle(
+        "Birglen & Gosselin 2005, Fig. 7: sensor outputs during a slippage, "
+        "with and without the reflex"
+    )
+    return figure
 
 
 run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run

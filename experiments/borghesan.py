@@ -101,6 +101,12 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+from interact.experiments._plotting import (
+    BEHIND_STYLE,
+    legend_below,
+    new_figure,
+    plot_behind,
+)
 
 from interact.experiment import (
     Cases,
@@ -398,52 +404,82 @@ def _showcase(shown: SeedRun, quick: bool) -> Showcase:
     return Showcase(_figures(shown.logs), Replay(plant_robot, shown.logs["wall_momentum_observer"]))
 
 
-def _figures(logs: dict[str, Log]) -> dict[str, Any]:
-    from matplotlib.figure import Figure
+PAPER = "Borghesan & Melchiorri"
+WALL_WINDOW_MM = (1e3 * WALL.position - 5.0, 1e3 * WALL.position + 1.5)
+"""The positions the wall figures show (mm): the last 5 mm before the wall and inside it."""
 
-    schemes = list(SCHEMES)
-    fig5 = Figure(figsize=(6, 9))
-    axes5 = fig5.subplots(len(schemes), 1, sharex=True, sharey=True)
-    for axis, scheme in zip(axes5, schemes, strict=True):
+
+def _figures(logs: dict[str, Log]) -> dict[str, Any]:
+    return {
+        "fig5_free_space": _free_space_figure(logs),
+        "fig6a_wall_force_position": _wall_force_figure(logs),
+        "fig6b_wall_position_time": _wall_position_figure(logs),
+    }
+
+
+def _scheme_panels(title: str) -> tuple[Any, dict[str, Any]]:
+    """Return a figure titled ``title`` with one panel per scheme, stacked, by scheme."""
+    figure = new_figure(6.5, 9.5)
+    axes = figure.subplots(len(SCHEMES), 1, sharex=True, sharey=True)
+    for axis, scheme in zip(axes, SCHEMES, strict=True):
+        axis.set_title(LABELS[scheme], fontsize=10)
+    figure.suptitle(title)
+    return figure, dict(zip(SCHEMES, axes, strict=True))
+
+
+def _free_space_figure(logs: dict[str, Log]) -> Any:
+    figure, axes = _scheme_panels(f"{PAPER}, Fig. 5: free space, load-cell force against velocity")
+    for scheme, axis in axes.items():
         log = logs[f"free_{scheme}"]
         used = log.time >= START_METRICS
-        axis.plot(log["ctrl.velocity"][used], log["obs.load_cell"][used, 0], lw=0.4)
-        axis.axhline(PRETENSION, color="k", lw=0.8, ls="--")
-        axis.set_ylabel("Fcell [N]")
-        axis.set_title(LABELS[scheme], fontsize=9)
-    axes5[-1].set_xlabel("velocity (encoder difference) [m/s]")
-    fig5.suptitle("Free space (seed 003 Fig. 5)")
-    fig5.tight_layout()
+        axis.plot(
+            log["ctrl.velocity"][used],
+            log["obs.load_cell"][used, 0],
+            lw=0.4,
+            label="F_cell, measured",
+        )
+        axis.axhline(PRETENSION, label="ideal: the 0.4 N pretension", **BEHIND_STYLE)
+        axis.set_ylabel("F_cell [N]")
+    axis.set_xlabel("velocity (encoder difference) [m/s]")
+    legend_below(figure, ncols=2, axes=[axis])
+    return figure
 
-    fig6a = Figure(figsize=(6, 9))
-    axes6a = fig6a.subplots(len(schemes), 1, sharex=True, sharey=True)
-    fig6b = Figure(figsize=(6, 9))
-    axes6b = fig6b.subplots(len(schemes), 1, sharex=True, sharey=True)
-    for axis_a, axis_b, scheme in zip(axes6a, axes6b, schemes, strict=True):
+
+def _wall_force_figure(logs: dict[str, Log]) -> Any:
+    figure, axes = _scheme_panels(
+        f"{PAPER}, Fig. 6(a): virtual wall at 60 mm, load-cell force against position"
+    )
+    line = np.linspace(*WALL_WINDOW_MM, 50)
+    for scheme, axis in axes.items():
         log = logs[f"wall_{scheme}"]
-        position_mm = 1e3 * log["obs.position"][:, 0]
-        axis_a.plot(position_mm, log["obs.load_cell"][:, 0], lw=0.5)
-        line = np.linspace(1e3 * WALL.position - 5.0, 1e3 * WALL.position + 1.5, 50)
-        axis_a.plot(line, [WALL(0.0, x / 1e3) for x in line], "k--", lw=0.8)
-        axis_a.set_xlim(1e3 * WALL.position - 5.0, 1e3 * WALL.position + 1.5)
-        axis_a.set_ylabel("Fcell [N]")
-        axis_a.set_title(LABELS[scheme], fontsize=9)
-        axis_b.plot(log.time, position_mm, lw=0.7)
-        axis_b.axhline(1e3 * WALL.position, color="k", lw=0.8, ls="--")
-        axis_b.set_ylim(1e3 * WALL.position - 5.0, 1e3 * WALL.position + 1.5)
-        axis_b.set_ylabel("pos. [mm]")
-        axis_b.set_title(LABELS[scheme], fontsize=9)
-    axes6a[-1].set_xlabel("position [mm]")
-    axes6b[-1].set_xlabel("time [s]")
-    fig6a.suptitle("Virtual wall: force vs position (seed 003 Fig. 6a)")
-    fig6b.suptitle("Virtual wall: position vs time (seed 003 Fig. 6b)")
-    fig6a.tight_layout()
-    fig6b.tight_layout()
-    return {
-        "fig5_free_space": fig5,
-        "fig6a_wall_force_position": fig6a,
-        "fig6b_wall_position_time": fig6b,
-    }
+        axis.plot(
+            1e3 * log["obs.position"][:, 0],
+            log["obs.load_cell"][:, 0],
+            lw=0.5,
+            label="F_cell, measured",
+        )
+        plot_behind(axis, line, [WALL(0.0, x / 1e3) for x in line], "the wall's force law (ideal)")
+        axis.set_ylabel("F_cell [N]")
+    axis.set_xlim(*WALL_WINDOW_MM)
+    axis.set_xlabel("position [mm]")
+    legend_below(figure, ncols=2, axes=[axis])
+    return figure
+
+
+def _wall_position_figure(logs: dict[str, Log]) -> Any:
+    figure, axes = _scheme_panels(
+        f"{PAPER}, Fig. 6(b): virtual wall at 60 mm, position against time\n"
+        "(the approach from 50 mm starts below the window shown)"
+    )
+    for scheme, axis in axes.items():
+        log = logs[f"wall_{scheme}"]
+        axis.plot(log.time, 1e3 * log["obs.position"][:, 0], lw=0.7, label="position (encoder)")
+        axis.axhline(1e3 * WALL.position, color="k", lw=0.8, ls="--", label="wall surface")
+        axis.set_ylabel("position [mm]")
+    axis.set_ylim(*WALL_WINDOW_MM)
+    axis.set_xlabel("time [s]")
+    legend_below(figure, ncols=2, axes=[axis])
+    return figure
 
 
 run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from interact.experiments._plotting import legend_below, new_figure, plot_behind
 
 from interact.control.joint_pd import JointPDGravity
 from interact.experiment import (
@@ -40,6 +41,7 @@ from interact.log import Log, rms
 from interact.loop import run as run_loop
 from interact.robot import load_robot
 from interact.sim.arm import Simulator
+from interact.sim.contact import PenaltyContact
 from interact.sim.obstacles import Environment, HalfPlane
 from interact.sim.sensors import ForceTorqueSensor
 
@@ -202,22 +204,53 @@ def _showcase(shown: SeedRun, quick: bool) -> Showcase:
 
 
 def _figure(log: Log, hold: float) -> Any:
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=(7, 5))
-    axes = figure.subplots(2, 1, sharex=True)
-    t = log.time
-    axes[0].plot(t, 1e3 * log["true.tip_pose"][:, 1], label="tip height (true)")
-    axes[0].axvline(hold, color="grey", lw=0.8)
-    axes[0].set_ylabel("tip y [mm]")
-    axes[0].legend()
-    axes[1].plot(t, log["obs.wrench"][:, 1], lw=0.6, label="sensor f_y (raw)")
-    axes[1].plot(t, log["true.contact_force"][:, 1], label="true normal force")
-    axes[1].set_ylabel("force [N]")
-    axes[1].set_xlabel("time [s]")
-    axes[1].legend()
-    figure.tight_layout()
+    figure = new_figure(8, 6.5)
+    height_axis, force_axis = figure.subplots(2, 1, sharex=True)
+    _draw_height(height_axis, log)
+    _draw_force(force_axis, log)
+    for axis in (height_axis, force_axis):
+        axis.axvline(hold, color="k", ls=":", lw=1.0, label="press starts (reference moves down)")
+    force_axis.set_xlabel("time [s]")
+    legend_below(figure, ncols=2)
+    figure.suptitle(
+        "Hold, then press on a table the controller does not know: tip height and force"
+    )
     return figure
+
+
+def _draw_height(axis: Any, log: Log) -> None:
+    """Draw the wheel's lowest point against the table's surface (mm)."""
+    table_mm = 1e3 * TABLE_HEIGHT
+    lowest_mm = 1e3 * (log["true.tip_pose"][:, 1] - PenaltyContact().wheel_radius)
+    axis.axhspan(table_mm - 6.0, table_mm, color="tan", alpha=0.5, label="table (y < -460 mm)")
+    axis.axhline(table_mm, color="saddlebrown", lw=1.0)
+    axis.plot(log.time, lowest_mm, color="C0", label="wheel's lowest point, true")
+    axis.set_ylim(table_mm - 6.0, max(lowest_mm) + 3.0)
+    axis.set_ylabel("height y [mm]")
+    axis.set_title("the tip wheel sinks into the table by F/k (penalty contact)")
+
+
+def _draw_force(axis: Any, log: Log) -> None:
+    """Draw the table's true push on the tip (world y) and the raw sensor f_y (its axes)."""
+    plot_behind(
+        axis,
+        log.time,
+        log["true.contact_force"][:, 1],
+        "table's push on the tip, true (world y, up)",
+    )
+    axis.plot(
+        log.time,
+        log["obs.wrench"][:, 1],
+        color="C3",
+        lw=0.6,
+        label="sensor f_y, raw: the force the tool exerts on the sensor, in the sensor's axes",
+    )
+    axis.set_ylabel("vertical force [N]")
+    axis.set_title(
+        "the tool points down, so the sensor's y axis points down: the table's upward push\n"
+        "reads negative (plus the tool's 2.5 N weight and the sensor's bias)",
+        fontsize=9,
+    )
 
 
 run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run

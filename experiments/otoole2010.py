@@ -69,6 +69,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
+from interact.experiments._plotting import legend_below, new_figure
 from scipy.signal import butter, sosfiltfilt
 
 from interact.experiment import (
@@ -449,94 +450,137 @@ def _showcase(shown: SeedRun, quick: bool) -> Showcase:
     return Showcase(_figures(shown.logs), Replay(otoole_gripper(), shown.logs["fsmc_nominal"]))
 
 
+PAPER = "O'Toole et al. 2010"
+BLACK = {"color": "black", "lw": 1.0, "zorder": 3}
+LIGHT_GREY = {"color": "0.7", "lw": 2.4, "zorder": 1}
+BLUE = {"color": "tab:blue", "lw": 1.2, "zorder": 2}
+"""The paper's black and light grey lines; light grey drawn thick behind, so both show."""
+
+Run = tuple[str, str, dict[str, Any]]
+"""One line of a figure: (case, legend label, line style)."""
+
+
 def _figures(logs: dict[str, Log]) -> dict[str, Any]:
-    from matplotlib.figure import Figure
-
-    theta0 = NominalGrasp().contact_angle_rad
-    black, grey = "black", "0.6"
-
-    def position_and_slip(panels: Sequence[tuple[str, Sequence[tuple[str, str, str]]]]) -> Any:
-        figure = Figure(figsize=(5.5 * len(panels), 5.5))
-        axes = figure.subplots(2, len(panels), squeeze=False)
-        for column, (title, runs) in enumerate(panels):
-            for case, label, color in runs:
-                log = logs[case]
-                position = 1e3 * (log["true.finger_angle"] - theta0)
-                axes[0, column].plot(log.time, position, color=color, label=label)
-                axes[1, column].plot(log.time, 1e3 * log["true.slip"], color=color, label=label)
-            axes[0, column].set_title(title)
-            axes[0, column].set_ylabel("gripper position theta - theta0 [mrad]")
-            axes[1, column].set_ylabel("object slip [mm]")
-            axes[1, column].set_xlabel("time [s]")
-            axes[0, column].legend()
-        figure.tight_layout()
-        return figure
-
     figures = {
-        "fig4_inertia_mismatch": position_and_slip(
-            [
-                ("FSMC", [("fsmc_nominal", "J = 0.05", black), ("fsmc_inertia", "J = 0.1", grey)]),
-                ("PD", [("pd_nominal", "J = 0.05", black), ("pd_inertia", "J = 0.1", grey)]),
-            ]
-        ),
-        "fig5_backlash_delay": position_and_slip(
-            [
-                (
-                    "FSMC",
-                    [
-                        ("fsmc_nominal", "1.2e-3 rad, 0.1 ms", black),
-                        ("fsmc_backlash_delay", "2.4e-3 rad, 1 ms", grey),
-                    ],
-                ),
-            ]
-        ),
-        "fig6_boundary_layer": position_and_slip(
-            [
-                (
-                    "FSMC, 2.4e-3 rad, 1 ms",
-                    [
-                        ("fsmc_backlash_delay", "w = 1", grey),
-                        ("fsmc_backlash_delay_w10", "w = 10", black),
-                    ],
-                ),
-            ]
-        ),
-        "fig7_objects": position_and_slip(
-            [
-                ("nominal object", [("fsmc_nominal", "FSMC", grey), ("pd_nominal", "PD", black)]),
-                (
-                    "1 kg, mu_s 0.4, mu_d 0.2",
-                    [
-                        ("fsmc_heavy", "FSMC", grey),
-                        ("pd_heavy", "PD", black),
-                        ("smc_fixed_heavy", "SMC, S11 = S_low", "tab:blue"),
-                    ],
-                ),
-            ]
-        ),
-        "fig10_rig": position_and_slip(
-            [
-                (
-                    "rig (1 kHz, quantised, filtered)",
-                    [("rig_w1", "w = 1", black), ("rig_w10", "w = 10", grey)],
-                ),
-            ]
-        ),
+        stem: _position_and_slip(logs, title, panels) for stem, (title, panels) in _PANELS.items()
     }
-    figure = Figure(figsize=(6.5, 4))
+    figures["fig8_observer"] = _observer_figure(logs)
+    return figures
+
+
+_PANELS: dict[str, tuple[str, Sequence[tuple[str, Sequence[Run]]]]] = {
+    "fig4_inertia_mismatch": (
+        f"{PAPER}, Fig. 4: FSMC and PD, the plant's finger inertia J at the model's and twice it",
+        [
+            (
+                "FSMC",
+                [
+                    ("fsmc_nominal", "J = 0.05 kg m^2", BLACK),
+                    ("fsmc_inertia", "J = 0.1 kg m^2", LIGHT_GREY),
+                ],
+            ),
+            (
+                "PD",
+                [
+                    ("pd_nominal", "J = 0.05 kg m^2", BLACK),
+                    ("pd_inertia", "J = 0.1 kg m^2", LIGHT_GREY),
+                ],
+            ),
+        ],
+    ),
+    "fig5_backlash_delay": (
+        f"{PAPER}, Fig. 5: FSMC with a larger backlash and delay",
+        [
+            (
+                "FSMC",
+                [
+                    ("fsmc_nominal", "backlash 1.2e-3 rad, delay 0.1 ms", BLACK),
+                    ("fsmc_backlash_delay", "backlash 2.4e-3 rad, delay 1 ms", LIGHT_GREY),
+                ],
+            ),
+        ],
+    ),
+    "fig6_boundary_layer": (
+        f"{PAPER}, Fig. 6: a wider boundary layer w against the larger backlash and delay",
+        [
+            (
+                "FSMC, 2.4e-3 rad, 1 ms",
+                [
+                    ("fsmc_backlash_delay", "w = 1", LIGHT_GREY),
+                    ("fsmc_backlash_delay_w10", "w = 10", BLACK),
+                ],
+            ),
+        ],
+    ),
+    "fig7_objects": (
+        f"{PAPER}, Fig. 7: FSMC and PD on the nominal and on a heavy, smooth object",
+        [
+            (
+                "0.3 kg, mu_s 0.8, mu_d 0.6",
+                [("fsmc_nominal", "FSMC", LIGHT_GREY), ("pd_nominal", "PD", BLACK)],
+            ),
+            (
+                "1 kg, mu_s 0.4, mu_d 0.2",
+                [
+                    ("fsmc_heavy", "FSMC", LIGHT_GREY),
+                    ("pd_heavy", "PD", BLACK),
+                    ("smc_fixed_heavy", "SMC, S11 = S_low", BLUE),
+                ],
+            ),
+        ],
+    ),
+    "fig10_rig": (
+        f"{PAPER}, Fig. 10 analogue: the simulated rig, w = 1 and 10",
+        [
+            (
+                "FSMC, rig at 1 kHz, quantised, filtered",
+                [("rig_w1", "w = 1", BLACK), ("rig_w10", "w = 10", LIGHT_GREY)],
+            )
+        ],
+    ),
+}
+"""Figs. 4-7 and 10: (title, [(panel title, its runs)]), one column of panels each."""
+
+
+def _position_and_slip(
+    logs: dict[str, Log], title: str, panels: Sequence[tuple[str, Sequence[Run]]]
+) -> Any:
+    """Return gripper position (top) and object slip (bottom), one column per panel."""
+    theta0 = NominalGrasp().contact_angle_rad
+    figure = new_figure(max(6.5, 5.5 * len(panels)), 6.5)
+    axes = figure.subplots(2, len(panels), squeeze=False, sharex=True)
+    for column, (panel, runs) in enumerate(panels):
+        position_axis, slip_axis = axes[:, column]
+        for case, label, style in runs:
+            log = logs[case]
+            position = 1e3 * (log["true.finger_angle"] - theta0)
+            position_axis.plot(log.time, position, label=label, **style)
+            slip_axis.plot(log.time, 1e3 * log["true.slip"], label=label, **style)
+        position_axis.set_title(f"{panel}: gripper position")
+        position_axis.set_ylabel("theta - theta0 [mrad]")
+        slip_axis.set_title(f"{panel}: object slip")
+        slip_axis.set_ylabel("slip [mm]")
+        slip_axis.set_xlabel("time [s]")
+    legend_below(figure, ncols=3)
+    figure.suptitle(title)
+    return figure
+
+
+def _observer_figure(logs: dict[str, Log]) -> Any:
+    theta0 = NominalGrasp().contact_angle_rad
+    figure = new_figure(7, 4.5)
     axis = figure.subplots()
-    for case, label, color in (
-        ("fsmc_nominal", "0.3 kg, 0.8/0.6", black),
-        ("fsmc_heavy", "1 kg, 0.4/0.2", grey),
+    for case, label, style in (
+        ("fsmc_nominal", "0.3 kg, mu_s 0.8, mu_d 0.6", BLACK),
+        ("fsmc_heavy", "1 kg, mu_s 0.4, mu_d 0.2", LIGHT_GREY),
     ):
         log = logs[case]
-        axis.plot(log.time, 1e3 * (log["ctrl.rest_position"] - theta0), color=color, label=label)
+        axis.plot(log.time, 1e3 * (log["ctrl.rest_position"] - theta0), label=label, **style)
     axis.set_xlabel("time [s]")
     axis.set_ylabel("observer output theta_d - theta0 [mrad]")
-    axis.legend()
-    figure.tight_layout()
-    figures["fig8_observer"] = figure
-    return figures
+    legend_below(figure, ncols=2)
+    figure.suptitle(f"{PAPER}, Fig. 8: disturbance observer output (eq 6-8), FSMC, two objects")
+    return figure
 
 
 run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run

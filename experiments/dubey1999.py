@@ -122,6 +122,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from interact.experiments._plotting import legend_below, new_figure, plot_behind
 
 from interact.experiment import (
     EVERY_SEED,
@@ -525,44 +526,78 @@ CLAIMS = [
 """The paper's claims, each a function of one seed's case metrics."""
 
 
-def _figure(log: Log, case: str) -> Any:
-    from matplotlib.figure import Figure
+PAPER = "Dubey et al. 1999"
+CASE_TITLES = {
+    "no_object": f"{PAPER}, Fig. 8: controller characteristics, no object, no slip",
+    "steel": f"{PAPER}, Fig. 9: controller characteristics, holding the 0.063 kg steel bar",
+    "brass": f"{PAPER}, Fig. 10: controller characteristics, holding the 0.075 kg brass bar",
+    "brass_relaxation": f"{PAPER}, Fig. 12: the brass bar with force relaxation (Fig. 11)",
+    "steel_relaxation": f"{PAPER}, Figs. 11-12's force relaxation on the steel bar "
+    "(not in the paper)",
+    "steel_16hz": f"{PAPER}, Fig. 9's steel bar with the loop at the paper's 16 Hz",
+}
+"""Each case's figure title: the paper figure it reproduces."""
 
+
+def _figure(log: Log, case: str) -> Any:
+    figure = new_figure(8, 9.5)
+    torque_axis, pes_axis, fsr_axis, slip_axis = figure.subplots(4, 1, sharex=True)
+    _draw_torque(torque_axis, log)
+    _draw_measured_and_true(
+        pes_axis, log, ("ctrl.pes_force", "PES force, DC part", "C0"), "true.support_force"
+    )
+    pes_axis.set_ylabel("PES force [N]")
+    pes_axis.set_title("force on the photoelastic sensor (PES): measured against true load")
+    _draw_measured_and_true(
+        fsr_axis, log, ("obs.fsr_force", "FSR force", "C3"), "true.finger_force"
+    )
+    fsr_axis.set_ylabel("fingertip force [N]")
+    fsr_axis.set_title("fingertip force: FSR against the true pad force")
+    _draw_slip(slip_axis, log)
+    legend_below(figure, ncols=4, axes=[*figure.axes])
+    figure.suptitle(CASE_TITLES[case])
+    return figure
+
+
+def _draw_torque(axis: Any, log: Log) -> None:
+    """Draw the motor torque, and the force relaxation's spans when it ran."""
     t = log.time
-    figure = Figure(figsize=(7.5, 8))
-    axes = figure.subplots(4, 1, sharex=True)
-    axes[0].plot(t, 1e3 * log["cmd.effort"][:, 0], lw=0.8)
-    axes[0].set_ylabel("motor torque [mN m]")
+    axis.plot(t, 1e3 * log["cmd.effort"][:, 0], color="k", lw=0.8, label="motor torque")
     if "ctrl.mode" in log and np.any(log["ctrl.mode"] != RelaxationMode.FUZZY):
-        relaxing = log["ctrl.mode"] != RelaxationMode.FUZZY
-        axes[0].fill_between(
+        axis.fill_between(
             t,
             0,
             1,
-            where=relaxing,
+            where=log["ctrl.mode"] != RelaxationMode.FUZZY,
             color="orange",
             alpha=0.2,
-            transform=axes[0].get_xaxis_transform(),
-            label="relaxation",
+            transform=axis.get_xaxis_transform(),
+            label="force relaxation (Fig. 11)",
         )
-        axes[0].legend(loc="upper right")
-    axes[1].plot(t, log["ctrl.pes_force"], lw=0.8, label="PES, DC part")
-    axes[1].plot(t, log["true.support_force"], lw=0.6, ls="--", label="true support load")
-    axes[1].set_ylabel("PES force [N]")
-    axes[1].legend(loc="lower right")
-    axes[2].plot(t, log["obs.fsr_force"], lw=0.8, label="FSR")
-    axes[2].plot(t, log["true.finger_force"], lw=0.6, ls="--", label="true pad force")
-    axes[2].set_ylabel("fingertip force [N]")
-    axes[2].legend(loc="lower right")
-    axes[3].plot(t, log["ctrl.slip"], lw=0.8, label="slip input (AC peak)")
-    axes[3].set_ylabel("slip signal [N]")
-    slip_axis = axes[3].twinx()
-    slip_axis.plot(t, 1e3 * log["true.slip"], color="grey", lw=0.6, label="true slip")
-    slip_axis.set_ylabel("slip [mm]")
-    axes[3].set_xlabel("time [s]")
-    figure.suptitle(f"dubey1999: {case.replace('_', ' ')}")
-    figure.tight_layout()
-    return figure
+    axis.set_ylabel("motor torque [mN m]")
+    axis.set_title("motor torque (the fuzzy controller's output)")
+
+
+def _draw_measured_and_true(
+    axis: Any, log: Log, measured: tuple[str, str, str], true_signal: str
+) -> None:
+    """Draw a true force thick and light, the measured ``(signal, label, colour)`` on top."""
+    plot_behind(axis, log.time, log[true_signal], "true force (support load, pad force)")
+    signal, label, colour = measured
+    axis.plot(log.time, log[signal], color=colour, lw=0.7, label=label)
+
+
+def _draw_slip(axis: Any, log: Log) -> None:
+    """Draw the slip input (AC peak of the PES) and, on a second y axis, the true slip."""
+    axis.plot(log.time, log["ctrl.slip"], color="C2", lw=0.8, label="slip input (AC peak)")
+    axis.set_ylabel("slip signal [N]")
+    axis.set_xlabel("time [s]")
+    axis.set_title("slip: the controller's input (left axis) and the true slip (right axis)")
+    true_axis = axis.twinx()
+    true_axis.plot(
+        log.time, 1e3 * log["true.slip"], color="0.35", ls="--", lw=0.9, label="true slip"
+    )
+    true_axis.set_ylabel("true slip [mm]")
 
 
 run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run

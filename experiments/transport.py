@@ -104,6 +104,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from interact.experiments._plotting import legend_below, new_figure
 from interact.experiments.birglen2005 import BOTTLE_RELEASE_S, HOLD_CLOSING
 from interact.experiments.birglen2005 import _bottle as birglen_bottle
 from interact.experiments.birglen2005 import _close as birglen_close
@@ -808,35 +809,63 @@ def _replay(log: Log) -> Replay:
 
 
 def _figures(logs: dict[str, Log]) -> dict[str, Any]:
-    from matplotlib.figure import Figure
+    return {
+        f"transport_{orientation}": _transport_figure(logs, orientation)
+        for orientation in ORIENTATIONS
+    }
 
-    figures: dict[str, Any] = {}
-    for orientation in ORIENTATIONS:
-        figure = Figure(figsize=(8, 9))
-        axes = figure.subplots(3, 1, sharex=True)
-        for controller in CONTROLLERS:
-            log = logs[f"{controller}_{orientation}"]
-            start = float(log.metadata["path_start_s"])
-            t = log.time - start
-            shown = t >= -0.3
-            label = CONTROLLER_NAMES[controller]
-            acceleration = _smoothed_acceleration(log)
-            axes[0].plot(t[shown], acceleration[shown], lw=0.8, label=label)
-            grip = log[log.metadata["grip_signal"]]
-            axes[1].plot(t[shown], grip[shown], label=label)
-            slip = log["true.gripper.slip"]
-            axes[2].plot(t[shown], 1e3 * (slip[shown] - slip[t >= 0.0][0]), label=label)
-        axes[0].set_ylabel("gripper base |a|, 10 ms mean [m/s^2]")
-        axes[0].set_title(f"object {orientation}: time from the start of the path")
-        axes[1].set_ylabel("grip force [N]")
-        axes[2].set_ylabel("slip during the transport [mm]")
-        axes[2].set_xlabel("time from the path's start [s]")
-        for ax in axes:
-            ax.axvline(0.0, color="grey", lw=0.6)
-        axes[1].legend(fontsize="small")
-        figure.tight_layout()
-        figures[f"transport_{orientation}"] = figure
-    return figures
+
+LINE_STYLES = {"fixed": "-", "fsmc": "-", "pd": "--", "dubey": "-", "birglen": "-."}
+"""Dashes as well as colours, so that runs that lie on one another both show."""
+
+
+def _transport_figure(logs: dict[str, Log], orientation: str) -> Any:
+    """Return the arm's acceleration, each grip force and each slip against path time."""
+    figure = new_figure(8.5, 10)
+    acceleration_axis, grip_axis, slip_axis = figure.subplots(3, 1, sharex=True)
+    slips = []
+    for controller in CONTROLLERS:
+        log = logs[f"{controller}_{orientation}"]
+        t = log.time - float(log.metadata["path_start_s"])
+        shown = t >= -0.3
+        style = {"label": CONTROLLER_NAMES[controller], "lw": 0.9, "ls": LINE_STYLES[controller]}
+        acceleration_axis.plot(t[shown], _smoothed_acceleration(log)[shown], **style)
+        grip_axis.plot(t[shown], log[log.metadata["grip_signal"]][shown], **style)
+        slip = 1e3 * (log["true.gripper.slip"] - log["true.gripper.slip"][t >= 0.0][0])
+        (line,) = slip_axis.plot(t[shown], slip[shown], **style)
+        slips.append((t[shown], slip[shown], {**style, "color": line.get_color()}))
+    _zoom_on_small_slips(slip_axis, slips)
+    for axis in (acceleration_axis, grip_axis, slip_axis):
+        axis.axvline(0.0, color="0.4", ls=":", lw=1.0, label="the path starts")
+    acceleration_axis.set_ylabel("|a| [m/s^2]")
+    acceleration_axis.set_title(
+        "gripper base acceleration, 10 ms mean: the same arm path in every run (curves coincide)"
+    )
+    grip_axis.set_ylabel("grip force [N]")
+    grip_axis.set_title(
+        "grip force: normal force (O'Toole), pad force (Dubey), grasp force (Birglen)"
+    )
+    slip_axis.set_ylabel("slip [mm]")
+    slip_axis.set_title("object slip from the path's start (true)")
+    slip_axis.set_xlabel("time from the path's start [s]")
+    legend_below(figure, ncols=3, axes=[grip_axis])
+    figure.suptitle(f"Transport, object {orientation}: five grippers carried along one fast path")
+    return figure
+
+
+def _zoom_on_small_slips(axis: Any, slips: list[tuple[np.ndarray, np.ndarray, dict]]) -> None:
+    """Zoom, in an inset, on the runs whose slip stays under 5 % of the largest one's."""
+    largest = max(float(np.max(np.abs(slip))) for _, slip, _ in slips)
+    small = [run for run in slips if float(np.max(np.abs(run[1]))) < 0.05 * largest]
+    if not small:
+        return
+    inset = axis.inset_axes((0.13, 0.38, 0.42, 0.5), zorder=5)
+    for t, slip, style in small:
+        inset.plot(t, slip, **style)
+    inset.set_title("zoom on the runs that hardly slip", fontsize=8)
+    inset.set_xlabel("time [s]", fontsize=7)
+    inset.set_ylabel("slip [mm]", fontsize=7)
+    inset.tick_params(labelsize=7)
 
 
 run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run

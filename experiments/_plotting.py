@@ -30,11 +30,8 @@ def plot_behind(axis: Any, x: np.ndarray, y: np.ndarray, label: str) -> None:
 
 
 def legend_below(figure: Any, ncols: int = 4, axes: Sequence[Any] | None = None) -> None:
-    """One legend for the whole figure, under its axes: each label once, in drawing order."""
-    handles: dict[str, Any] = {}
-    for axis in axes if axes is not None else figure.axes:
-        for handle, label in zip(*axis.get_legend_handles_labels(), strict=True):
-            handles.setdefault(label, handle)
+    """One legend for the whole figure, under its axes (of ``axes``: default all)."""
+    handles = _first_handles(axes if axes is not None else figure.axes)
     figure.legend(
         handles.values(), handles.keys(), loc="outside lower center", ncols=ncols, fontsize=8
     )
@@ -42,4 +39,16 @@ def legend_below(figure: Any, ncols: int = 4, axes: Sequence[Any] | None = None)
 
 def legend_right(axis: Any) -> None:
     """Place the legend of one panel beside it, on the right (outside its data)."""
-    axis.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
+    handles = _first_handles([axis])
+    axis.legend(
+        handles.values(), handles.keys(), loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8
+    )
+
+
+def _first_handles(axes: Sequence[Any]) -> dict[str, Any]:
+    """Return each label of ``axes`` once, with its first line, in drawing order."""
+    handles: dict[str, Any] = {}
+    for axis in axes:
+        for handle, label in zip(*axis.get_legend_handles_labels(), strict=True):
+            handles.setdefault(label, handle)
+    return handles

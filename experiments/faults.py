@@ -175,6 +175,7 @@ from typing import Any
 
 import numpy as np
 from interact.experiments import borghesan, capisani2012, otoole2010
+from interact.experiments._plotting import legend_right, new_figure
 from interact.experiments.birglen2005 import (
     BOTTLE,
     BOTTLE_MASS_KG,
@@ -1225,10 +1226,9 @@ def _showcase(shown: SeedRun, quick: bool) -> Showcase:
 
 def _heat_map(cases: Cases) -> Any:
     from matplotlib.colors import SymLogNorm
-    from matplotlib.figure import Figure
 
     rows = [(spec, channel) for spec in CONTROLLERS for channel in spec.channels]
-    figure = Figure(figsize=(19, 0.42 * len(rows) + 2.6))
+    figure = new_figure(19, 0.42 * len(rows) + 3.2)
     axes = figure.subplots(1, len(SEVERITIES), sharey=True)
     norm = SymLogNorm(linthresh=0.1, vmin=-1.0, vmax=10.0)
     image = None
@@ -1244,22 +1244,25 @@ def _heat_map(cases: Cases) -> Any:
         )
         image = axis.imshow(np.clip(grid, -1.0, 10.0), cmap="RdYlGn_r", norm=norm, aspect="auto")
         for (i, j), value in np.ndenumerate(grid):
-            axis.text(j, i, _cell(value), ha="center", va="center", fontsize=6)
+            colour = _text_colour(float(norm(np.clip(value, -1.0, 10.0))))
+            axis.text(j, i, _cell(value), ha="center", va="center", fontsize=7, color=colour)
         axis.set_xticks(range(len(FAULT_KINDS)))
         axis.set_xticklabels(FAULT_KINDS, rotation=60, ha="right", fontsize=8)
-        axis.set_title(f"{severity}")
+        axis.set_xlabel("fault class")
+        axis.set_title(f"{severity} faults")
     axes[0].set_yticks(range(len(rows)))
     axes[0].set_yticklabels(
         [f"{spec.label} / {channel.name}" for spec, channel in rows], fontsize=8
     )
+    axes[0].set_ylabel("controller / faulted signal")
     assert image is not None
     bar = figure.colorbar(image, ax=list(axes), shrink=0.8, label="degradation / task tolerance")
     bar.set_ticks([-1.0, -0.1, 0.0, 0.1, 1.0, 10.0])
     bar.set_ticklabels(["<= -1", "-0.1", "0", "0.1", "1", ">= 10"])
     figure.suptitle(
-        "Showcase seed: task-metric degradation against the fault-free run, over the "
-        "task's tolerance (arm: 2 N of RMS force error; grippers: 10 mm of slip; "
-        "haptic: 0.1 N RMS)"
+        "Faults (no paper figure): each controller's task-metric degradation under each fault, "
+        "against its fault-free run, over the task's tolerance\n"
+        "(showcase seed; arm: 2 N of RMS force error; grippers: 10 mm of slip; haptic: 0.1 N RMS)"
     )
     return figure
 
@@ -1273,32 +1276,48 @@ def _cell(value: float) -> str:
     return f"{value:.0f}" if abs(value) >= 10.0 else f"{value:.2g}"
 
 
-def _time_figure(base: Log, worst: Log, worst_name: str) -> Any:
-    from matplotlib.figure import Figure
+def _text_colour(shade: float) -> str:
+    """Return the text colour that reads on a cell of ``shade`` (0-1): white on dark ends."""
+    return "white" if shade > 0.85 or shade < 0.1 else "black"
 
-    figure = Figure(figsize=(9, 8))
-    axes = figure.subplots(3, 1, sharex=True)
+
+RUN_STYLES = {"fault-free": {"ls": "-", "lw": 1.0}, "worst": {"ls": "--", "lw": 1.0}}
+"""How the time figure tells its two runs apart: solid fault-free, dashed faulty."""
+
+
+def _time_figure(base: Log, worst: Log, worst_name: str) -> Any:
+    figure = new_figure(9, 9)
+    force_axis, torque_axis, safety_axis = figure.subplots(3, 1, sharex=True)
     limits = load_robot("smart3s2").torque_limits
-    for log, label, style in ((base, "fault-free", "-"), (worst, worst_name, "--")):
+    runs = ((base, "fault-free", "k"), (worst, "worst", "C3"))
+    for log, run, colour in runs:
         if not len(log):
             continue
-        t = log.time
+        t, style = log.time, RUN_STYLES[run]
         force = np.linalg.norm(log["true.contact_force"], axis=1)
-        axes[0].plot(t, force, style, lw=0.9, label=label)
+        force_axis.plot(t, force, color=colour, label=f"{run} run", **style)
         for joint in range(3):
-            axes[1].plot(
-                t, log["cmd.effort"][:, joint] / limits[joint], style, lw=0.7, color=f"C{joint}"
-            )
-        axes[2].plot(t, log["ctrl.safety.interventions"], style, lw=0.9, label=label)
-    axes[0].axhline(capisani2012.SETTINGS.desired_force, color="k", lw=0.7, ls=":", label="R_d")
-    axes[0].set_ylabel("true contact force [N]")
-    axes[0].legend(fontsize=7)
-    axes[1].set_ylabel("torque / limit (joints 1-3)")
-    axes[2].set_ylabel("safety interventions")
-    axes[2].set_xlabel("time [s]")
-    axes[2].legend(fontsize=7)
-    figure.suptitle(f"{SPECS[SHOWN].label}: fault-free against its worst faulty run")
-    figure.tight_layout()
+            torque = log["cmd.effort"][:, joint] / limits[joint]
+            torque_axis.plot(t, torque, color=f"C{joint}", label=f"joint {joint + 1}", **style)
+        safety_axis.plot(t, log["ctrl.safety.interventions"], color=colour, **style)
+    force_axis.axhline(
+        capisani2012.SETTINGS.desired_force, color="0.5", lw=0.8, ls=":", label="R_d"
+    )
+    force_axis.set_ylabel("|f_c| [N]")
+    force_axis.set_title("true contact force magnitude")
+    legend_right(force_axis)
+    torque_axis.set_ylabel("torque / limit [-]")
+    torque_axis.set_title(
+        "commanded joint torques over their limits (solid: fault-free, dashed: worst)"
+    )
+    legend_right(torque_axis)
+    safety_axis.set_ylabel("interventions [count]")
+    safety_axis.set_title("safety-layer interventions (cumulative)")
+    safety_axis.set_xlabel("time [s]")
+    figure.suptitle(
+        f"Faults (no paper figure): {SPECS[SHOWN].label}, fault-free against its worst faulty run\n"
+        f"({worst_name})"
+    )
     return figure
 
 

@@ -24,9 +24,12 @@ def new_figure(width: float, height: float) -> Any:
     return Figure(figsize=(width, height), layout="constrained")
 
 
-def plot_behind(axis: Any, x: np.ndarray, y: np.ndarray, label: str) -> None:
-    """Draw a true or ideal signal in :data:`BEHIND_STYLE` (the measured one goes on top)."""
-    axis.plot(x, y, label=label, **BEHIND_STYLE)
+def plot_behind(axis: Any, x: np.ndarray, y: np.ndarray, label: str, **style: Any) -> None:
+    """Draw a true or ideal signal in :data:`BEHIND_STYLE` (the measured one goes on top).
+
+    ``style`` overrides it (a colour that stands out where the estimate is dense).
+    """
+    axis.plot(x, y, label=label, **{**BEHIND_STYLE, **style})
 
 
 def legend_below(figure: Any, ncols: int = 4, axes: Sequence[Any] | None = None) -> None:

@@ -127,6 +127,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from interact.experiments._plotting import legend_below, new_figure, plot_behind
 
 from interact.control.hybrid import ContactSettings, HybridForceMotionController
 from interact.control.joint_pd import JointPDGravity
@@ -633,15 +634,14 @@ def table2(cases: dict[str, dict[str, float]]) -> list[list[str]]:
 
 
 def _table_figure(cases: dict[str, dict[str, float]]):
-    from matplotlib.figure import Figure
-
     rows = table2(cases)
-    figure = Figure(figsize=(9, 0.32 * len(rows) + 0.6))
+    figure = new_figure(9, 0.3 * len(rows) + 0.9)
     axis = figure.subplots()
     axis.axis("off")
-    axis.table(cellText=rows[1:], colLabels=rows[0], loc="center").scale(1.0, 1.2)
-    axis.set_title(
-        "Table II analogue: RMS errors (projected position error; force error in contact)"
+    axis.table(cellText=rows[1:], colLabels=rows[0], loc="center", bbox=(0.0, 0.0, 1.0, 1.0))
+    figure.suptitle(
+        f"{PAPER}, Table II: RMS errors per case and law (projected position error;\n"
+        "force error in contact); the last column is second-order SM over PD, as the paper's"
     )
     return figure
 
@@ -768,67 +768,174 @@ CLAIMS = _claims()
 # ---------------------------------------------------------- figures
 
 
-def _figures(logs: dict[str, Log], events: dict[str, list[tuple[float, str]]]) -> dict[str, object]:
-    from matplotlib.figure import Figure
+PAPER = "Capisani & Ferrara 2012"
+FIG6_CASES = (("traj2", "planar"), ("traj1", "curved"))
+"""Fig. 6's (and Fig. 8's) two runs: trajectory 2 on the planar, 1 on the curved obstacle."""
+LAW_STYLES = {
+    "pd": {"color": "tab:blue", "lw": 3.2, "alpha": 0.45, "zorder": 2},
+    "fosm": {"color": "tab:orange", "lw": 1.5, "ls": "--", "zorder": 3},
+    "sosm": {"color": "black", "lw": 0.8, "zorder": 4},
+}
+"""One style per law, thick and light under thin and dark, so that lines on one another show."""
+TRUE_STYLE = {"color": "#f5b041", "lw": 4.0}
+ESTIMATE_STYLE = {"color": "#1f3b73", "lw": 0.5, "zorder": 3}
+"""Fig. 8's true signal (thick, light orange, behind) and its estimate (thin, dark blue)."""
+ZOOM_S = 0.12
+ZOOM_HALF_WIDTH_M = 0.003
+"""The inset of Fig. 6: 6 mm square about Pd(0.12), in the free motion before the contact."""
+Events = dict[str, list[tuple[float, str]]]
 
-    figures: dict[str, object] = {}
-    # Fig. 6 analogue: desired and actual tip paths with the obstacle.
-    figure = Figure(figsize=(11, 4.5))
-    axes = figure.subplots(1, 2)
-    for axis, (trajectory, obstacle) in zip(
-        axes, (("traj2", "planar"), ("traj1", "curved")), strict=True
-    ):
-        outline = OBSTACLES[obstacle].outline()
-        axis.fill(outline[:, 0], outline[:, 1], color="0.85", label=f"{obstacle} obstacle")
-        path = _path(trajectory)
-        s = np.linspace(0.0, 1.0, 200)
-        desired = np.array([path.pose(v) for v in s])
-        axis.plot(desired[:, 0], desired[:, 1], "k--", label="a-priori path Pd(s)")
-        for law in LAWS:
-            tip = logs[f"{trajectory}_{obstacle}_{law}"]["true.tip_pose"]
-            axis.plot(tip[:, 0], tip[:, 1], lw=1.2, label=f"actual, {LAW_NAMES[law]}")
-        axis.set_xlim(1.05, 1.45)
-        axis.set_ylim(-0.8, -0.45)
-        axis.set_aspect("equal")
-        axis.set_title(f"{trajectory} on the {obstacle} obstacle (wheel centre)")
-        axis.set_xlabel("x [m]")
-        axis.set_ylabel("y [m]")
-        axis.legend(fontsize=7)
-    figure.tight_layout()
-    figures["fig6_paths"] = figure
-    # Fig. 8 analogue: force magnitude against R_d, contact flag, direction, events.
-    figure = Figure(figsize=(10, 9))
-    axes = figure.subplots(4, 1, sharex=False)
-    for row, (trajectory, obstacle) in enumerate((("traj2", "planar"), ("traj1", "curved"))):
-        key = f"{trajectory}_{obstacle}_sosm"
+
+def _figures(logs: dict[str, Log], events: Events) -> dict[str, object]:
+    return {
+        "fig6_paths": _paths_figure(logs),
+        "fig8_force": _force_figure(logs, events),
+        "fig8_direction": _direction_figure(logs, events),
+    }
+
+
+def _paths_figure(logs: dict[str, Log]) -> Any:
+    """Fig. 6: the tip paths of every law (top) and their position errors in time (bottom)."""
+    figure = new_figure(12, 9)
+    axes = figure.subplots(2, 2, height_ratios=(3, 2))
+    for column, (trajectory, obstacle) in enumerate(FIG6_CASES):
+        _draw_paths(axes[0, column], logs, trajectory, obstacle)
+        _draw_position_errors(axes[1, column], logs, trajectory, obstacle)
+    legend_below(figure, ncols=3, axes=[axes[0, 0]])
+    figure.suptitle(
+        f"{PAPER}, Fig. 6: desired and actual tip paths, every law "
+        "(the paper shows second-order SM only)"
+    )
+    return figure
+
+
+def _draw_paths(axis: Any, logs: dict[str, Log], trajectory: str, obstacle: str) -> None:
+    outline = OBSTACLES[obstacle].outline()
+    axis.fill(outline[:, 0], outline[:, 1], color="0.85", label="obstacle")
+    _draw_path_lines(axis, logs, trajectory, obstacle)
+    axis.set_xlim(1.05, 1.45)
+    axis.set_ylim(-0.8, -0.45)
+    axis.set_aspect("equal")
+    axis.set_title(f"{trajectory} on the {obstacle} obstacle: wheel-centre paths")
+    axis.set_xlabel("x [m]")
+    axis.set_ylabel("y [m]")
+    _zoom_on_free_motion(axis, logs, trajectory, obstacle)
+
+
+def _draw_path_lines(axis: Any, logs: dict[str, Log], trajectory: str, obstacle: str) -> None:
+    desired = np.array([_path(trajectory).pose(v) for v in np.linspace(0.0, 1.0, 400)])
+    axis.plot(desired[:, 0], desired[:, 1], "k:", lw=1.2, label="a-priori path Pd(s)")
+    for law in LAWS:
+        tip = logs[f"{trajectory}_{obstacle}_{law}"]["true.tip_pose"]
+        axis.plot(tip[:, 0], tip[:, 1], label=f"actual, {LAW_NAMES[law]}", **LAW_STYLES[law])
+
+
+def _zoom_on_free_motion(axis: Any, logs: dict[str, Log], trajectory: str, obstacle: str) -> None:
+    """Inset a 6 mm window of the free motion, where the laws' paths part by tenths of a mm."""
+    x, y, _ = _path(trajectory).pose(ZOOM_S)
+    inset = axis.inset_axes((0.33, 0.56, 0.34, 0.36))
+    _draw_path_lines(inset, logs, trajectory, obstacle)
+    inset.set_xlim(x - ZOOM_HALF_WIDTH_M, x + ZOOM_HALF_WIDTH_M)
+    inset.set_ylim(y - ZOOM_HALF_WIDTH_M, y + ZOOM_HALF_WIDTH_M)
+    inset.set_aspect("equal")
+    inset.set_xticks([])
+    inset.set_yticks([])
+    inset.set_title("zoom, 6 mm x 6 mm of the free motion", fontsize=8)
+    axis.indicate_inset_zoom(inset, edgecolor="0.3")
+
+
+def _draw_position_errors(axis: Any, logs: dict[str, Log], trajectory: str, obstacle: str) -> None:
+    """Draw each law's projected position error |Sigma_p (P_r - P)| (Table II's) in time."""
+    for law in LAWS:
+        log = logs[f"{trajectory}_{obstacle}_{law}"]
+        error_mm = 1e3 * np.linalg.norm(log["ctrl.position_error"][:, :2], axis=1)
+        axis.plot(log.time, error_mm, **{**LAW_STYLES[law], "lw": 0.5 * LAW_STYLES[law]["lw"]})
+    axis.set_ylim(bottom=0.0)
+    axis.set_title(f"{trajectory} on the {obstacle} obstacle: projected position error")
+    axis.set_xlabel("time [s]")
+    axis.set_ylabel("|e_xy| [mm]")
+
+
+def _run_grid(title: str) -> tuple[Any, dict[str, Any]]:
+    """Return a figure titled ``title`` with one panel per run: a row per case, a law per column."""
+    cases = [(t, o) for t in TRAJECTORIES for o in OBSTACLES]
+    figure = new_figure(14, 11)
+    axes = figure.subplots(len(cases), len(LAWS), sharex=True, sharey=True)
+    panels = {}
+    for row, (trajectory, obstacle) in enumerate(cases):
+        for column, law in enumerate(LAWS):
+            axis = axes[row, column]
+            shown = (trajectory, obstacle) in FIG6_CASES and law == "sosm"
+            axis.set_title(
+                f"{trajectory}, {obstacle}, {LAW_NAMES[law]}" + (" (the paper's)" if shown else ""),
+                fontsize=9,
+            )
+            panels[f"{trajectory}_{obstacle}_{law}"] = axis
+    for axis in axes[-1]:
+        axis.set_xlabel("time [s]")
+    figure.suptitle(title)
+    return figure, panels
+
+
+def _draw_events(axis: Any, times: Sequence[float]) -> None:
+    for time in times:
+        axis.axvline(time, color="0.5", ls=":", lw=0.8, label="replanning event (sec V-A)")
+
+
+def _force_figure(logs: dict[str, Log], events: Events) -> Any:
+    """Fig. 8's first and third plots, for every run."""
+    figure, panels = _run_grid(
+        f"{PAPER}, Fig. 8 (first and third plots), every run: contact force magnitude"
+    )
+    for key, axis in panels.items():
         log = logs[key]
         t = log.time
-        axis = axes[2 * row]
-        axis.plot(t, np.linalg.norm(log["true.contact_force"], axis=1), lw=0.8, label="true |f_c|")
-        axis.plot(t, log["ctrl.force_magnitude"], lw=0.5, alpha=0.7, label="estimated R (eq 9)")
+        true = np.linalg.norm(log["true.contact_force"], axis=1)
+        plot_behind(axis, t, true, "true |f_c|", **TRUE_STYLE)
+        axis.plot(t, log["ctrl.force_magnitude"], label="estimated R (eq 9)", **ESTIMATE_STYLE)
         axis.axhline(SETTINGS.desired_force, color="k", ls="--", lw=0.8, label="R_d")
-        axis.plot(
-            t,
-            SETTINGS.desired_force * log["ctrl.hybrid"],
-            color="C3",
-            lw=0.8,
-            label="cont. (x R_d)",
-        )
-        for time, _ in events[key]:
-            axis.axvline(time, color="0.6", lw=0.5)
-        axis.set_ylabel("force [N]")
-        axis.set_title(f"{key}: force magnitude, contact flag; grey lines: replan events")
-        axis.legend(fontsize=7, loc="upper right")
-        axis = axes[2 * row + 1]
+        cont = SETTINGS.desired_force * log["ctrl.hybrid"]
+        axis.plot(t, cont, color="C3", lw=0.8, label="contact flag cont, x R_d")
+        _draw_events(axis, [time for time, _ in events[key]])
+        if axis.get_subplotspec().is_first_col():
+            axis.set_ylabel("force [N]")
+    legend_below(figure, ncols=5, axes=[panels["traj1_planar_pd"]])
+    return figure
+
+
+def _direction_figure(logs: dict[str, Log], events: Events) -> Any:
+    """Fig. 8's second and fourth plots, for every run (the direction while in contact)."""
+    figure, panels = _run_grid(
+        f"{PAPER}, Fig. 8 (second and fourth plots), every run: contact force direction phi"
+    )
+    for key, axis in panels.items():
+        log = logs[key]
         hybrid = log["ctrl.hybrid"] > 0.5
         # The estimate is an angle (atan2, wrapped at +-180 deg): unwrap it to plot it.
-        unwrapped = np.degrees(np.unwrap(log["ctrl.force_direction"]))
-        axis.plot(t, np.where(hybrid, unwrapped, np.nan), lw=0.8)
-        axis.set_ylabel("contact direction phi [deg]")
-        axis.set_xlabel("time [s]")
-    figure.tight_layout()
-    figures["fig8_force"] = figure
-    return figures
+        estimate = np.degrees(np.unwrap(log["ctrl.force_direction"]))
+        true = np.where(hybrid & (log["true.in_contact"] > 0.5), _true_phi(log, estimate), np.nan)
+        plot_behind(axis, log.time, true, "true phi", **TRUE_STYLE)
+        axis.plot(
+            log.time,
+            np.where(hybrid, estimate, np.nan),
+            label="estimated phi (eq 8)",
+            **ESTIMATE_STYLE,
+        )
+        _draw_events(axis, [time for time, _ in events[key]])
+        if axis.get_subplotspec().is_first_col():
+            axis.set_ylabel("phi [deg]")
+    legend_below(figure, ncols=3, axes=[panels["traj1_planar_pd"]])
+    return figure
+
+
+def _true_phi(log: Log, estimate_deg: np.ndarray) -> np.ndarray:
+    """Return the true direction (deg) on the estimate's branch of the angle.
+
+    The tip pushes along ``[sin phi, cos phi] = -f_c / |f_c|``, ``f_c`` the obstacle's push.
+    """
+    force = log["true.contact_force"]
+    true = np.degrees(np.arctan2(-force[:, 0], -force[:, 1]))
+    return estimate_deg + (true - estimate_deg + 180.0) % 360.0 - 180.0
 
 
 run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run

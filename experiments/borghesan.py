@@ -422,7 +422,8 @@ def _scheme_panels(title: str) -> tuple[Any, dict[str, Any]]:
     figure = new_figure(6.5, 9.5)
     axes = figure.subplots(len(SCHEMES), 1, sharex=True, sharey=True)
     for axis, scheme in zip(axes, SCHEMES, strict=True):
-        axis.set_title(LABELS[scheme], fontsize=10)
+        baseline = " (a baseline, not in the paper)" if scheme == "none" else ""
+        axis.set_title(LABELS[scheme] + baseline, fontsize=10)
     figure.suptitle(title)
     return figure, dict(zip(SCHEMES, axes, strict=True))
 

@@ -227,7 +227,7 @@ def _draw_height(axis: Any, log: Log) -> None:
     axis.plot(log.time, lowest_mm, color="C0", label="wheel's lowest point, true")
     axis.set_ylim(table_mm - 6.0, max(lowest_mm) + 3.0)
     axis.set_ylabel("height y [mm]")
-    axis.set_title("the tip wheel sinks into the table by F/k (penalty contact)")
+    axis.set_title("tip height: the wheel sinks into the table by F/k (penalty contact)")
 
 
 def _draw_force(axis: Any, log: Log) -> None:

@@ -38,6 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from interact.errors import ConfigurationError
+from interact.estimation._least_squares import channel_rms, fit_scaled
 from interact.robot import Robot
 
 __all__ = [
@@ -54,7 +55,6 @@ _BIAS_NAMES = ("b_fx", "b_fy", "b_fz", "b_tx", "b_ty", "b_tz")
 _PI_NAMES = ("m", "m_cx", "m_cy", "m_cz", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
 THETA_NAMES = _BIAS_NAMES + _PI_NAMES
 _LOCAL = pin.ReferenceFrame.LOCAL
-_CONDITION_LIMIT = 1e6
 _PSD_TOLERANCE = 1e-12  # of the largest eigenvalue of J: rounding
 
 
@@ -252,31 +252,17 @@ def identify_spatial_tip_dynamics(
     shapes = {np.shape(motion.velocity), np.shape(motion.acceleration)}
     if shapes != {wrenches.shape}:
         raise ConfigurationError("motion", sorted(shapes), f"needs {wrenches.shape} arrays")
-    regressor = spatial_tip_regressor(motion).reshape(-1, 16)
-    target = wrenches.reshape(-1)
-    valid = np.isfinite(target) & np.all(np.isfinite(regressor), axis=1)
-    regressor, target = regressor[valid], target[valid]
-    if len(target) < 16:
-        raise ConfigurationError("wrenches", len(target), "need >= 16 finite readings")
-    scale = np.linalg.norm(regressor, axis=0)
-    if np.any(scale == 0.0):
-        missing = [THETA_NAMES[k] for k in np.flatnonzero(scale == 0.0)]
-        raise ConfigurationError("motion", f"no excitation of {missing}", "excite every parameter")
-    solution, *_ = np.linalg.lstsq(regressor / scale, target, rcond=None)
-    condition = float(np.linalg.cond(regressor / scale))
-    if condition > _CONDITION_LIMIT:
-        raise ConfigurationError(
-            "motion",
-            f"condition number {condition:.3g}",
-            "excite every axis: rotate the tool against gravity, accelerate and spin it",
-        )
-    theta = solution / scale
+    fit = fit_scaled(
+        spatial_tip_regressor(motion),
+        wrenches,
+        THETA_NAMES,
+        "excite every axis: rotate the tool against gravity, accelerate and spin it",
+    )
+    theta, condition = fit.theta, fit.condition
     constrained = not is_physical(theta[6:])
     if constrained:
-        theta = _physical_least_squares(regressor, target, theta)
-    residual = target - regressor @ theta
-    rows = np.flatnonzero(valid) % 6
-    rms = np.array([np.sqrt(np.mean(residual[rows == k] ** 2)) for k in range(6)])
+        theta = _physical_least_squares(fit.regressor, fit.target, theta)
+    rms = channel_rms(fit, theta, 6)
     return SpatialTipDynamics(theta[:6], theta[6:], rms, condition, constrained)
 
 

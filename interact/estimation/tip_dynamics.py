@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from interact.errors import ConfigurationError
+from interact.estimation._least_squares import channel_rms, fit_scaled
 from interact.robot import Robot
 
 __all__ = [
@@ -236,25 +237,9 @@ def identify_tip_dynamics(wrenches: np.ndarray, motion: TipMotion) -> TipDynamic
         raise ConfigurationError(
             "motion", sorted(lengths), f"needs one sample per wrench ({len(wrenches)})"
         )
-    regressor = tip_regressor(motion).reshape(-1, 6)
-    target = wrenches.reshape(-1)
-    valid = np.isfinite(target) & np.all(np.isfinite(regressor), axis=1)
-    regressor, target = regressor[valid], target[valid]
-    if len(target) < 6:
-        raise ConfigurationError("wrenches", len(target), "need >= 6 finite readings")
-    scale = np.linalg.norm(regressor, axis=0)
-    if np.any(scale == 0.0):
-        raise ConfigurationError("motion", "no excitation", "every parameter needs excitation")
-    solution, *_ = np.linalg.lstsq(regressor / scale, target, rcond=None)
-    condition = float(np.linalg.cond(regressor / scale))
-    if condition > 1e6:
-        raise ConfigurationError(
-            "motion", f"condition number {condition:.3g}", "excite phi, phidd and the acceleration"
-        )
-    theta = solution / scale
-    residual = (target - regressor @ theta).reshape(-1)
-    per_channel = np.full(3, np.nan)
-    rows = np.flatnonzero(valid) % 3
-    for channel in range(3):
-        per_channel[channel] = np.sqrt(np.mean(residual[rows == channel] ** 2))
+    fit = fit_scaled(
+        tip_regressor(motion), wrenches, THETA_NAMES, "excite phi, phidd and the acceleration"
+    )
+    theta, condition = fit.theta, fit.condition
+    per_channel = channel_rms(fit, theta, 3)
     return TipDynamics(theta=theta, residual_rms=per_channel, condition=condition)

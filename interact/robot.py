@@ -615,6 +615,22 @@ def _check_urdf_numbers(root: ElementTree.Element, path: Path) -> None:
                     )
 
 
+def _repair_parent_frames(reduced: pin.Model, original: pin.Model) -> None:
+    """Give each locked joint's frame its parent frame back (in place).
+
+    Pinocchio 4.1's ``buildReducedModel`` makes a locked joint's new fixed frame its own
+    parent; the frame it hung from in ``original`` is the true one (the tool inertia
+    beyond a sensor frame walks these links: ``interact.sim.arm``).
+    """
+    for index, frame in enumerate(reduced.frames):
+        if frame.parentFrame != index or not original.existFrame(frame.name):
+            continue
+        parent = original.frames[original.frames[original.getFrameId(frame.name)].parentFrame]
+        if reduced.existFrame(parent.name):
+            frame.parentFrame = reduced.getFrameId(parent.name)
+            reduced.frames[index] = frame
+
+
 def _build(path: Path, name: str, package_dirs: Sequence[Path], lock: Sequence[str]) -> Robot:
     _check_urdf_file(path)
     check_urdf(path)
@@ -631,7 +647,9 @@ def _build(path: Path, name: str, package_dirs: Sequence[Path], lock: Sequence[s
                 [str(n) for n in list(model.names)[1:]],
             )
         ids = [model.getJointId(j) for j in lock]
-        model = pin.buildReducedModel(model, ids, pin.neutral(model))
+        reduced = pin.buildReducedModel(model, ids, pin.neutral(model))
+        _repair_parent_frames(reduced, model)
+        model = reduced
     model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81, 0.0, 0.0, 0.0]))
     return Robot(model, path, name, package_dirs)
 

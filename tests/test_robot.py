@@ -231,3 +231,12 @@ def test_a_missing_urdf_named_after_a_known_robot_suggests_the_name(tmp_path, mo
     monkeypatch.chdir(tmp_path)
     with pytest.raises(ModelError, match=r"call load_robot\('smart3s2'\)"):
         load_robot("smart3s2.urdf")
+
+
+def test_a_locked_joints_frame_hangs_from_its_parent_link():
+    """Pinocchio 4.1's reduced model made it its own parent; load_robot gives it back."""
+    robot = load_robot("panda")
+    model = robot.model
+    for finger in ("panda_finger_joint1", "panda_finger_joint2"):
+        frame = model.frames[robot.frame_id(finger)]
+        assert model.frames[frame.parentFrame].name == "panda_hand"

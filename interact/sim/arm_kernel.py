@@ -18,8 +18,8 @@ and prismatic about any axis (one configuration and one velocity each), in a tre
 
 One physics step (the integrator of :mod:`interact.sim.arm`, semi-implicit Euler):
 
-1. the contact force on the tip wheel at the current state (penalty law, exact 2-D
-   geometry of the obstacles), applied as an external force on the wheel's joint;
+1. the contact force on the tip wheel (exact 2-D geometry) or, in a spatial scene, on
+   the ball tip (:mod:`interact.sim.ball_contact`), an external force on its joint;
 2. ``a = M^-1 (tau - Fv v + tau_stops - b)``, ``v_free = v + dt a``;
 3. the Coulomb joint friction impulse from the box LCP ``v+ = v_free - dt M^-1 f``,
    ``|f_i| <= Fs_i``, ``f_i = Fs_i sign(v+_i)`` where ``v+_i != 0`` (fast path when every
@@ -37,7 +37,9 @@ import numpy as np
 import pinocchio as pin
 
 from interact.errors import ConfigurationError, ModelError
+from interact.sim.ball_contact import CONTACT3_SIZE, ball_contact, force_at_in
 from interact.sim.obstacles import Disk, Environment, HalfPlane, Polygon
+from interact.sim.obstacles3d import PARAMETERS, SpatialEnvironment
 
 __all__ = ["ArmKernel", "ChainModel", "ObstacleArrays", "chain_aba", "chain_crba", "chain_rnea"]
 
@@ -756,6 +758,34 @@ def _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact):
 
 
 @_jit
+def _update_ball_contact(frames, o_rot, o_trans, vel, law, spatial, contact3):
+    """Find the ball centre's world position and velocities; its contact (ball_contact.py)."""
+    joint = int(frames[0, 0])
+    tx, ty, tz = frames[4, 0], frames[4, 1], frames[4, 2]  # the frame on its joint
+    wx, wy, wz = vel[joint, 3], vel[joint, 4], vel[joint, 5]
+    # point velocity in the joint frame: v + w x t
+    ux = vel[joint, 0] + (wy * tz - wz * ty)
+    uy = vel[joint, 1] + (wz * tx - wx * tz)
+    uz = vel[joint, 2] + (wx * ty - wy * tx)
+    b, o = o_rot[joint], o_trans[joint]
+    ball_contact(
+        o[0] + b[0, 0] * tx + b[0, 1] * ty + b[0, 2] * tz,
+        o[1] + b[1, 0] * tx + b[1, 1] * ty + b[1, 2] * tz,
+        o[2] + b[2, 0] * tx + b[2, 1] * ty + b[2, 2] * tz,
+        b[0, 0] * ux + b[0, 1] * uy + b[0, 2] * uz,
+        b[1, 0] * ux + b[1, 1] * uy + b[1, 2] * uz,
+        b[2, 0] * ux + b[2, 1] * uy + b[2, 2] * uz,
+        b[0, 0] * wx + b[0, 1] * wy + b[0, 2] * wz,
+        b[1, 0] * wx + b[1, 1] * wy + b[1, 2] * wz,
+        b[2, 0] * wx + b[2, 1] * wy + b[2, 2] * wz,
+        law,
+        spatial[0],
+        spatial[1],
+        contact3,
+    )
+
+
+@_jit
 def _world_wrench_in(rotation, translation, contact, out):
     """Write the contact force as a wrench about a placement's origin, in its axes."""
     fx, fz, px, pz = contact[0], contact[1], contact[2], contact[3]
@@ -772,11 +802,15 @@ def _world_wrench_in(rotation, translation, contact, out):
 
 
 @_jit
-def _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, external, out):
+def _sensor_wrenches(
+    chain, frames, tool, work, scratch, v, a, contact, external, out, contact3, out6
+):
     """Write the true ``(f_x, f_y, tau_z)`` of the tool's load and the contact (sensor).
 
-    The tool: ``Y (g - a) - v x* Y v`` at the sensor frame (LOCAL), ``Y`` its inertia,
-    plus the external wrench on the sensor's joint (it acts on the tool, beyond the
+    ``out6`` gets the full 6-axis ``[f; n]`` of both (tool, then contact); ``contact3``
+    is the ball contact of a spatial scene (zero depth in a planar one). The tool:
+    ``Y (g - a) - v x* Y v`` at the sensor frame (LOCAL), ``Y`` its inertia, plus the
+    external wrench on the sensor's joint (it acts on the tool, beyond the
     sensor: a mounted end effector's load).
     """
     parent, kind, axis, gravity = chain[0], chain[1], chain[2], chain[8]
@@ -823,10 +857,18 @@ def _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, external
         load[3 + r] += rotation[0, r] * mx + rotation[1, r] * my + rotation[2, r] * mz
     out[0], out[1], out[2] = load[0], load[1], load[5]
     out[3], out[4], out[5] = 0.0, 0.0, 0.0
+    local = sensor[5]
+    for r in range(6):
+        out6[r] = load[r]
+        local[r] = 0.0
     if contact[6] > 0.0:
-        local = sensor[5]
         _world_wrench_in(placement_rot, placement_trans, contact, local)
         out[3], out[4], out[5] = local[0], local[1], local[5]
+    if contact3[9] > 0.0:
+        force_at_in(placement_rot, placement_trans, contact3, local)
+        out[3], out[4], out[5] = local[0], local[1], local[5]
+    for r in range(6):
+        out6[6 + r] = local[r]
 
 
 @_jit
@@ -851,6 +893,9 @@ def _advance(
     scratch,
     vectors,
     matrices,
+    spatial,
+    contact3,
+    wrenches6,
 ):
     """Advance ``(q, v)`` in place by ``steps`` physics steps (the module docstring's four).
 
@@ -859,12 +904,16 @@ def _advance(
     on entry and on exit;
     ``contact`` the contact there ``(fx, fy, px, py, nx, ny, depth, x, y)``. With
     ``sample_last`` the last step also writes the true sensor wrenches (tool, contact).
+    In a spatial scene (``scalars[6]``) the ball contact of ``spatial`` (the obstacles'
+    kinds and parameters) replaces the wheel's: ``contact3`` ``(f, p, n, depth,
+    centre)``, world; ``wrenches6`` the 6-axis sensor wrenches.
     """
     parent, kind, axis, rot0, trans0, mass, com, inertia, gravity = chain
     li_rot, li_trans, o_rot, o_trans, vel, acc = work
     viscous, coulomb, lower, upper = joints[0], joints[1], joints[2], joints[3]
     dt, stop_k, stop_c, tolerance = scalars[0], scalars[1], scalars[2], scalars[3]
     max_sweeps, use_stops = int(scalars[4]), scalars[5] > 0.0
+    is_spatial = scalars[6] > 0.0
     n = len(parent)
     contact_joint = int(frames[0, 0])
     tau, bias, free, after, guess, zero = (
@@ -886,6 +935,11 @@ def _advance(
             _world_wrench_in(o_rot[contact_joint], o_trans[contact_joint], contact, wheel)
             for r in range(6):
                 fext[contact_joint, r] += wheel[r]
+        if contact3[9] > 0.0:
+            ball = scratch.six
+            force_at_in(o_rot[contact_joint], o_trans[contact_joint], contact3, ball)
+            for r in range(6):
+                fext[contact_joint, r] += ball[r]
         for i in range(n):
             tau[i] = applied[i] - viscous[i] * v[i]
             if use_stops:
@@ -981,29 +1035,50 @@ def _advance(
             for i in range(n):
                 guess[i] = (after[i] - v[i]) / dt
             _sensor_wrenches(
-                chain, frames, tool, work, scratch, v, guess, contact, external, wrenches
+                chain,
+                frames,
+                tool,
+                work,
+                scratch,
+                v,
+                guess,
+                contact,
+                external,
+                wrenches,
+                contact3,
+                wrenches6,
             )
         # 4. integrate, then the kinematics and the contact at the new state
         for i in range(n):
             v[i] = after[i]
             q[i] += dt * after[i]
         _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel)
-        _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact)
+        if is_spatial:
+            _update_ball_contact(frames, o_rot, o_trans, vel, law, spatial, contact3)
+        else:
+            _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact)
 
 
 @_jit
-def _settle(chain, obstacles, frames, law, q, v, contact, work):
+def _settle(chain, obstacles, frames, law, q, v, contact, work, is_spatial, spatial, contact3):
     """Compute the kinematics and the contact at ``(q, v)`` (after a reset)."""
     parent, kind, axis, rot0, trans0 = chain[0], chain[1], chain[2], chain[3], chain[4]
     li_rot, li_trans, o_rot, o_trans, vel, _ = work
     _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel)
-    _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact)
+    if is_spatial:
+        _update_ball_contact(frames, o_rot, o_trans, vel, law, spatial, contact3)
+    else:
+        _update_contact(frames, o_rot, o_trans, vel, law, obstacles, contact)
 
 
 @_jit
-def _wrenches_now(chain, frames, tool, work, scratch, v, a, contact, external, wrenches):
+def _wrenches_now(
+    chain, frames, tool, work, scratch, v, a, contact, external, wrenches, contact3, wrenches6
+):
     """Compute the true sensor wrenches now, with joint acceleration ``a``."""
-    _sensor_wrenches(chain, frames, tool, work, scratch, v, a, contact, external, wrenches)
+    _sensor_wrenches(
+        chain, frames, tool, work, scratch, v, a, contact, external, wrenches, contact3, wrenches6
+    )
 
 
 # ------------------------------------------------------------------ packing
@@ -1031,9 +1106,20 @@ _FLOAT_SEGMENTS = (
     "vertices",
     "edges",
     "lengths2",
+    "spatial_parameters",
 )
-_INT_SEGMENTS = ("parent", "kind", "obstacle_kind")
-_STATE_SEGMENTS = ("q", "v", "warm", "applied", "contact", "wrenches", "external")
+_INT_SEGMENTS = ("parent", "kind", "obstacle_kind", "spatial_kind")
+_STATE_SEGMENTS = (
+    "q",
+    "v",
+    "warm",
+    "applied",
+    "contact",
+    "wrenches",
+    "external",
+    "contact3",
+    "wrenches6",
+)
 _WORK_SEGMENTS = (
     "li_rot",
     "li_trans",
@@ -1134,6 +1220,8 @@ def _unpack(ints, int_meta, floats, float_meta, state, state_meta, work, work_me
         _segment1(state, state_meta, 4),
         _segment1(state, state_meta, 5),
         _segment2(state, state_meta, 6),
+        _segment1(state, state_meta, 7),
+        _segment1(state, state_meta, 8),
     )
     kinematics = (
         _segment3(work, work_meta, 0),
@@ -1162,7 +1250,8 @@ def _unpack(ints, int_meta, floats, float_meta, state, state_meta, work, work_me
         _segment2(work, work_meta, 19),
         _segment2(work, work_meta, 20),
     )
-    return chain, obstacles, constants, variables, kinematics, scratch, vectors, matrices
+    spatial = (_segment1(ints, int_meta, 3), _segment2(floats, float_meta, 17))
+    return chain, obstacles, spatial, constants, variables, kinematics, scratch, vectors, matrices
 
 
 @_jit
@@ -1170,11 +1259,12 @@ def _advance_packed(
     steps, sample_last, ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
 ):
     """:func:`_advance` on the packed buffers."""
-    chain, obstacles, constants, variables, kinematics, scratch, vectors, matrices = _unpack(
-        ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
+    unpacked = _unpack(ints, int_meta, floats, float_meta, state, state_meta, work, work_meta)
+    chain, obstacles, spatial, constants, variables, kinematics, scratch, vectors, matrices = (
+        unpacked
     )
     frames, tool, law, joints, scalars = constants
-    q, v, warm, applied, contact, wrenches, external = variables
+    q, v, warm, applied, contact, wrenches, external, contact3, wrenches6 = variables
     _advance(
         steps,
         sample_last,
@@ -1196,13 +1286,16 @@ def _advance_packed(
         scratch,
         vectors,
         matrices,
+        spatial,
+        contact3,
+        wrenches6,
     )
 
 
 @_jit
 def _settle_packed(ints, int_meta, floats, float_meta, state, state_meta, work, work_meta):
     """:func:`_settle` on the packed buffers (the state's ``q``, ``v``)."""
-    chain, obstacles, constants, variables, kinematics, _, _, _ = _unpack(
+    chain, obstacles, spatial, constants, variables, kinematics, _, _, _ = _unpack(
         ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
     )
     _settle(
@@ -1214,6 +1307,9 @@ def _settle_packed(ints, int_meta, floats, float_meta, state, state_meta, work, 
         variables[1],
         variables[4],
         kinematics,
+        constants[4][6] > 0.0,
+        spatial,
+        variables[7],
     )
 
 
@@ -1222,7 +1318,7 @@ def _wrenches_packed(
     acceleration, ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
 ):
     """:func:`_wrenches_now` on the packed buffers."""
-    chain, _, constants, variables, kinematics, scratch, _, _ = _unpack(
+    chain, _, _, constants, variables, kinematics, scratch, _, _ = _unpack(
         ints, int_meta, floats, float_meta, state, state_meta, work, work_meta
     )
     _wrenches_now(
@@ -1236,6 +1332,8 @@ def _wrenches_packed(
         variables[4],
         variables[6],
         variables[5],
+        variables[7],
+        variables[8],
     )
 
 
@@ -1247,8 +1345,8 @@ class ArmKernel:
         contact_frame: The wheel-centre frame's index.
         sensor_frame: The force sensor frame's index.
         tool_inertia: The tool's inertia in the sensor frame (beyond the sensor).
-        environment: The obstacles.
-        law: The penalty law ``(k, c, r, mu, v_eps)``.
+        environment: The obstacles: planar (the wheel's contact) or spatial (the ball's).
+        law: The penalty law ``(k, c, r, mu, v_eps)`` (wheel or ball radius ``r``).
         viscous: ``Fv`` per joint (N m s/rad).
         coulomb: ``Fs`` per joint (N m).
         limits: The joint stops' ``(lower, upper)`` (rad or m).
@@ -1266,6 +1364,11 @@ class ArmKernel:
             centre (world x-z plane; N and m).
         wrenches: The true sensor-frame ``(f_x, f_y, tau_z)`` of the tool's load and of
             the contact at the last force sample.
+        contact3: ``(f, p, n, depth, centre)`` (13 floats, world, N and m) of the ball
+            in a spatial scene: the force on the ball, where it acts, the surface normal,
+            the penetration, the ball's centre (zero in a planar scene).
+        wrenches6: The true sensor-frame ``[f; n]`` (6-axis) of the tool's load, then
+            of the contact, at the last force sample.
         external: ``(nv, 6)`` wrenches on the joints besides the contact (each in its
             joint's local frame, ``[f; n]``, N and N m, as ``pin.aba``'s ``f_ext``),
             held over the steps; write into it. One on the sensor's joint acts beyond
@@ -1278,7 +1381,7 @@ class ArmKernel:
         contact_frame: int,
         sensor_frame: int,
         tool_inertia: pin.Inertia,
-        environment: Environment,
+        environment: Environment | SpatialEnvironment,
         law: tuple[float, float, float, float, float],
         viscous: np.ndarray,
         coulomb: np.ndarray,
@@ -1289,7 +1392,13 @@ class ArmKernel:
         max_sweeps: int = 50,
     ):
         self.chain = ChainModel.from_pinocchio(model)
-        obstacles = ObstacleArrays.from_environment(environment)
+        is_spatial = isinstance(environment, SpatialEnvironment)
+        if isinstance(environment, SpatialEnvironment):
+            obstacles = ObstacleArrays.from_environment(Environment())
+            spatial_kind, spatial_parameters = environment.encode()
+        else:
+            obstacles = ObstacleArrays.from_environment(environment)
+            spatial_kind, spatial_parameters = np.zeros(0, np.int64), np.zeros((0, PARAMETERS))
         n = self.chain.nv
         frames = np.zeros((10, 3))
         for row, index in ((0, contact_frame), (5, sensor_frame)):
@@ -1316,14 +1425,22 @@ class ArmKernel:
             "tool": tool,
             "law": np.array(law, dtype=float),
             "joints": np.array([viscous, coulomb, limits[0], limits[1]], dtype=float),
-            "scalars": np.array([dt, stiffness, damping, tolerance, max_sweeps, use_stops]),
+            "scalars": np.array(
+                [dt, stiffness, damping, tolerance, max_sweeps, use_stops, float(is_spatial)]
+            ),
             "obstacle_parameters": obstacles.parameters,
             "obstacle_boxes": obstacles.boxes,
             "vertices": obstacles.vertices,
             "edges": obstacles.edges,
             "lengths2": obstacles.lengths2,
+            "spatial_parameters": spatial_parameters,
         }
-        integers = {"parent": chain.parent, "kind": chain.kind, "obstacle_kind": obstacles.kind}
+        integers = {
+            "parent": chain.parent,
+            "kind": chain.kind,
+            "obstacle_kind": obstacles.kind,
+            "spatial_kind": spatial_kind,
+        }
         state = {
             "q": np.zeros(n),
             "v": np.zeros(n),
@@ -1332,6 +1449,8 @@ class ArmKernel:
             "contact": np.zeros(9),
             "wrenches": np.zeros(6),
             "external": np.zeros((n, 6)),
+            "contact3": np.zeros(CONTACT3_SIZE),
+            "wrenches6": np.zeros(12),
         }
         shapes = {
             "li_rot": (n, 3, 3),
@@ -1365,6 +1484,7 @@ class ArmKernel:
         self.q, self.v, self.applied = views["q"], views["v"], views["applied"]
         self.contact, self.wrenches = views["contact"], views["wrenches"]
         self.external = views["external"]
+        self.contact3, self.wrenches6 = views["contact3"], views["wrenches6"]
         self._warm = views["warm"]
         self._packed = (
             self._ints.array,

@@ -72,6 +72,16 @@ class PenaltyContact:
         check_nonnegative("friction_coefficient", self.friction_coefficient)
         check_positive("slip_velocity", self.slip_velocity)
 
+    def law(self) -> tuple[float, float, float, float, float]:
+        """``(k, c, r, mu, v_eps)``: the arm kernel's law row."""
+        return (
+            self.stiffness,
+            self.damping,
+            self.wheel_radius,
+            self.friction_coefficient,
+            self.slip_velocity,
+        )
+
     def evaluate(
         self, environment: Environment, center: np.ndarray, center_velocity: np.ndarray
     ) -> ContactForce:

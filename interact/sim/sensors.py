@@ -1,8 +1,10 @@
-"""Sensors of the arm plant: joint encoders and the wrist force/torque sensor.
+"""Sensors of the arm plant: joint encoders and the wrist force/torque sensors.
 
-Each sensor samples at its own period and holds its last reading (zero-order hold); the
-simulator calls ``sample`` when a sample is due. Noise draws come from a
-``numpy.random.Generator`` the caller injects, so runs are reproducible.
+The planar sensor reads ``[f_x, f_y, tau_z]``, the 6-axis one ``[f_x, f_y, f_z, tau_x,
+tau_y, tau_z]`` (N, N m), both in the sensor frame. Each sensor samples at its own
+period and holds its last reading (zero-order hold); the simulator calls ``sample`` when
+a sample is due. Noise draws come from a ``numpy.random.Generator`` the caller injects,
+so runs are reproducible.
 :func:`quantise` is the scalar rounding the other plants' sensor models share.
 """
 
@@ -10,12 +12,19 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
 
-__all__ = ["Encoders", "ForceTorqueSensor", "SMART3S2_ENCODER_RESOLUTION", "quantise"]
+__all__ = [
+    "SMART3S2_ENCODER_RESOLUTION",
+    "Encoders",
+    "ForceTorqueSensor",
+    "SpatialForceTorqueSensor",
+    "quantise",
+]
 
 # 12-bit resolvers on the motor shafts (seed 004 sec VIII-A) behind reducers. The
 # paper gives no gear ratios; we assume 1:160 on axes 2 and 3 and 1:80 on axis 5, so
@@ -121,12 +130,13 @@ class ForceTorqueSensor:
     measuring_range: np.ndarray = field(default_factory=lambda: np.array([130.0, 130.0, 10.0]))
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     corrupt: Callable[[float, np.ndarray], np.ndarray] | None = None
+    channels: ClassVar[int] = 3
 
     def __post_init__(self) -> None:
         check_positive("period", self.period)
-        self.bias = np.asarray(self.bias, dtype=float).reshape(3)
-        self.noise_std = np.asarray(self.noise_std, dtype=float).reshape(3)
-        self.measuring_range = np.asarray(self.measuring_range, dtype=float).reshape(3)
+        self.bias = self._channels("bias", self.bias)
+        self.noise_std = self._channels("noise_std", self.noise_std)
+        self.measuring_range = self._channels("measuring_range", self.measuring_range)
         for value in self.noise_std:
             check_nonnegative("noise_std", value)
         for value in self.measuring_range:
@@ -135,15 +145,51 @@ class ForceTorqueSensor:
         self._std = self.noise_std.tolist()
         self._range = self.measuring_range.tolist()
 
+    def _channels(self, name: str, value: np.ndarray) -> np.ndarray:
+        array = np.asarray(value, dtype=float)
+        if array.size != self.channels:
+            raise ConfigurationError(name, value, f"needs one value per channel ({self.channels})")
+        return array.reshape(self.channels)
+
     def sample(self, t: float, true_wrench: np.ndarray) -> np.ndarray:
         """Return the reading for the true planar wrench ``[f_x, f_y, tau_z]`` at time ``t``."""
         return np.array(self.sample_values(t, np.asarray(true_wrench, dtype=float).tolist()))
 
     def sample_values(self, t: float, true_wrench: list[float]) -> list[float]:
         """:meth:`sample` on a list of floats, returning a list (the simulator's path)."""
-        noise = self.rng.standard_normal(3).tolist()
+        noise = self.rng.standard_normal(self.channels).tolist()
         channels = zip(true_wrench, self._bias, self._std, noise, self._range, strict=True)
         reading = [min(max(w + b + s * n, -r), r) for w, b, s, n, r in channels]
         if self.corrupt is not None:
             reading = np.asarray(self.corrupt(t, np.array(reading)), dtype=float).tolist()
         return reading
+
+
+@dataclass
+class SpatialForceTorqueSensor(ForceTorqueSensor):
+    """A 6-axis wrist force/torque sensor: ``[f_x, f_y, f_z, tau_x, tau_y, tau_z]``.
+
+    As :class:`ForceTorqueSensor` (the tool's load plus the contact, bias, Gaussian
+    noise, range, own period), on all six axes of the sensor frame (N, N m).
+
+    Defaults: the ATI Gamma SI-130-10 ranges (130 N, 130 N, 400 N, 10 N m x 3); the
+    noise (0.15 N, 0.15 N, 0.25 N, 0.004 N m x 3, 1 sigma) and bias (0.9 N, -1.4 N,
+    2.1 N, 0.03 N m, -0.02 N m, 0.03 N m) are our choices, as for the planar sensor.
+
+    Args:
+        period: Sample period (s).
+        bias: Constant offset per axis; any 6-sequence.
+        noise_std: Standard deviation per axis, >= 0.
+        measuring_range: Saturation per axis, > 0.
+        rng: Noise generator.
+        corrupt: Optional fault injector ``(t, reading) -> reading``.
+    """
+
+    bias: np.ndarray = field(default_factory=lambda: np.array([0.9, -1.4, 2.1, 0.03, -0.02, 0.03]))
+    noise_std: np.ndarray = field(
+        default_factory=lambda: np.array([0.15, 0.15, 0.25, 0.004, 0.004, 0.004])
+    )
+    measuring_range: np.ndarray = field(
+        default_factory=lambda: np.array([130.0, 130.0, 400.0, 10.0, 10.0, 10.0])
+    )
+    channels: ClassVar[int] = 6

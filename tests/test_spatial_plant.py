@@ -16,7 +16,7 @@ from interact.sim import Simulator
 from interact.sim.ball_contact import BallContact, ball_contact
 from interact.sim.contact import PenaltyContact
 from interact.sim.obstacles import Environment
-from interact.sim.obstacles3d import Plane, SpatialEnvironment, Sphere
+from interact.sim.obstacles3d import Cylinder, Plane, SpatialEnvironment, Sphere
 from interact.sim.sensors import SpatialForceTorqueSensor
 from interact.types import Command
 
@@ -90,13 +90,18 @@ def test_a_pressed_ball_settles_with_the_contact_force_equal_to_the_push(panda):
     np.testing.assert_allclose(sim.observe()["wrench6"], expected, atol=1e-5)
 
 
-def test_a_ball_pressed_on_a_sphere_is_pushed_along_the_spheres_radius(panda):
-    direction = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
+AXIS = np.array([0.0, 1.0, 0.0])  # a horizontal cylinder's, across the push
+
+
+@pytest.mark.parametrize("shape", ["sphere", "cylinder"])
+def test_a_ball_pressed_on_a_curved_solid_is_pushed_along_its_radius(panda, shape):
+    direction = np.array([0.3, 0.0, 1.0]) / np.linalg.norm([0.3, 0.0, 1.0])
     ball = BallContact(friction_coefficient=0.0, radius=0.01)
     centre = panda.frame_position(Q_PANDA, TCP) - (0.2 + ball.radius - 5e-4) * direction
+    solid = Sphere(centre, 0.2) if shape == "sphere" else Cylinder(centre, AXIS, 0.2, 0.5)
     sim = Simulator(
         panda,
-        SpatialEnvironment([Sphere(centre, 0.2)]),
+        SpatialEnvironment([solid]),
         q0=Q_PANDA,
         contact=ball,
         contact_frame=TCP,
@@ -110,12 +115,16 @@ def test_a_ball_pressed_on_a_sphere_is_pushed_along_the_spheres_radius(panda):
         if truth["in_contact"]:
             touching += 1
             radial = truth["tip_position"] - centre
-            radial /= np.linalg.norm(radial)
+            if shape == "cylinder":
+                radial -= (radial @ AXIS) * AXIS
+            distance = np.linalg.norm(radial)
+            radial /= distance
             np.testing.assert_allclose(truth["contact_normal"], radial, atol=1e-12)
             force = truth["contact_force"]
             np.testing.assert_allclose(force, (force @ radial) * radial, atol=1e-12)
-            inside = 0.2 - truth["penetration"]  # the ball's point: r from its centre
-            np.testing.assert_allclose(truth["contact_point"], centre + inside * radial, atol=1e-12)
+            assert truth["penetration"] == pytest.approx(0.2 + ball.radius - distance, abs=1e-12)
+            point = truth["tip_position"] - ball.radius * radial  # the ball's, at the contact
+            np.testing.assert_allclose(truth["contact_point"], point, atol=1e-12)
     assert touching == 100
     assert truth["contact_force"] @ direction == pytest.approx(5.0, rel=0.05)
 

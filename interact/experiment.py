@@ -50,6 +50,7 @@ import numpy as np
 from interact._io import atomic_open, atomic_write_text
 from interact.errors import ConfigurationError, InteractError
 from interact.log import Log
+from interact.loop import progress_label
 
 __all__ = [
     "ALL_CLAIMS_HOLD",
@@ -574,9 +575,14 @@ def run_seeds(
     report.start(count)
     runs: dict[int, SeedRun] = {}
     if count == 1:
+        expected = None  # the runs of a seed: known from the first one on
         for seed in order:
-            with report.failure_named(seed):
+            with (
+                report.failure_named(seed),
+                progress_label(f"{report.name} seed {seed}", expected) as runs_of_seed,
+            ):
                 runs[seed] = _run_one(per_seed, seed, quick, seed == showcase, progress)
+            expected = runs_of_seed.started or None
             report.done(seed)
     else:
         context = _pool_context(per_seed)

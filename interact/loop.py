@@ -30,7 +30,15 @@ from interact.errors import ControllerError, check_positive
 from interact.log import Log
 from interact.types import Command, Controller, Plant
 
-__all__ = ["LiveViewer", "ViewerFactory", "current_viewer", "run", "viewing"]
+__all__ = [
+    "LiveViewer",
+    "RunCounter",
+    "ViewerFactory",
+    "current_viewer",
+    "progress_label",
+    "run",
+    "viewing",
+]
 
 
 @runtime_checkable
@@ -100,12 +108,52 @@ def current_viewer(plant: Plant) -> LiveViewer | None:
     return chosen(plant)
 
 
-def _progress_bar(stream: TextIO, fraction: float, started: float) -> None:
+class RunCounter:
+    """The name of a group of runs and how many of them have started (:func:`progress_label`).
+
+    Attributes:
+        label: What the runs belong to (e.g. ``"otoole2010 seed 3"``).
+        expected: How many runs the group makes, if known.
+        started: How many have started so far.
+    """
+
+    def __init__(self, label: str, expected: int | None):
+        self.label, self.expected, self.started = label, expected, 0
+
+    def next_run(self) -> str:
+        """Count one more run; return its name, ``"label, run k/n"`` (``k`` alone if n unknown)."""
+        self.started += 1
+        of = f"/{self.expected}" if self.expected else ""
+        return f"{self.label}, run {self.started}{of}"
+
+
+_LABEL: ContextVar[RunCounter | None] = ContextVar("interact_progress_label", default=None)
+
+
+@contextmanager
+def progress_label(label: str, expected: int | None = None) -> Iterator[RunCounter]:
+    """Name the progress bars of the :func:`run` calls inside the block.
+
+    Each bar then starts with ``label, run k/n``: the k-th run inside the block, of the
+    ``expected`` many (an experiment's seed names its runs so). Yields the counter, whose
+    ``started`` says afterwards how many runs the block made.
+    """
+    counter = RunCounter(label, expected)
+    token = _LABEL.set(counter)
+    try:
+        yield counter
+    finally:
+        _LABEL.reset(token)
+
+
+def _progress_bar(stream: TextIO, name: str, fraction: float, started: float) -> None:
     width = 30
     filled = int(width * fraction)
     elapsed = wallclock.perf_counter() - started
+    left = elapsed * (1.0 - fraction) / fraction if fraction > 0.0 else float("inf")
     stream.write(
-        f"\r[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f} % {elapsed:6.1f} s"
+        f"\r{name}[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f} % "
+        f"{elapsed:6.1f} s, {left:5.1f} s left"
     )
     stream.flush()
 
@@ -130,7 +178,8 @@ def run(
         controller: The controller (``reset`` and ``step``).
         duration: Length of the run (s).
         control_period: ``T`` (s); seed 004 runs at 1 ms.
-        progress: True for a progress bar on stderr, or a text stream to draw it on.
+        progress: True for a progress bar on stderr, or a text stream to draw it on; it
+            is named by an enclosing :func:`progress_label` block, if any.
         metadata: Facts stored with the log.
         record_truth: Log the plant's ``truth()`` each period (costs a little time).
         viewer: Stream the run to this :class:`LiveViewer` (e.g. an
@@ -151,6 +200,8 @@ def run(
     elif progress:
         stream = progress
     live = viewer if viewer is not None else current_viewer(sim)
+    counter = _LABEL.get()
+    name = f"{counter.next_run()} " if counter is not None else ""
     started = wallclock.perf_counter()
     observation = sim.observe()
     controller.reset(observation)
@@ -186,7 +237,7 @@ def run(
         advance(control_period)
         observation = sim.observe()
         if stream is not None and (k % report_every == 0 or k == steps - 1):
-            _progress_bar(stream, (k + 1) / steps, started)
+            _progress_bar(stream, name, (k + 1) / steps, started)
     if stream is not None:
         stream.write("\n")
     log.metadata["wall_time_s"] = wallclock.perf_counter() - started

@@ -125,3 +125,24 @@ def test_a_factory_builds_each_run_its_viewer_from_the_plant(smart):
     assert [plant for plant, _ in built] == plants
     assert [viewer is None for _, viewer in built] == [False, True, False]
     assert all(len(viewer.updates) == 6 for _, viewer in built if viewer is not None)
+
+
+def test_progress_bars_inside_a_label_name_the_run_and_its_count(smart):
+    import io
+
+    from interact.loop import progress_label
+
+    stream = io.StringIO()
+    with progress_label("demo seed 3", expected=2) as counter:
+        for _ in range(2):
+            sim, controller = _plant_and_controller(smart)
+            run(sim, controller, 0.02, progress=stream)
+    bars = [line for line in stream.getvalue().replace("\r", "\n").splitlines() if line]
+    assert counter.started == 2
+    assert bars[0].startswith("demo seed 3, run 1/2 [") and bars[-1].startswith(
+        "demo seed 3, run 2/2 ["
+    )
+    assert bars[-1].endswith("0.0 s left") and "100.0 %" in bars[-1]
+    sim, controller = _plant_and_controller(smart)
+    run(sim, controller, 0.02, progress=stream)  # outside the block: no name
+    assert stream.getvalue().replace("\r", "\n").splitlines()[-1].startswith("[")

@@ -728,7 +728,26 @@ def _slip_figure(logs: dict[str, Log]) -> Any:
     return figure
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports (the full run adds the slip sweep's variants)."""
+    suffixes = [""]
+    if not quick:
+        suffixes += [f"_{a:g}mps2" for a in PULSE_SWEEP_M_S2] + ["_lower_hold"]
+    slips = [f"slip_{r}{suffix}" for suffix in suffixes for r in ("reflex", "no_reflex")]
+    return [
+        "release",
+        "step_test",
+        "fuzzy",
+        "pid",
+        "small_step_fuzzy",
+        "small_step_pid",
+        *slips,
+        "deformation",
+        "pinch",
+    ]
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -454,7 +454,16 @@ def _wall_position_figure(logs: dict[str, Log]) -> Any:
     return figure
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports: the draws, each scheme's runs, the approaches."""
+    names = ["draws", *(f"{kind}_{scheme}" for scheme in SCHEMES for kind in ("free", "wall"))]
+    for speed in APPROACH_SPEEDS:
+        tag = _approach_tag(speed)
+        names += [*(f"{tag}_{scheme}" for scheme in APPROACHED), tag]
+    return names
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

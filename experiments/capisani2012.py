@@ -895,7 +895,21 @@ def _true_phi(log: Log, estimate_deg: np.ndarray) -> np.ndarray:
     return estimate_deg + (true - estimate_deg + 180.0) % 360.0 - 180.0
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports: every run, then the estimators' and tuning's."""
+    runs = [f"{t}_{o}_{law}" for t in TRAJECTORIES for o in OBSTACLES for law in LAWS]
+    return [
+        *runs,
+        "identification",
+        "compensation",
+        "tuning",
+        "momentum_observer",
+        "momentum_observer_plant_model",
+        "replanning",
+    ]
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -556,7 +556,12 @@ def _draw_slip(axis: Any, log: Log) -> None:
     true_axis.set_ylabel("true slip [mm]")
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports: the six runs and the loop's own numbers."""
+    return [*CASES, "loop"]
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

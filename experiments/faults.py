@@ -1259,7 +1259,24 @@ def _time_figure(base: Log, worst: Log, worst_name: str) -> Any:
     return figure
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports: per controller its fault-free run and its pairs."""
+    return [
+        name
+        for spec in CONTROLLERS
+        for name in (
+            f"{spec.name}.{FAULT_FREE}",
+            *(
+                case_name(spec.name, channel.name, kind, severity)
+                for channel in spec.channels
+                for kind in FAULT_KINDS
+                for severity in SEVERITIES
+            ),
+        )
+    ]
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

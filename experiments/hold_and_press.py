@@ -259,7 +259,12 @@ def _draw_force(axis: Any, log: Log) -> None:
     )
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports: the two phases of its one run."""
+    return ["hold", "press"]
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

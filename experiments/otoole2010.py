@@ -678,7 +678,12 @@ def _observer_figure(logs: dict[str, Log]) -> Any:
     return figure
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports (both durations run the same cases)."""
+    return list(CASES)
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -842,7 +842,12 @@ def _zoom_on_small_slips(axis: Any, slips: list[tuple[np.ndarray, np.ndarray, di
     inset.tick_params(labelsize=7)
 
 
-run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase).run
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports: every module on both paths, then the press."""
+    return [f"{c}_{o}" for o in ORIENTATIONS for c in CONTROLLERS] + ["press_hanging"]
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -37,6 +37,7 @@ import math
 import multiprocessing
 import os
 import sys
+import textwrap
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -826,6 +827,7 @@ class SeededExperiment:
         claims: Its claims.
         parameters: ``quick -> {name: value}``: the parameters a run states.
         showcase: ``(showcase seed's run, quick) -> Showcase``, or None.
+        case_names: ``quick -> the cases each seed reports`` (for ``--help``), or None.
     """
 
     name: str
@@ -833,6 +835,7 @@ class SeededExperiment:
     claims: Sequence[SeedClaim]
     parameters: Callable[[bool], Mapping[str, Any]]
     showcase: Callable[[SeedRun, bool], Showcase] | None = None
+    case_names: Callable[[bool], Sequence[str]] | None = None
 
     def run(
         self,
@@ -1047,7 +1050,7 @@ def experiment_main(
         return ALL_CLAIMS_HOLD
     print(
         f"exit code {SOME_CLAIMS_FAIL}: the run finished and wrote its results, but some "
-        "claims do not hold (the FAIL lines; the experiment's docstring says why)"
+        "claims do not hold (the FAIL lines; the report's documentation section says why)"
     )
     return SOME_CLAIMS_FAIL
 
@@ -1061,9 +1064,22 @@ def _help_epilog(run: Callable[..., Result]) -> str | None:
     for key, value in experiment.parameters(False).items():
         text = json.dumps(value, default=str)
         lines.append(f"  {key} = {text if len(text) <= 60 else text[:57] + '...'}")
+    if experiment.case_names is not None:
+        lines += _case_lines(experiment.case_names(False), experiment.case_names(True))
     lines.append(f"claims ({len(experiment.claims)}, each judged over the seeds):")
     lines += [f"  - {claim.text}" for claim in experiment.claims]
     return "\n".join(lines)
+
+
+def _case_lines(full: Sequence[str], quick: Sequence[str], shown: int = 40) -> list[str]:
+    """Return ``--help``'s case list: wrapped names, at most ``shown`` of them."""
+    only_full = [name for name in full if name not in quick]
+    note = f"; --quick skips {len(only_full)}" if only_full else ""
+    listed = ", ".join(full[:shown]) + (
+        f", ... ({len(full) - shown} more)" if len(full) > shown else ""
+    )
+    wrapped = textwrap.wrap(listed, width=86, initial_indent="  ", subsequent_indent="  ")
+    return [f"cases ({len(full)} per seed{note}; metrics.json has each one's metrics):", *wrapped]
 
 
 def _out_argument(text: str) -> str:

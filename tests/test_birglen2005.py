@@ -158,3 +158,7 @@ def test_metrics_json_follows_the_contract(result, tmp_path):
         assert set(claim) >= {"claim", "holds", "value", "bound", "seed_values"}
     assert (tmp_path / "fig6_square_wave.png").is_file()
     assert (tmp_path / "fig7_slip.png").is_file()
+
+
+def test_the_help_lists_exactly_the_cases_a_quick_seed_reports(result):
+    assert list(result.cases) and set(birglen2005.case_names(True)) == set(result.cases)

@@ -199,3 +199,7 @@ def test_the_results_are_written_in_the_metrics_contract(result, tmp_path):
         assert (tmp_path / f"{stem}.png").stat().st_size > 10_000
     assert (tmp_path / "logs" / "wall_momentum_observer.npz").exists()
     assert "borghesan" in discover_experiments()
+
+
+def test_the_help_lists_exactly_the_cases_a_quick_seed_reports(result):
+    assert list(result.cases) and set(borghesan.case_names(True)) == set(result.cases)

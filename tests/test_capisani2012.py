@@ -191,3 +191,7 @@ def test_the_claims_compute_their_ratios_worst_cases_and_counts_on_synthetic_num
     assert not judged["traj1_planar: RMS position error second-order SM / first-order SM"].holds
     assert judged["traj1_planar: RMS force error second-order SM / first-order SM"].holds
     assert not judged["every run ends within 2 mm of the goal (worst run, mm)"].holds
+
+
+def test_the_help_lists_exactly_the_cases_a_quick_seed_reports(result):
+    assert list(result.cases) and set(capisani2012.case_names(True)) == set(result.cases)

@@ -118,7 +118,7 @@ def test_run_without_a_name_says_how_and_lists_the_experiments(capsys):
     assert "hold_and_press" in capsys.readouterr().out
 
 
-def test_an_experiments_help_lists_its_flags_parameters_and_claims(capsys):
+def test_an_experiments_help_lists_its_flags_parameters_cases_and_claims(capsys, pooled):
     assert main(["run", "hold_and_press", "--help"]) == 0
     out = capsys.readouterr().out
     for flag in ("--out", "--quick", "--seeds", "--workers", "--quiet"):
@@ -126,6 +126,8 @@ def test_an_experiments_help_lists_its_flags_parameters_and_claims(capsys):
     from interact.experiments import hold_and_press
 
     assert "table_height_m = -0.46" in out
+    assert "cases (2 per seed; metrics.json has each one's metrics):\n  hold, press\n" in out
+    assert set(hold_and_press.case_names(True)) == set(pooled[2]["cases"])  # as a run reports
     assert f"claims ({len(hold_and_press.CLAIMS)}, each judged over the seeds)" in out
     assert all(claim.text in out for claim in hold_and_press.CLAIMS)
 

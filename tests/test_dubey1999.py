@@ -218,3 +218,7 @@ def test_metrics_json_follows_the_design_contract(result, tmp_path):
     assert sorted(p.name for p in out.glob("*.png")) == sorted(
         f"dubey1999_{case}.png" for case in experiment.CASES
     )
+
+
+def test_the_help_lists_exactly_the_cases_a_quick_seed_reports(result):
+    assert list(result.cases) and set(experiment.case_names(True)) == set(result.cases)

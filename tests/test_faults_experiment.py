@@ -181,3 +181,7 @@ def test_a_nan_value_counts_as_the_worst_seed():
     cases = {"a.fault_free": {"plant_non_finite": 0.0}, "a.x": {"plant_non_finite": math.nan}}
     assert experiment._worst("plant_non_finite")(cases) == math.inf
     assert experiment._worst("plant_non_finite", baseline_only=True)(cases) == 0.0
+
+
+def test_the_help_lists_exactly_the_cases_a_quick_seed_reports(result):
+    assert list(result.cases) and set(experiment.case_names(True)) == set(result.cases)

@@ -183,3 +183,7 @@ def test_metrics_json_follows_the_contract(result, tmp_path):
         "fig10_rig",
     ):
         assert (tmp_path / f"{stem}.png").stat().st_size > 10_000
+
+
+def test_the_help_lists_exactly_the_cases_a_quick_seed_reports(result):
+    assert list(result.cases) and set(experiment.case_names(True)) == set(result.cases)

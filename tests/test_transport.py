@@ -100,3 +100,7 @@ def test_the_orientations_turn_the_slip_axis_down_or_along_the_path():
         sideways = experiment._orientation("sideways", family) @ axis
         np.testing.assert_allclose(hanging, down, atol=1e-12)
         np.testing.assert_allclose(sideways, along, atol=1e-12)
+
+
+def test_the_help_lists_exactly_the_cases_a_quick_seed_reports(result):
+    assert list(result.cases) and set(experiment.case_names(True)) == set(result.cases)

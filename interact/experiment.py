@@ -298,8 +298,9 @@ class Replay:
         environment: Its obstacles, or None.
         q_signal: The robot's configuration series (a mounted plant's arm:
             ``"true.arm.q"``).
-        force_signals: ``(contact point, contact force)`` series in the world x-z plane,
-            or None for no force arrow (a mounted plant's arm:
+        force_signals: ``(contact point, contact force)`` series in the world x-z plane
+            (``(N, 2)``) or, from a spatial scene, in the world (``(N, 3)``, the same
+            names), or None for no force arrow (a mounted plant's arm:
             ``("true.arm.contact_point", "true.arm.contact_force")``).
         attachments: Robots carried by ``robot``, posed from their signals
             (:class:`interact.viz.Attachment`, e.g. ``Attachment.mounted(rig_robot)``).

@@ -1,13 +1,15 @@
 """Meshcat views of a robot and its obstacles: live views of a run, log replays, HTML export.
 
 :class:`Viewer` draws a :class:`~interact.robot.Robot` with Pinocchio's
-``MeshcatVisualizer`` (the URDF's visual geometry), the simulator's obstacles as thin
-prisms extruded across the arm's vertical plane (the paper's ``(x, y)`` is world
-``(x, z)``), and the contact force as an arrow; robots it carries (a gripper rig on
-its tip: :class:`Attachment`) are posed at their logged base placements and
-configurations. It shows one configuration (:meth:`Viewer.display`), steps through a
-:class:`~interact.log.Log` in real time (:meth:`Viewer.replay`), or hands the whole log
-to the browser as a meshcat animation (:meth:`Viewer.animate`).
+``MeshcatVisualizer`` (the URDF's visual geometry), the simulator's obstacles (planar
+ones as thin prisms extruded across the arm's vertical plane, the paper's ``(x, y)``
+being world ``(x, z)``; those of a spatial scene as meshcat boxes, spheres and
+cylinders), and the contact force as an arrow (from 2-value planar or 3-value spatial
+signals); robots it carries (a gripper rig on its tip: :class:`Attachment`) are posed
+at their logged base placements and configurations. It shows one configuration
+(:meth:`Viewer.display`), steps through a :class:`~interact.log.Log` in real time
+(:meth:`Viewer.replay`), or hands the whole log to the browser as a meshcat animation
+(:meth:`Viewer.animate`).
 :func:`export_replay_html` records that animation with a
 :class:`SceneRecorder` instead of a server and writes one self-contained HTML file:
 meshcat's bundled three.js viewer inlined, plus the scene's msgpack commands in base64,
@@ -52,6 +54,7 @@ from interact.errors import (
     SignalError,
     check_positive,
 )
+from interact.sim.obstacles3d import Cylinder, Plane, SpatialEnvironment, Sphere
 from interact.urdf_checks import check_mesh_paths
 
 try:
@@ -77,7 +80,10 @@ __all__ = [
     "DEFAULT_FORCE_SCALE",
     "Attachment",
     "DEFAULT_MEASURED_FORCE",
+    "DEFAULT_SPATIAL_MEASURED_FORCE",
     "ExtrudedOutline",
+    "INFINITE_CYLINDER_LENGTH",
+    "PLANE_SIZE",
     "LiveSession",
     "LiveView",
     "MissingDependencyError",
@@ -92,6 +98,13 @@ DEFAULT_FORCE_SCALE = 0.01
 _DEFAULT_FORCE_SIGNALS = ("true.contact_point", "true.contact_force")
 DEFAULT_MEASURED_FORCE = ("ctrl.force_magnitude", "ctrl.force_direction")
 """The hybrid controller's contact force estimate: ``R`` (N) and ``phi`` (rad)."""
+DEFAULT_SPATIAL_MEASURED_FORCE = "ctrl.contact_force_world"
+"""A spatial controller's contact force estimate: ``[Fx, Fy, Fz]`` on the tip (N, world)."""
+PLANE_SIZE = 2.0
+"""Side (m) of the square a spatial :class:`~interact.sim.obstacles3d.Plane` is drawn as."""
+INFINITE_CYLINDER_LENGTH = 2.0
+"""Length (m) an infinite :class:`~interact.sim.obstacles3d.Cylinder` is drawn with."""
+_PLANE_THICKNESS = 0.01  # m: a Plane's square is a box this thick, its top face the surface
 _VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 _UUID_NAMESPACE = uuid.UUID("6f1d0c1e-3b7a-5d2e-9a41-0c6b1f6e7d10")
 _HIDDEN_SCALE = 1e-6  # not 0: three.js inverts node matrices (normals, picking)
@@ -169,27 +182,118 @@ def _obstacle_placement(depth: float) -> np.ndarray:
     return placement
 
 
+def _rotation_with_axis(axis: np.ndarray, column: int) -> np.ndarray:
+    """Return a rotation matrix whose column ``column`` (0, 1, 2) is the unit ``axis``.
+
+    The next column (cyclically) is ``axis`` crossed with the world axis least aligned
+    with it, normalised; the third completes a right-handed frame.
+    """
+    helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
+    across = np.cross(axis, helper)
+    across /= np.linalg.norm(across)
+    rotation = np.empty((3, 3))
+    rotation[:, column] = axis
+    rotation[:, (column + 1) % 3] = across
+    rotation[:, (column + 2) % 3] = np.cross(axis, across)
+    return rotation
+
+
+def _placement(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    """Return the 4x4 matrix ``[rotation | translation]``."""
+    matrix = np.eye(4)
+    matrix[:3, :3] = rotation
+    matrix[:3, 3] = translation
+    return matrix
+
+
+def _spatial_obstacle_object(obstacle: Plane | Sphere | Cylinder) -> tuple[mg.Geometry, np.ndarray]:
+    """Meshcat geometry and world transform of a solid in space.
+
+    A :class:`Plane`: a :data:`PLANE_SIZE` square box ``_PLANE_THICKNESS`` thick, its
+    local z the plane's normal, its top face on the surface, centred below the plane's
+    point. A :class:`Sphere` at its centre. A :class:`Cylinder` (meshcat's is along its
+    local y) turned so that local y is the axis, centred at its centre, of its length or,
+    infinite, :data:`INFINITE_CYLINDER_LENGTH`.
+    """
+    if isinstance(obstacle, Plane):
+        below = obstacle.point - 0.5 * _PLANE_THICKNESS * obstacle.normal
+        box = mg.Box([PLANE_SIZE, PLANE_SIZE, _PLANE_THICKNESS])
+        return box, _placement(_rotation_with_axis(obstacle.normal, 2), below)
+    if isinstance(obstacle, Sphere):
+        return mg.Sphere(obstacle.radius), _placement(np.eye(3), obstacle.center)
+    length = obstacle.length if math.isfinite(obstacle.length) else INFINITE_CYLINDER_LENGTH
+    cylinder = mg.Cylinder(length, radius=obstacle.radius)
+    return cylinder, _placement(_rotation_with_axis(obstacle.axis, 1), obstacle.center)
+
+
+def _obstacle_object(obstacle: Any, depth: float) -> tuple[mg.Geometry, np.ndarray]:
+    """Meshcat geometry and world transform of a planar or a spatial obstacle.
+
+    A planar obstacle (one with an ``outline()`` in the paper's ``(x, y)``) is its outline
+    extruded ``depth`` across the world x-z plane; a spatial one as
+    :func:`_spatial_obstacle_object`.
+
+    Raises:
+        ConfigurationError: An obstacle of neither kind.
+    """
+    if isinstance(obstacle, Plane | Sphere | Cylinder):
+        return _spatial_obstacle_object(obstacle)
+    outline = getattr(obstacle, "outline", None)
+    if not callable(outline):
+        raise ConfigurationError(
+            "environment",
+            f"an obstacle of type {type(obstacle).__name__}",
+            "must hold obstacles the viewer can draw: planar ones with an outline() "
+            "(HalfPlane, Disk, Polygon) or the spatial Plane, Sphere and Cylinder",
+        )
+    return ExtrudedOutline(outline(), depth), _obstacle_placement(depth)
+
+
+def _world_vector(values: np.ndarray) -> np.ndarray:
+    """World ``[x, y, z]`` from 3 values, or from 2 of the world x-z plane: ``[x, 0, z]``.
+
+    Works on the last axis: ``(..., 2)`` or ``(..., 3)``.
+    """
+    values = np.asarray(values, dtype=float)
+    if values.shape[-1] == 3:
+        return values
+    return np.stack([values[..., 0], np.zeros(values.shape[:-1]), values[..., 1]], axis=-1)
+
+
+def _checked_world(values: Any, name: str) -> np.ndarray:
+    """:func:`_world_vector` of 2 or 3 values; raise ConfigurationError for other shapes."""
+    array = np.asarray(values, dtype=float)
+    if array.shape not in ((2,), (3,)):
+        raise ConfigurationError(
+            name, array.shape, "must be 2 values (world x-z plane [x, z]) or 3 (world [x, y, z])"
+        )
+    return _world_vector(array)
+
+
 def _arrow_pose(
-    point_xz: np.ndarray, force_xz: np.ndarray, scale_m_per_n: float
+    point: np.ndarray, force: np.ndarray, scale_m_per_n: float
 ) -> tuple[list[float], list[float], list[float]]:
     """Position, quaternion ``[x, y, z, w]`` and scale of the force arrow's node.
 
-    The arrow is drawn along its local +y with unit length; the node turns +y onto the
-    world force direction ``(Fx, 0, Fz)`` and stretches y by ``|F| * scale`` (m). A zero
-    or non-finite force (no contact) shrinks it to nothing at ``point`` (or the origin).
+    ``point`` (m) and ``force`` (N) are world ``[x, y, z]``. The arrow is drawn along its
+    local +y with unit length; the node turns +y onto the force direction and stretches
+    y by ``|F| * scale`` (m); its local z is world y made normal to the force (world y
+    itself for a force in the x-z plane), or world x for a force along y. A zero or
+    non-finite force (no contact) shrinks it to nothing at ``point`` (or the origin).
     """
-    point = np.array([point_xz[0], 0.0, point_xz[1]])
     if not np.all(np.isfinite(point)):
         point = np.zeros(3)
-    force = np.array([force_xz[0], 0.0, force_xz[1]])
     magnitude = float(np.linalg.norm(force)) if np.all(np.isfinite(force)) else 0.0
     if magnitude == 0.0:
-        return point.tolist(), [0.0, 0.0, 0.0, 1.0], [_HIDDEN_SCALE] * 3
+        return np.asarray(point).tolist(), [0.0, 0.0, 0.0, 1.0], [_HIDDEN_SCALE] * 3
     y_axis = force / magnitude
-    z_axis = np.array([0.0, 1.0, 0.0])
+    z_axis = np.array([0.0, 1.0, 0.0]) - y_axis[1] * y_axis
+    if np.linalg.norm(z_axis) < 1e-9:
+        z_axis = np.array([1.0, 0.0, 0.0])
+    z_axis /= np.linalg.norm(z_axis)
     rotation = np.column_stack([np.cross(y_axis, z_axis), y_axis, z_axis])
     quaternion = pin.Quaternion(rotation).coeffs().tolist()
-    return point.tolist(), quaternion, [1.0, magnitude * scale_m_per_n, 1.0]
+    return np.asarray(point).tolist(), quaternion, [1.0, magnitude * scale_m_per_n, 1.0]
 
 
 def _transform(
@@ -300,8 +404,8 @@ class _Frames:
     Attributes:
         times: Frame times (s): ``t0 + k / rate`` and a last frame at the log's end.
         configurations: ``(K, nq)`` the logged q nearest to each frame time.
-        contact_points: ``(K, 2)`` world-plane ``[x, z]`` (m), or None.
-        contact_forces: ``(K, 2)`` world-plane ``[Fx, Fz]`` (N), or None.
+        contact_points: ``(K, 3)`` world ``[x, y, z]`` (m), or None.
+        contact_forces: ``(K, 3)`` world ``[Fx, Fy, Fz]`` (N), or None.
         attachments: Each attachment's samples, in the order of the attachments.
     """
 
@@ -381,15 +485,17 @@ def _sample_log(
         raise ConfigurationError(
             "force_signals", force_signals, "must be (point_signal, force_signal) or None"
         )
-    planar = []
-    for name in force_signals:
-        values = log[name]
-        if values.shape != (len(time), 2):
-            raise ConfigurationError(
-                name, values.shape, "must have shape (N, 2): world-plane [x, z] values"
-            )
-        planar.append(values[rows])
-    return _Frames(times, configurations, planar[0], planar[1], carried)
+    point, force = (log[name] for name in force_signals)
+    if point.shape != force.shape or point.shape not in ((len(time), 2), (len(time), 3)):
+        raise ConfigurationError(
+            " and ".join(force_signals),
+            (point.shape, force.shape),
+            "must both have shape (N, 2): world x-z plane [x, z] values, or both (N, 3): "
+            "world [x, y, z] values (a spatial scene)",
+        )
+    return _Frames(
+        times, configurations, _world_vector(point[rows]), _world_vector(force[rows]), carried
+    )
 
 
 def _sample_attachment(log: Log, attachment: Attachment, rows: np.ndarray) -> _AttachmentFrames:
@@ -591,8 +697,14 @@ class Viewer:
 
     Args:
         robot: The robot to draw (its URDF's visual geometry).
-        environment: Obstacles to draw, each as its outline in the world x-z plane
-            extruded ``obstacle_depth`` across it (centred on y = 0). None draws none.
+        environment: Obstacles to draw, or None. A planar
+            :class:`~interact.sim.obstacles.Environment`'s each as its outline in the world
+            x-z plane extruded ``obstacle_depth`` across it (centred on y = 0); a
+            :class:`~interact.sim.obstacles3d.SpatialEnvironment`'s as meshcat solids: a
+            ``Plane`` as a :data:`PLANE_SIZE` square (a thin box, its top face on the
+            surface, centred at the plane's point), a ``Sphere``, a ``Cylinder`` (an
+            infinite one :data:`INFINITE_CYLINDER_LENGTH` long), all centred where the
+            obstacle says.
         zmq_url: A running ``meshcat-server``'s ZMQ address; None starts a server.
         open: Open the viewer's page in a web browser.
         visualizer: Draw into this ``meshcat.Visualizer`` instead (for example one on a
@@ -606,14 +718,14 @@ class Viewer:
 
     Raises:
         ModelError: A robot's visual geometry cannot be loaded (e.g. a missing mesh).
-        ConfigurationError: A non-positive scale or depth, or an attachment that is not
-            an :class:`Attachment`.
+        ConfigurationError: A non-positive scale or depth, an attachment that is not
+            an :class:`Attachment`, or an obstacle of a type the viewer cannot draw.
     """
 
     def __init__(
         self,
         robot: Robot,
-        environment: Environment | None = None,
+        environment: Environment | SpatialEnvironment | None = None,
         zmq_url: str | None = None,
         open: bool = False,
         visualizer: meshcat.Visualizer | None = None,
@@ -625,6 +737,8 @@ class Viewer:
         self._force_scale = check_positive("force_scale", force_scale)
         depth = check_positive("obstacle_depth", obstacle_depth)
         self._attachments = _check_attachments(attachments)
+        obstacles = environment.obstacles if environment is not None else ()
+        drawn = [_obstacle_object(obstacle, depth) for obstacle in obstacles]
         rig_models = [_visual_model(attachment.robot) for attachment in self._attachments]
         if visualizer is None:
             visualizer = meshcat.Visualizer(zmq_url=zmq_url)
@@ -642,16 +756,14 @@ class Viewer:
             rig.initViewer(viewer=visualizer)
             rig.loadViewerModel(rootNodeName=_attachment_node(attachment, index))
             self._rigs.append(rig)
-        obstacles = environment.obstacles if environment is not None else ()
-        for index, obstacle in enumerate(obstacles):
+        for index, (obstacle, (geometry, placement)) in enumerate(
+            zip(obstacles, drawn, strict=True)
+        ):
             node = visualizer[f"obstacles/{index}_{type(obstacle).__name__.lower()}"]
-            node.set_object(
-                ExtrudedOutline(obstacle.outline(), depth),
-                mg.MeshPhongMaterial(color=_OBSTACLE_COLOR),
-            )
-            node.set_transform(_obstacle_placement(depth))
+            node.set_object(geometry, mg.MeshPhongMaterial(color=_OBSTACLE_COLOR))
+            node.set_transform(placement)
         self._arrow = _add_arrow(visualizer["forces/contact"], _FORCE_COLOR)
-        self.show_force(np.zeros(2), np.zeros(2))
+        self.show_force(np.zeros(3), np.zeros(3))
         self.display(robot.neutral())
         for index, attachment in enumerate(self._attachments):
             self.display_attachment(index, attachment.robot.neutral(), np.zeros(3), np.eye(3))
@@ -697,14 +809,18 @@ class Viewer:
         q = self._attachments[index].robot.check_configuration(q)
         self._place_rig(index, q, _base_placement(position, rotation))
 
-    def show_force(self, point_xz: np.ndarray, force_xz: np.ndarray) -> None:
-        """Draw the contact force ``[Fx, Fz]`` (N) as an arrow from ``[x, z]`` (m).
+    def show_force(self, point: np.ndarray, force: np.ndarray) -> None:
+        """Draw the contact force (N) as an arrow from its point (m).
 
-        Both are in the world x-z plane (the paper's ``(x, y)``). A zero or non-finite
-        force hides the arrow.
+        Both are 2 values ``[x, z]`` in the world x-z plane (the paper's ``(x, y)``), or
+        3 values ``[x, y, z]`` in the world (a spatial scene). A zero or non-finite force
+        hides the arrow.
+
+        Raises:
+            ConfigurationError: Neither 2 nor 3 values.
         """
         pose = _arrow_pose(
-            np.asarray(point_xz, float), np.asarray(force_xz, float), self._force_scale
+            _checked_world(point, "point"), _checked_world(force, "force"), self._force_scale
         )
         self._arrow.set_transform(_transform(*pose))
 
@@ -741,7 +857,8 @@ class Viewer:
             fps: Frames per second of log time (Hz), > 0.
             q_signal: The configuration series.
             force_signals: ``(contact point, contact force)`` series, each ``(N, 2)`` in
-                the world x-z plane (m, N); None draws no force arrow.
+                the world x-z plane or ``(N, 3)`` in the world (a spatial scene) (m, N);
+                None draws no force arrow.
             attachments: Where the carried robots' signals are: None for
                 :attr:`attachments`; otherwise one :class:`Attachment` per carried robot,
                 of the same robots (same names and nq) in the same order.
@@ -817,7 +934,7 @@ class Viewer:
         if frames.contact_points is not None and frames.contact_forces is not None:
             self.show_force(frames.contact_points[k], frames.contact_forces[k])
         else:
-            self.show_force(np.zeros(2), np.zeros(2))
+            self.show_force(np.zeros(3), np.zeros(3))
 
     def _rig_placements(self, index: int, q: np.ndarray, base: pin.SE3) -> list[pin.SE3]:
         """World placement ``base * oMg(q)`` of each visual object of attachment ``index``."""
@@ -1154,16 +1271,21 @@ class LiveView:
     on the tip, world ``[Fx, Fz]``) from ``measured_force = (R, phi)`` signals, by default
     the hybrid controller's ``ctrl.force_magnitude`` and ``ctrl.force_direction``
     (seed 004 eq 7-9: the tip pushes along ``[sin phi, cos phi]``), drawn from the same
-    contact point as the true force. When the diagnostics hold no such signals (a joint
-    PD, say) the arrow stays hidden.
+    contact point as the true force. In a spatial scene (3-value contact signals) it is
+    a single ``measured_force`` signal instead, the estimated force on the tip in world
+    ``[Fx, Fy, Fz]``: by default :data:`DEFAULT_SPATIAL_MEASURED_FORCE` when
+    :meth:`for_plant` sees a spatial plant. When the diagnostics hold no such signals (a
+    joint PD, say) the arrow stays hidden.
 
     Args:
         robot: The robot of the run.
-        environment: Its obstacles, or None.
+        environment: Its obstacles (planar or spatial, as :class:`Viewer`), or None.
         q_signal: The robot's configuration (a mounted plant's arm: ``"true.arm.q"``).
         force_signals: ``(contact point, contact force)``, each ``[x, z]`` in the world
-            x-z plane (m, N), or None for no true force (and no estimated one).
-        measured_force: ``(R, phi)`` signals of the estimated force (N, rad), or None.
+            x-z plane (m, N) or ``[x, y, z]`` in the world (a spatial scene), or None for
+            no true force (and no estimated one).
+        measured_force: ``(R, phi)`` signals of the estimated force (N, rad), or one
+            signal of it in world ``[Fx, Fy, Fz]`` (N), or None.
         attachments: Robots carried by ``robot``, posed from their signals (log names).
         rate_hz: Frames per second of simulated time, > 0.
         max_cost: The largest share of the run's wall time spent drawing, in (0, 1), or
@@ -1191,10 +1313,10 @@ class LiveView:
     def __init__(
         self,
         robot: Robot,
-        environment: Environment | None = None,
+        environment: Environment | SpatialEnvironment | None = None,
         q_signal: str = "true.q",
         force_signals: tuple[str, str] | None = _DEFAULT_FORCE_SIGNALS,
-        measured_force: tuple[str, str] | None = DEFAULT_MEASURED_FORCE,
+        measured_force: tuple[str, str] | str | None = DEFAULT_MEASURED_FORCE,
         attachments: Sequence[Attachment] = (),
         rate_hz: float = 25.0,
         max_cost: float | None = 0.1,
@@ -1220,20 +1342,21 @@ class LiveView:
                 _signal_source(force_signals[0], "force_signals"),
                 _signal_source(force_signals[1], "force_signals"),
             )
-        self._measured: tuple[tuple[int, str], tuple[int, str]] | None = None
+        # (R, phi) sources, or the one source of a world force vector.
+        self._measured: tuple[tuple[int, str], ...] | None = None
         if measured_force is not None:
             if self._forces is None:
                 raise ConfigurationError(
                     "measured_force", measured_force, "needs force_signals (its contact point)"
                 )
-            if len(measured_force) != 2:
+            names = (measured_force,) if isinstance(measured_force, str) else measured_force
+            if len(names) not in (1, 2):
                 raise ConfigurationError(
-                    "measured_force", measured_force, "must be (magnitude, direction) or None"
+                    "measured_force",
+                    measured_force,
+                    "must be (magnitude, direction), a world force signal, or None",
                 )
-            self._measured = (
-                _signal_source(measured_force[0], "measured_force"),
-                _signal_source(measured_force[1], "measured_force"),
-            )
+            self._measured = tuple(_signal_source(name, "measured_force") for name in names)
         chosen = _check_attachments(attachments)
         self._rigs = [
             (
@@ -1253,7 +1376,7 @@ class LiveView:
         )
         self._force_scale = self.viewer._force_scale
         self._measured_arrow = _add_arrow(drawn["forces/measured"], _MEASURED_COLOR)
-        self._show_measured(np.zeros(2), np.zeros(2))
+        self._show_measured(np.zeros(3), np.zeros(3))
         self._window.flush()
         self._aimed = False
         self._off = False
@@ -1274,7 +1397,10 @@ class LiveView:
         :class:`~interact.control.CompositeController`'s arm). Any other plant with a
         ``robot`` whose configuration its truth reports as ``q``: that robot, the plant's
         ``environment`` if it has one, the forces if the truth has ``contact_point`` and
-        ``contact_force`` (2 values each), the estimate of :data:`DEFAULT_MEASURED_FORCE`.
+        ``contact_force`` (2 values each), the estimate of :data:`DEFAULT_MEASURED_FORCE`;
+        in a spatial scene (3 values each) the estimate
+        :data:`DEFAULT_SPATIAL_MEASURED_FORCE` (``ctrl.arm.contact_force_world`` on a
+        mounted plant).
 
         Args:
             plant: The plant (a wrapper such as ``FaultyPlant`` passes its attributes on).
@@ -1299,16 +1425,22 @@ class LiveView:
             )
         environment = getattr(plant.arm if mounted else plant, "environment", None)
         point, force = prefix + "contact_point", prefix + "contact_force"
-        has_forces = all(np.shape(truth.get(name, ())) == (2,) for name in (point, force))
+        shape = np.shape(truth.get(point, ()))
+        has_forces = shape in ((2,), (3,)) and np.shape(truth.get(force, ())) == shape
+        measured: tuple[str, str] | str = (
+            (
+                _in_plant(DEFAULT_MEASURED_FORCE[0], prefix),
+                _in_plant(DEFAULT_MEASURED_FORCE[1], prefix),
+            )
+            if shape == (2,)
+            else _in_plant(DEFAULT_SPATIAL_MEASURED_FORCE, prefix)
+        )
+        scene = environment if isinstance(environment, Environment | SpatialEnvironment) else None
         defaults: dict[str, Any] = {
-            "environment": environment if isinstance(environment, Environment) else None,
+            "environment": scene,
             "q_signal": f"true.{prefix}q",
             "force_signals": (f"true.{point}", f"true.{force}") if has_forces else None,
-            "measured_force": (
-                tuple(f"ctrl.{prefix}{name[len('ctrl.') :]}" for name in DEFAULT_MEASURED_FORCE)
-                if has_forces
-                else None
-            ),
+            "measured_force": measured if has_forces else None,
         }
         if end_effector is not None and mounted:
             rig = end_effector.robot
@@ -1432,27 +1564,37 @@ class LiveView:
                 viewer._place_rig(index, rig_q, base)
                 rigs.append(_AttachmentFrames(rig_q[None], position[None], rotation[None]))
         if self._forces is not None:
-            point = self._value(sources, self._forces[0], (2,))
-            viewer.show_force(point, self._value(sources, self._forces[1], (2,)))
-            measured = np.zeros(2)
-            if self._measured is not None:
-                (m_source, m_key), (d_source, d_key) = self._measured
-                magnitude = sources[m_source].get(m_key)
-                direction = sources[d_source].get(d_key)
-                if magnitude is not None and direction is not None:
-                    measured = _measured_force_xz(float(magnitude), float(direction))
-            self._show_measured(point, measured)
+            point = self._world_value(sources, self._forces[0])
+            viewer.show_force(point, self._world_value(sources, self._forces[1]))
+            self._show_measured(point, self._measured_force(sources))
         if not self._aimed and finite_q and len(rigs) == len(self._rigs):
             self._aimed = True
             frames = _Frames(np.zeros(1), q[None], None, None, tuple(rigs))
             low, high = viewer._frame_bounds(frames)
             viewer.look_at((low + high) / 2.0, max(1.0, 1.5 * float(np.linalg.norm(high - low))))
 
-    def _show_measured(self, point_xz: np.ndarray, force_xz: np.ndarray) -> None:
-        pose = _arrow_pose(
-            np.asarray(point_xz, float), np.asarray(force_xz, float), self._force_scale
-        )
+    def _measured_force(self, sources: tuple[Mapping[str, Any], ...]) -> np.ndarray:
+        """Return the estimated force, world ``[Fx, Fy, Fz]`` (N); zero if not reported."""
+        if self._measured is None:
+            return np.zeros(3)
+        values: list[Any] = [sources[source].get(key) for source, key in self._measured]
+        if any(value is None for value in values):
+            return np.zeros(3)
+        if len(values) == 1:
+            return _checked_world(values[0], self._name(self._measured[0]))
+        magnitude, direction = values
+        return _world_vector(_measured_force_xz(float(magnitude), float(direction)))
+
+    def _show_measured(self, point: np.ndarray, force: np.ndarray) -> None:
+        """Draw the estimated force (world ``[x, y, z]``) from ``point`` (world, m)."""
+        pose = _arrow_pose(point, force, self._force_scale)
         self._measured_arrow.set_transform(_transform(*pose))
+
+    def _world_value(
+        self, sources: tuple[Mapping[str, Any], ...], source: tuple[int, str]
+    ) -> np.ndarray:
+        """Return a signal of 2 (world x-z plane) or 3 (world) values as world ``[x, y, z]``."""
+        return _checked_world(self._value(sources, source, None), self._name(source))
 
     @staticmethod
     def _name(source: tuple[int, str]) -> str:
@@ -1573,10 +1715,7 @@ def _scene_key(plant: Any) -> tuple[Any, ...]:
     rig = getattr(end_effector, "robot", None)
     holder = getattr(plant, "arm", plant) if end_effector is not None else plant
     environment = getattr(holder, "environment", None)
-    obstacles = tuple(
-        (type(o).__name__, np.asarray(o.outline(), dtype=float).tobytes())
-        for o in getattr(environment, "obstacles", ())
-    )
+    obstacles = tuple(_obstacle_key(o) for o in getattr(environment, "obstacles", ()))
     return (
         type(plant).__name__,
         robot.name,
@@ -1585,6 +1724,23 @@ def _scene_key(plant: Any) -> tuple[Any, ...]:
         None if rig is None else (rig.name, str(rig.urdf_path)),
         obstacles,
     )
+
+
+def _obstacle_key(obstacle: Any) -> tuple[str, bytes]:
+    """Return an obstacle's type and geometry (a spatial one's parameters, or outline)."""
+    outline = getattr(obstacle, "outline", None)
+    if isinstance(obstacle, Plane | Sphere | Cylinder):
+        geometry = obstacle.encode()[1]
+    elif callable(outline):
+        geometry = np.asarray(outline(), dtype=float)
+    else:  # the view refuses it (Viewer), with the types it can draw
+        geometry = np.empty(0)
+    return type(obstacle).__name__, geometry.tobytes()
+
+
+def _in_plant(name: str, prefix: str) -> str:
+    """Return the ``ctrl.`` signal ``name`` of a plant part's controller (``"arm."``)."""
+    return f"ctrl.{prefix}{name[len('ctrl.') :]}"
 
 
 def _plant_robot(plant: Any) -> Robot:
@@ -1625,11 +1781,13 @@ def export_replay_html(
         robot: The robot of the run.
         log: The run; ``log[q_signal]`` is ``(N, nq)``.
         path: The HTML file to write (its folder is created).
-        environment: The obstacles to draw, or None.
+        environment: The obstacles to draw (planar or spatial, as :class:`Viewer`), or None.
         fps: Animation frames per second of log time (Hz), > 0.
         q_signal: The configuration series (a mounted plant's arm: ``"true.arm.q"``).
         force_signals: ``(contact point, contact force)`` series, ``(N, 2)`` each in the
-            world x-z plane (m, N); None draws no force arrow.
+            world x-z plane or ``(N, 3)`` each in the world (a spatial run's
+            ``true.contact_point`` and ``true.contact_force``) (m, N); None draws no force
+            arrow.
         force_scale: Arrow length per newton (m/N), > 0.
         attachments: Robots carried by ``robot``, each posed at every frame from its
             logged base placement and configuration (:class:`Attachment`).

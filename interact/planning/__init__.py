@@ -1,6 +1,7 @@
-"""Planning (seed 004 sec V): the a-priori cubic path, its time law, and the replanner."""
+"""Planning (seed 004 sec V): the cubic paths (plane, space), their time law, the replanner."""
 
 from interact.planning.path import CubicPath, Path, StraightSegment
+from interact.planning.path3d import SpatialCubicPath
 from interact.planning.replanner import Mode, Reference, ReplanEvent, Replanner
 from interact.planning.time_law import PathSample, TimeLaw, TrapezoidalSpeed
 
@@ -12,6 +13,7 @@ __all__ = [
     "Reference",
     "ReplanEvent",
     "Replanner",
+    "SpatialCubicPath",
     "StraightSegment",
     "TimeLaw",
     "TrapezoidalSpeed",

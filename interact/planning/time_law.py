@@ -2,8 +2,10 @@
 
 With the speed measure ``v(P) = sqrt(xdot^2 + ydot^2)`` (eq 14), homogeneous of degree
 one (eq 13), ``v(Pd(s(t))) = v(dPd/ds) sdot`` (eq 16), so the desired speed ``v_d(t)`` is
-obtained with ``sdot = v_d(t) / v(dPd/ds)`` (eq 17). The law integrates eq 17 online
-with a classical Runge-Kutta step per control period (the right-hand side is smooth in
+obtained with ``sdot = v_d(t) / v(dPd/ds)`` (eq 17). A path in space (``speed_axes =
+3``, :class:`~interact.planning.path3d.SpatialCubicPath`) measures ``v`` on all three
+coordinates, ``sqrt(xdot^2 + ydot^2 + zdot^2)``, also of degree one. The law integrates
+eq 17 online with a classical Runge-Kutta step per control period (the right-hand side is smooth in
 ``s`` and ``t``), and stops exactly at the path's end.
 """
 
@@ -144,6 +146,7 @@ class TimeLaw:
         planar_speed = getattr(path, "planar_speed", None)
         self._planar_speed = planar_speed if planar_speed is not None else self._tangent_norm
         self._sampled: tuple[float, float, SampleValues] | None = None
+        self._spatial = getattr(path, "speed_axes", 2) == 3
 
     def _tangent_norm(self, s: float) -> float:
         tangent = self.path.tangent(s)
@@ -245,7 +248,12 @@ class TimeLaw:
         if self.finished:
             values: SampleValues = (s, pose, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
         else:
-            norm = max(math.hypot(tangent[0], tangent[1]), self.min_path_speed)
+            along = tangent[0] * second[0] + tangent[1] * second[1]  # P' . P'' of eq 14's v
+            if self._spatial:
+                norm = max(math.hypot(*tangent), self.min_path_speed)
+                along += tangent[2] * second[2]
+            else:
+                norm = max(math.hypot(tangent[0], tangent[1]), self.min_path_speed)
             scale, scale_rate = self._scale(clock)
             speed = self.speed(clock) * scale
             speed_rate = self.speed.derivative(clock) * scale + self.speed(clock) * scale_rate
@@ -254,10 +262,7 @@ class TimeLaw:
                 speed, speed_rate = creep, 0.0
             sdot = speed / norm
             # d/dt of eq 17: sddot = vdot_d / |P'| - v_d (P' . P'') sdot / |P'|^3.
-            sddot = (
-                speed_rate / norm
-                - speed * (tangent[0] * second[0] + tangent[1] * second[1]) * sdot / norm**3
-            )
+            sddot = speed_rate / norm - speed * along * sdot / norm**3
             sdot2 = sdot * sdot
             velocity = (tangent[0] * sdot, tangent[1] * sdot, tangent[2] * sdot)
             acceleration = (

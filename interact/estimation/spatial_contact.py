@@ -68,7 +68,10 @@ def _unit_perpendicular(axis: np.ndarray) -> np.ndarray:
 class ToolSurface(Protocol):
     """A tool surface that a line of action can be intersected with (sensor frame)."""
 
-    centre: np.ndarray
+    @property
+    def centre(self) -> np.ndarray:
+        """The tool's reference point (m), the point reported when there is no contact."""
+        ...
 
     def intersect_line(
         self, point: np.ndarray, direction: np.ndarray

@@ -41,7 +41,7 @@ from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.errors import ConfigurationError, check_positive, check_positive_vector
 from interact.robot import Robot, TaskValues
 
-__all__ = ["QPInverseDynamics"]
+__all__ = ["QPInverseDynamics", "acceleration_bounds", "torque_bounds", "within_bounds"]
 
 _FREE = 1e9  # rad, rad/s: the stand-in for a limit the URDF does not declare
 _OSQP_SETTINGS = {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": False, "max_iter": 20000}
@@ -212,12 +212,7 @@ class QPInverseDynamics:
         return solution
 
     def _torque_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        low, high = -self.torque_limits, self.torque_limits.copy()
-        if self.rate_limit is not None and self._previous is not None:
-            step = self.rate_limit * self.period
-            low = np.maximum(low, self._previous - step)
-            high = np.minimum(high, self._previous + step)
-        return low, high
+        return torque_bounds(self.torque_limits, self.rate_limit, self._previous, self.period)
 
     def _mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """``B(q)`` from ``pin.crba`` (its upper triangle), mirrored below the diagonal."""
@@ -229,10 +224,8 @@ class QPInverseDynamics:
         if not self.use_joint_limits:
             free = np.full(len(dq), 1e12)
             return -free, free
-        t, h = self.horizon, self.period
-        lb = np.maximum(2.0 * (self._lower - q - dq * t) / (t * t), (-self._velocity - dq) / h)
-        ub = np.minimum(2.0 * (self._upper - q - dq * t) / (t * t), (self._velocity - dq) / h)
-        return lb, ub
+        limits = (self._lower, self._upper, self._velocity)
+        return acceleration_bounds(limits, q, dq, self.horizon, self.period)
 
     def _feasible(
         self,
@@ -245,16 +238,7 @@ class QPInverseDynamics:
         ub: np.ndarray,
     ) -> bool:
         """Whether the solver's answer meets the bounds (to its tolerance)."""
-        tau = mass @ qdd + bias
-        slack = 1e-6 * (1.0 + np.abs(self.torque_limits))
-        return bool(
-            np.all(
-                (tau >= low - slack)
-                & (tau <= high + slack)
-                & (qdd >= lb - 1e-6 * (1.0 + np.abs(lb)))
-                & (qdd <= ub + 1e-6 * (1.0 + np.abs(ub)))
-            )
-        )
+        return within_bounds(qdd, mass @ qdd + bias, self.torque_limits, (low, high), (lb, ub))
 
     def _accept(self, torque: np.ndarray, qdd: np.ndarray) -> tuple[list[float], list[float]]:
         self._previous = torque.copy()
@@ -262,3 +246,50 @@ class QPInverseDynamics:
 
     def _settings(self) -> dict[str, Any]:
         return dict(_OSQP_SETTINGS) if self.solver == "osqp" else {}
+
+
+def torque_bounds(
+    limits: np.ndarray, rate_limit: np.ndarray | None, previous: np.ndarray | None, period: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the bounds ``|tau| <= limits``, ``|tau - previous| <= rate_limit period``."""
+    low, high = -limits, limits.copy()
+    if rate_limit is not None and previous is not None:
+        step = rate_limit * period
+        low = np.maximum(low, previous - step)
+        high = np.minimum(high, previous + step)
+    return low, high
+
+
+def acceleration_bounds(
+    limits: tuple[np.ndarray, np.ndarray, np.ndarray],
+    q: np.ndarray,
+    dq: np.ndarray,
+    horizon: float,
+    period: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``qddot`` bounds from ``(q_min, q_max, qdot_max)`` over ``horizon`` and one period."""
+    lower, upper, velocity = limits
+    t, h = horizon, period
+    lb = np.maximum(2.0 * (lower - q - dq * t) / (t * t), (-velocity - dq) / h)
+    ub = np.minimum(2.0 * (upper - q - dq * t) / (t * t), (velocity - dq) / h)
+    return lb, ub
+
+
+def within_bounds(
+    qdd: np.ndarray,
+    tau: np.ndarray,
+    torque_limits: np.ndarray,
+    torque_range: tuple[np.ndarray, np.ndarray],
+    acceleration_range: tuple[np.ndarray, np.ndarray],
+) -> bool:
+    """Whether ``tau`` and ``qdd`` meet their bounds to the solver's tolerance."""
+    (low, high), (lb, ub) = torque_range, acceleration_range
+    slack = 1e-6 * (1.0 + np.abs(torque_limits))
+    return bool(
+        np.all(
+            (tau >= low - slack)
+            & (tau <= high + slack)
+            & (qdd >= lb - 1e-6 * (1.0 + np.abs(lb)))
+            & (qdd <= ub + 1e-6 * (1.0 + np.abs(ub)))
+        )
+    )

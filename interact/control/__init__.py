@@ -1,5 +1,8 @@
 """Control: seed 004's laws, inverse dynamics and hybrid scheme, a composite, a safety layer.
 
+The hybrid scheme in the plane (3-DOF arm) and in space (a redundant arm, with a QP
+inverse dynamics and a posture task).
+
 The composite runs an arm controller and an end-effector module side by side.
 """
 
@@ -10,6 +13,8 @@ from interact.control.joint_pd import JointPDGravity
 from interact.control.laws import PD, FirstOrderSlidingMode, Law, SuboptimalSlidingMode
 from interact.control.qp_inverse_dynamics import QPInverseDynamics
 from interact.control.safety import SafetyLayer
+from interact.control.spatial_hybrid import SpatialContactSettings, SpatialHybridController
+from interact.control.spatial_inverse_dynamics import SpatialQPInverseDynamics
 
 __all__ = [
     "PD",
@@ -23,6 +28,9 @@ __all__ = [
     "Law",
     "QPInverseDynamics",
     "SafetyLayer",
+    "SpatialContactSettings",
+    "SpatialHybridController",
+    "SpatialQPInverseDynamics",
     "SuboptimalSlidingMode",
     "TaskInverseDynamics",
 ]

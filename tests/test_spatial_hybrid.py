@@ -238,6 +238,34 @@ def test_pressing_a_plane_holds_the_normal_force_and_finds_the_normal(press_run)
     assert np.max(angle) < 6.0  # measured 3.9 deg max, 1.5 deg mean
 
 
+@pytest.fixture(scope="module")
+def lift_run(panda):
+    # down onto the floor (contact height: 2 cm below the start), along it, then up and
+    # away: the path crosses to the free side and the force loop must let go
+    def floor(start):
+        return [Plane(start - [0.0, 0.0, 0.03], [0.0, 0.0, 1.0])]
+
+    offsets = [[0.0, 0.0, 0.0], [0.02, 0.0, -0.04], [0.05, 0.0, -0.035], [0.08, 0.0, 0.0]]
+    return _closed_loop(panda, floor, np.array(offsets), 4.0)
+
+
+def test_the_force_loop_lets_go_when_the_path_leaves_the_surface(lift_run):
+    log, controller = lift_run
+    t, hybrid = log.time, log["ctrl.hybrid"].astype(bool)
+    assert np.all(np.isfinite(log["cmd.effort"])) and controller.faults == 0
+    assert hybrid.sum() * 1e-3 > 0.5  # it pressed for a while
+    last = len(t) - 1 - np.argmax(hybrid[::-1])  # the force loop's last period
+    released = t[last]
+    # released when the path is crossing_margin = 1 mm on the free side of the tip
+    gap = log["ctrl.reference"][:, 2] - log["true.tip_position"][:, 2]
+    assert gap[last + 1] == pytest.approx(1e-3, abs=3e-4)
+    assert np.all(gap[hybrid] < 1.3e-3)
+    assert not log["true.in_contact"][t > released + 0.3].any()
+    end = t > t[-1] - 0.5
+    error = np.linalg.norm(log["ctrl.reference"][end] - log["true.tip_position"][end], axis=1)
+    assert error.max() < 2e-3  # back on the path
+
+
 def test_a_faulty_wrench_or_joint_reading_never_gives_a_nan_torque(panda):
     sensor = SpatialForceTorqueSensor()
     sim = Simulator(

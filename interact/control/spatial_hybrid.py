@@ -11,7 +11,9 @@ One control period, on the controller's nominal model and the identified tool lo
    contact flag on ``|f_c|`` (:class:`~interact.estimation.contact.ContactDetector`,
    sec V-A.1) and ``n`` low-passed (``n`` points from the tool into the surface);
 3. the reference ``P_r(s(t))`` of a 3-D path and its time law (eq 10-17); the force loop
-   is on while the flag is (the minimal replanner: no RETURN or DETOUR segments);
+   is on while the flag is, and off from the moment the path lies on the free side of
+   the surface, ``n . (P_r - P) < -crossing_margin`` (sec V-A's event 4), until contact
+   is lost (the minimal replanner: no RETURN or DETOUR segments);
 4. projectors ``Sigma_p = I - n n^T`` on the position (eq 26 in space), the orientation
    always motion-controlled;
 5. errors: ``e = [Sigma_p (P_r - P); log3(R_d R^T)]`` and rates ``[Sigma_p (Pdot_r -
@@ -43,7 +45,7 @@ from interact.control.spatial_task import (
     motion_selection,
     tangent_projector,
 )
-from interact.errors import ConfigurationError, SignalError, check_positive
+from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
 from interact.estimation.contact import ContactDetector
 from interact.estimation.differentiation import FilteredDerivative
 from interact.estimation.spatial_contact import BallTip, spatial_contact_from_wrench
@@ -72,6 +74,8 @@ class SpatialContactSettings:
             per-sample normal noisy by ~10 deg (docs/design/spatial-hybrid.md).
         acceleration_cutoff_hz: Filter of ``qddot`` for the tool-load compensation (Hz).
         max_bad_samples: Consecutive faulty wrenches before contact is declared lost.
+        crossing_margin: How far (m) the path must lie on the free side of the surface
+            to hand the normal back to motion control (step 3).
     """
 
     desired_force: float = 10.0
@@ -83,8 +87,10 @@ class SpatialContactSettings:
     normal_cutoff_hz: float = 2.0
     acceleration_cutoff_hz: float = 40.0
     max_bad_samples: int = 5
+    crossing_margin: float = 1e-3
 
     def __post_init__(self) -> None:
+        check_nonnegative("crossing_margin", self.crossing_margin)
         for name in ("desired_force", "spring_stiffness", "ball_radius", "normal_cutoff_hz"):
             check_positive(name, getattr(self, name))
         check_positive("acceleration_cutoff_hz", self.acceleration_cutoff_hz)
@@ -193,7 +199,7 @@ class SpatialHybridController:
         self.normal = np.array([0.0, 0.0, -1.0])
         self.normal_force = self.magnitude = 0.0
         self.faults = self._bad_samples = 0
-        self._was_hybrid = False
+        self._was_hybrid = self._released = False
         self._feedback = np.zeros(6)
         self._force_output = 0.0
 
@@ -259,7 +265,7 @@ class SpatialHybridController:
             self._update_contact(observation["wrench6"], q, dq)
         s, pose, velocity, acceleration = self.time_law.sample_values()  # step 3
         self.time_law.advance(self.period)
-        hybrid = self.detector.in_contact
+        hybrid = self._force_loop_on(pose, task)
         switched = hybrid != self._was_hybrid
         self._was_hybrid = hybrid
         projector = tangent_projector(self.normal) if hybrid else np.eye(3)  # step 4
@@ -290,6 +296,20 @@ class SpatialHybridController:
             ]
         )
         return Command(torque, SignalRecord(self.diagnostics_layout, diagnostics))
+
+    def _force_loop_on(self, pose: Triple, task: SpatialTaskValues) -> bool:
+        """Step 3: on with the contact flag; off once the path is on the free side (event 4).
+
+        Once off it stays off until the contact is lost, so that motion control takes the
+        tip back to the path and off the surface.
+        """
+        if not self.detector.in_contact:
+            self._released = False
+            return False
+        free_side = float(self.normal @ (np.asarray(pose) - task.position))
+        if free_side < -self.settings.crossing_margin:
+            self._released = True
+        return not self._released
 
     def _motion_loop(
         self,

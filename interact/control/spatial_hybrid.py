@@ -236,7 +236,7 @@ class SpatialHybridController:
         motion = spatial_tip_motion(self.robot, q, dq, ddq, self.sensor_frame, self._data)
         compensated = self.tip.compensate(wrench, motion)  # seed 004 eq 6
         estimate = spatial_contact_from_wrench(compensated, self.ball, self.settings.r_low)
-        self.magnitude = estimate.magnitude  # eq 9's R = |f_c|, the detector's input
+        self.magnitude = estimate.magnitude  # seed 004 eq 9: R = |f_c|, the detector's input
         was_in_contact = self.detector.in_contact
         in_contact = self.detector.update(estimate.magnitude)
         rotation = self._data.oMf[self._sensor_id].rotation  # placed by spatial_tip_motion
@@ -272,7 +272,7 @@ class SpatialHybridController:
         selection = motion_selection(projector)
         y, error = self._motion_loop(task, (pose, velocity, acceleration), selection, switched)
         desired_force = None
-        if hybrid:  # eq 27, 39: y_f = (I - Sigma_p) C2 along n; f_cd = R_d n
+        if hybrid:  # seed 004 eq 27, 39: y_f = (I - Sigma_p) C2 along n; f_cd = R_d n
             y[:3] += self._force_loop(task, fresh or switched, switched) * self.normal
             desired_force = self.settings.desired_force * self.normal
         demand, qdd = self.inverse_dynamics.torque_values(q, dq, task, y, desired_force)
@@ -333,7 +333,7 @@ class SpatialHybridController:
         if switched and not self._was_hybrid:
             self.position_law.reset(self._feedback)  # bumpless return to motion control
         if self._was_hybrid:
-            self.position_law.project(selection)  # eq 37/39: keep the motion-controlled part
+            self.position_law.project(selection)  # seed 004 eq 37, 39: keep the motion part
         feedback = selection @ np.asarray(self.position_law(error, rate), dtype=float)
         self._feedback = feedback
         feed_forward = np.zeros(6)

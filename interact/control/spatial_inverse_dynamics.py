@@ -141,7 +141,7 @@ class SpatialQPInverseDynamics:
         mass[self._below_diagonal] = mass.T[self._below_diagonal]
         bias = pin.nonLinearEffects(model, data, q, dq) + self.robot.viscous_friction * dq
         if contact_force is not None:
-            bias = bias + task.jacobian[:3].T @ contact_force  # eq 23: p J^T f_cd
+            bias = bias + task.jacobian[:3].T @ contact_force  # seed 004 eq 23: p J^T f_cd
         jacobian = task.jacobian
         null = np.eye(len(dq)) - np.linalg.pinv(jacobian, rcond=1e-10) @ jacobian
         kp, kd = self.posture_gains
@@ -170,7 +170,7 @@ class SpatialQPInverseDynamics:
     ) -> tuple[np.ndarray, np.ndarray]:
         jacobian, mu, w = task.jacobian, self.regularisation, self.posture_weight
         gram = jacobian @ jacobian.T + mu * np.eye(len(jacobian))
-        # eq 24 for a redundant arm: the damped pseudo-inverse, plus the posture's null part
+        # seed 004 eq 24, redundant arm: the damped pseudo-inverse plus the posture's null part
         qdd = jacobian.T @ np.linalg.solve(gram, y - task.bias) + (w / (w + 1.0 + mu)) * posture
         return mass @ qdd + bias, qdd
 

@@ -65,7 +65,7 @@ class SpatialTaskMap:
         pin.forwardKinematics(model, data, q, dq, self._zero)
         placement = pin.updateFramePlacement(model, data, fid)
         velocity = pin.getFrameVelocity(model, data, fid, _LWA).vector
-        # eq 3: Jdot qdot as the classical acceleration with qddot = 0
+        # seed 004 eq 3: Jdot qdot as the classical acceleration with qddot = 0
         bias = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
         pin.computeJointJacobians(model, data, q)
         jacobian = pin.getFrameJacobian(model, data, fid, _LWA)

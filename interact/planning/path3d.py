@@ -30,7 +30,7 @@ class SpatialCubicPath:
         s_start, s_end: The parameter range.
     """
 
-    speed_axes = 3  # eq 14's v on x, y and z (read by TimeLaw)
+    speed_axes = 3  # seed 004 eq 14's v on x, y and z (read by TimeLaw)
 
     def __init__(self, coefficients: np.ndarray, s_start: float, s_end: float):
         self._cubic = CubicPath(coefficients, s_start, s_end)

@@ -248,7 +248,7 @@ class TimeLaw:
         if self.finished:
             values: SampleValues = (s, pose, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
         else:
-            along = tangent[0] * second[0] + tangent[1] * second[1]  # P' . P'' of eq 14's v
+            along = tangent[0] * second[0] + tangent[1] * second[1]  # P' . P'' (seed 004 eq 17)
             if self._spatial:
                 norm = max(math.hypot(*tangent), self.min_path_speed)
                 along += tangent[2] * second[2]

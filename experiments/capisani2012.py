@@ -89,6 +89,7 @@ from interact.experiments._plotting import legend_below, new_figure, plot_behind
 from interact.control.hybrid import ContactSettings, HybridForceMotionController
 from interact.control.joint_pd import JointPDGravity
 from interact.control.laws import PD, FirstOrderSlidingMode, Law, SuboptimalSlidingMode
+from interact.errors import ConfigurationError
 from interact.estimation.contact import contact_from_wrench
 from interact.estimation.differentiation import FilteredDerivative, savgol_derivatives
 from interact.estimation.momentum_observer import MomentumObserver, planar_wrench_from_residual
@@ -483,16 +484,46 @@ def observer_comparison(model: Robot, log: Log, gain: float = 50.0) -> dict[str,
 # ---------------------------------------------------------- the experiment
 
 
-def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+SWEEP_PARAMETERS = {
+    "mass_scale": "the controller's model error: each link's mass and inertia off by up to "
+    "+- this fraction (in [0, 1); 0.1)",
+    "friction_scale": "the share of the true joint friction the controller's model has (>= 0; 0.9)",
+}
+"""What ``interact sweep capisani2012 --param NAME=...`` may vary (run_seed's keywords)."""
+
+
+def check_sweep_value(name: str, value: float) -> None:
+    """Refuse a swept value :func:`run_seed` cannot take, before any task runs.
+
+    Raises:
+        ConfigurationError: ``mass_scale`` outside [0, 1) or a negative ``friction_scale``.
+    """
+    if name == "mass_scale" and not 0.0 <= value < 1.0:
+        raise ConfigurationError("mass_scale", value, "must be in [0, 1)")
+    if name == "friction_scale" and not value >= 0.0:
+        raise ConfigurationError("friction_scale", value, "must be >= 0")
+
+
+def run_seed(
+    seed: int,
+    *,
+    quick: bool,
+    keep_logs: bool,
+    progress: bool,
+    mass_scale: float = MASS_SCALE,
+    friction_scale: float = FRICTION_SCALE,
+) -> SeedRun:
     """Identify the tip, measure the bounds, then 2 trajectories x 2 obstacles x 3 laws.
 
     Everything random comes from ``seed``: the nominal model's mass and inertia errors,
     the identification's and every run's sensor noise. ``quick`` shortens only the
     compensation check (3 s instead of 5 s of fast free motion): the 10 s identification
     and the twelve task runs are what the claims are about, so they stay whole.
+    ``mass_scale`` and ``friction_scale`` (:data:`SWEEP_PARAMETERS`) default to the
+    experiment's values.
     """
     plant = load_robot("smart3s2")
-    nominal = plant.perturbed(mass_scale=MASS_SCALE, friction_scale=FRICTION_SCALE, seed=seed)
+    nominal = plant.perturbed(mass_scale=mass_scale, friction_scale=friction_scale, seed=seed)
     tip, _ = identify_tip(plant, nominal, 10.0, seed)
     compensation = compensation_check(plant, nominal, tip, seed, 3.0 if quick else 5.0)
     tuning = measure_disturbance(plant, nominal, tip, seed)

@@ -239,3 +239,27 @@ def test_a_killed_client_resumes_with_one_record_per_task(tmp_path):
     keys = _keys(out)
     assert len(keys) == len(set(keys)) == 6
     assert resumed.computed == 6 - written
+
+
+@pytest.mark.parametrize("name", ["capisani2012", "hold_and_press", "otoole2010"])
+def test_every_swept_parameter_is_a_keyword_of_the_experiments_seed_and_batch_runs(name):
+    import inspect
+
+    from interact.sweep import check_grid, experiment_module
+
+    module = experiment_module(name)
+    assert module.SWEEP_PARAMETERS
+    for runner in (module.run_seed, getattr(module, "run_batch", None)):
+        if runner is not None:
+            keywords = inspect.signature(runner).parameters
+            assert set(module.SWEEP_PARAMETERS) <= set(keywords), runner.__name__
+    grid = {key: [0.1] for key in module.SWEEP_PARAMETERS}
+    assert check_grid(module, grid) == grid
+
+
+def test_capisani2012_refuses_a_model_error_it_cannot_draw_before_any_task(tmp_path):
+    with pytest.raises(ConfigurationError, match=r"mass_scale.*\[0, 1\)"):
+        sweep("capisani2012", [0], {"mass_scale": [0.1, 1.2]}, out=tmp_path)
+    with pytest.raises(ConfigurationError, match="friction_scale"):
+        sweep("capisani2012", [0], {"friction_scale": [-0.5]}, out=tmp_path)
+    assert not (tmp_path / RECORDS_NAME).exists()

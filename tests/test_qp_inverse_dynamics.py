@@ -161,3 +161,16 @@ def test_the_hybrid_controller_runs_on_the_qp_layer_like_on_the_analytic_one(sma
         if layer is not None:
             assert layer.fallbacks == 0
     assert np.linalg.norm(finals[0][:2] - finals[1][:2]) < 1e-4  # m
+
+
+def test_contradictory_bounds_give_no_solution_instead_of_an_osqp_error():
+    from interact.control._osqp_workspace import OSQPWorkspace
+
+    workspace = OSQPWorkspace(2, 2, {"eps_abs": 1e-9})
+    cost, linear, rows = np.eye(2), np.zeros(2), np.eye(2)
+    solved = workspace.solve(cost, linear, rows, np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
+    np.testing.assert_allclose(solved, 0.0, atol=1e-6)
+    # a joint past its velocity limit can ask for lower > upper (spatial_wiping met it)
+    assert workspace.solve(cost, linear, rows, np.array([-1.0, 2.0]), np.array([1.0, 1.5])) is None
+    again = workspace.solve(cost, linear, rows, np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
+    np.testing.assert_allclose(again, 0.0, atol=1e-6)  # set up afresh after the refusal

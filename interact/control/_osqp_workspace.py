@@ -71,6 +71,8 @@ class OSQPWorkspace:
     ) -> np.ndarray | None:
         """Return the minimiser, or None when OSQP does not report it solved.
 
+        Contradictory bounds (some ``lower > upper``) give None without calling OSQP.
+
         Args:
             cost: ``P`` (n x n, symmetric; its upper triangle is read).
             linear: ``c`` (n).
@@ -78,6 +80,9 @@ class OSQPWorkspace:
             lower: ``l`` (m); ``-inf`` for a free side.
             upper: ``u`` (m); ``+inf`` for a free side.
         """
+        if np.any(lower > upper):  # contradictory bounds: OSQP's setup would raise
+            self._solver = None
+            return None
         p_values = cost[self._p_rows, self._p_columns]
         a_values = rows[self._a_rows, self._a_columns]
         if self._solver is None:

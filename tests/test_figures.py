@@ -145,6 +145,26 @@ def faults_run() -> SeedRun:
     return SeedRun(cases, logs, {"worst": worst})
 
 
+SPATIAL = {
+    "ctrl.reference": 3,
+    "true.tip_position": 3,
+    "true.contact_force": 3,
+    "ctrl.normal_force": 0,
+    "ctrl.force_magnitude": 0,
+    "ctrl.hybrid": 0,
+    "ctrl.s": 0,
+    "obs.q": 7,
+    "obs.dq": 7,
+    "cmd.effort": 7,
+}
+
+
+def spatial_wiping_run() -> SeedRun:
+    experiment = _module("spatial_wiping")
+    keys = [*experiment.LAWS, *experiment.SATURATION_CASES]
+    return SeedRun({}, {key: synthetic_log(SPATIAL, {"seed": 0}) for key in keys})
+
+
 RUNS: dict[str, Callable[[], SeedRun]] = {
     "capisani2012": capisani2012_run,
     "hold_and_press": hold_and_press_run,
@@ -154,6 +174,7 @@ RUNS: dict[str, Callable[[], SeedRun]] = {
     "borghesan": borghesan_run,
     "transport": transport_run,
     "faults": faults_run,
+    "spatial_wiping": spatial_wiping_run,
 }
 
 TITLES = {
@@ -192,6 +213,12 @@ TITLES = {
     "transport": {
         "transport_hanging": "Transport, object hanging",
         "transport_sideways": "Transport, object sideways",
+    },
+    "spatial_wiping": {
+        "spatial_wiping_paths": "Wiping a round table top at 10 N and leaving it over the edge",
+        "spatial_wiping_force": "Normal force against time while wiping, the three laws",
+        "spatial_wiping_saturation": "Normal force against time while wiping, torque limits",
+        "spatial_wiping_observer": "Tip force without the sensor",
     },
     "faults": {
         "heat_map": "Faults (no paper figure): each controller's task-metric degradation",

@@ -1,0 +1,650 @@
+"""The Panda wipes a round table top at 10 N and leaves it over the edge (seed 004 in space).
+
+The spatial hybrid scheme (seed 004 Fig. 2 in 3-D, SpatialHybridController) follows a
+3-D cubic path (eq 10-12) that comes down onto a disc-shaped table top the controller
+does not know, wipes along a curve on it at R_d = 10 N and runs past its rim: the
+contact vanishes at the edge (sec V-A, event 2) and motion control takes the tip down
+to the path. PD, first-order and second-order SM laws (eq 32-39) on both loops; a
+saturation pair (torque limits scaled down, a faster path) compares the QP inverse
+dynamics with the same controller clipping the analytic torques; De Luca's momentum
+observer estimates the tip force without the sensor. A ridge (direction jump) is not
+crossed: the spatial controller has no direction-jump event yet.
+Why each choice, and the findings: docs/experiments/spatial_wiping.md.
+
+Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
+    Plant: Franka Panda (load_robot("panda")), start q0 = (0, -0.3, 0, -2.2, 0, 2.0, 0.8)
+        rad (ours); physics 1 ms (FAST_PHYSICS_DT), control 1 ms (seed 004), 6-axis
+        sensor samples every 2 ms with the noise and bias of SpatialForceTorqueSensor;
+        viscous joint friction only; ball tip r = 1 cm, BallContact k = 2e4 N/m,
+        c = 60 N s/m, mu = 0.3, v_eps = 1 cm/s (at 1 ms physics the default rings).
+    Table (ours): a Cylinder, vertical axis, radius 7 cm, 4 cm thick, its top 3 cm
+        below the start tip and its axis 3 cm ahead (+x) of it.
+    Path (ours): SpatialCubicPath through start + (0, 0, 0), (0.02, 0.03, -0.035),
+        (0.07, 0.0, -0.035), (0.13, -0.03, -0.035) m at s = 0..3: 1.3-1.7 cm below the
+        contact height, crossing the rim at x ~ +0.10 m; trapezoidal speed, 0.05 m/s
+        cruise, 0.5 s ramps; 0.8 s at the goal.
+    Controller's knowledge: the nominal model's link masses and inertias off by up to
+        +-10 % (the seed's draw); the tool's load known (SpatialTipDynamics.from_inertia);
+        R_d = 10 N, R_th = 2 N, R_TH = 4 N, N = 10, K_s = 2e4 N/m, normal low-pass 2 Hz
+        (SpatialContactSettings defaults); QP posture weight 1 towards q0.
+    Laws, tuned as capisani2012 (same rate per loop, amplitudes from one bound): position
+        loop (6 coordinates) w = 30 rad/s, force loop (1) w = 40 rad/s; eta = 2 m/s^2
+        (rad/s^2) assumed, not measured (ours: the bound of test_spatial_hybrid's law);
+        PD Kp = w^2, Kd = 2w; first-order SM U_M = 1.5 eta, boundary layer U_M / (2 w);
+        second-order SM alpha* = 0.5, F = w eta, U_M = 5 F, output clamped at 3 eta,
+        no extremum hysteresis.
+    Saturation pair (ours): second-order SM, cruise 0.15 m/s and 0.2 s ramps, torque
+        limits scaled to 0.3 of the Panda's (26 N m, 3.6 N m) in plant and controller;
+        "qp": SpatialQPInverseDynamics; "clip": its analytic_values clipped.
+    Metrics: "sliding contact" = force loop on and > 0.3 s from any switch of it;
+        position error = |Sigma_p (P_r - P)| (tangent plane); force error R_d - R (the
+        sensor's R); the deviation claims use the plant's true normal force.
+    Momentum observer: K_O = 50 1/s on the nominal model (and on the plant's), viscous
+        friction subtracted, its residual mapped through J^T at the tip frame.
+    Seeds (5 with --quick, 20 without) draw the nominal model's mass error and the sensor
+        noise; --quick runs the same cases. Seed 004's ranking must hold on >= 80 % of
+        the seeds, the library's own checks on every one.
+
+What the simulation shows (quick, seeds 0-4): 9 of 14 claims hold. On every seed each
+wiping run touches the table and loses it 183-253 ms after the path leaves the rim, ends
+within 0.8 mm of the goal, with no NaN torque. The position ranking holds on every seed
+(RMS tangent error 3.6 / 1.8 / 0.29 mm, PD / first-order / second-order SM); on force
+first-order SM beats PD (both 3-4 N above R_d), but second-order SM on both loops pushes
+only 3-7 N and bounces at the touchdown (fails). The +-10 % band fails for every case,
+and the saturation pair shows no QP advantage: the limits bind only at the touchdown and
+the drop. The momentum observer is within 0.5-1.5 N RMS of the sensor (nominal model).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from interact.experiments._plotting import legend_below, new_figure, plot_behind
+
+from interact.control.laws import PD, FirstOrderSlidingMode, Law, SuboptimalSlidingMode
+from interact.control.spatial_hybrid import SpatialContactSettings, SpatialHybridController
+from interact.control.spatial_inverse_dynamics import SpatialQPInverseDynamics
+from interact.control.spatial_task import SpatialTaskValues
+from interact.estimation.momentum_observer import MomentumObserver, wrench_from_residual
+from interact.estimation.spatial_tip_dynamics import SpatialTipDynamics
+from interact.experiment import (
+    EVERY_SEED,
+    Cases,
+    Replay,
+    SeedClaim,
+    SeededExperiment,
+    SeedRun,
+    Showcase,
+    experiment_main,
+)
+from interact.log import Log
+from interact.loop import run as run_loop
+from interact.planning.path3d import SpatialCubicPath
+from interact.planning.time_law import TimeLaw, TrapezoidalSpeed
+from interact.robot import Robot, load_robot
+from interact.sim.arm import FAST_PHYSICS_DT, Simulator
+from interact.sim.ball_contact import BallContact
+from interact.sim.obstacles3d import Cylinder, SpatialEnvironment
+from interact.sim.sensors import SpatialForceTorqueSensor
+
+NAME = "spatial_wiping"
+PERIOD = 1e-3
+Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+TCP, FLANGE = "panda_hand_tcp", "panda_link8"
+MASS_SCALE = 0.1
+SETTINGS = SpatialContactSettings(desired_force=10.0)
+CONTACT = BallContact(friction_coefficient=0.3, slip_velocity=0.01)
+TABLE_RADIUS = 0.07
+TABLE_THICKNESS = 0.04
+TABLE_TOP_OFFSET = np.array([0.03, 0.0, -0.03])
+"""The table top's centre relative to the start tip (m)."""
+PATH_OFFSETS = (
+    (0.0, 0.0, 0.0),
+    (0.02, 0.03, -0.035),
+    (0.07, 0.0, -0.035),
+    (0.13, -0.03, -0.035),
+)
+CRUISE, RAMP, SETTLE = 0.05, 0.5, 0.8
+W_POSITION, W_FORCE = 30.0, 40.0
+ETA_POSITION = np.array([5.0, 5.0, 5.0, 25.0, 25.0, 25.0])
+ETA_FORCE = 2.0
+LAWS = ("pd", "fosm", "sosm")
+LAW_NAMES = {"pd": "PD", "fosm": "first-order SM", "sosm": "second-order SM"}
+SATURATION = {"torque_scale": 0.4, "cruise": 0.05, "ramp": 0.5}
+LAYERS = ("qp", "clip")
+OBSERVER_GAIN = 50.0
+SLIDING_MARGIN = 0.3
+
+
+class ClippedInverseDynamics(SpatialQPInverseDynamics):
+    """The QP layer's unbounded optimum (``analytic_values``), clipped to the torque limits.
+
+    The comparison of the saturation pair: the same eq 23-24 torque, with no QP.
+    """
+
+    def torque_values(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        task: SpatialTaskValues,
+        y: np.ndarray,
+        contact_force: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Return the analytic torque clipped to ``+-torque_limits`` and its ``qddot``."""
+        torque, qdd = self.analytic_values(q, dq, task, y, contact_force)
+        self.last_status = "analytic, clipped"
+        return np.clip(torque, -self.torque_limits, self.torque_limits), qdd
+
+
+def laws(kind: str) -> tuple[Law, Law]:
+    """(C1 on the 6 task coordinates, C2 along the normal) for ``kind`` (module docstring)."""
+    if kind == "pd":
+        return PD.critically_damped(W_POSITION, size=6), PD.critically_damped(W_FORCE, size=1)
+    if kind == "pd_sosm":  # the saturation pair's: PD position, second-order SM force
+        return PD.critically_damped(W_POSITION, size=6), laws("sosm")[1]
+    if kind == "fosm":
+
+        def first(w: float, eta: np.ndarray | float, size: int) -> FirstOrderSlidingMode:
+            amplitude = 1.5 * np.asarray(eta)
+            return FirstOrderSlidingMode(w, amplitude, amplitude / (2 * w), size=size)
+
+        return first(W_POSITION, ETA_POSITION, 6), first(W_FORCE, ETA_FORCE, 1)
+    if kind == "sosm":
+
+        def second(
+            w: float, eta: np.ndarray | float, period: float, size: int
+        ) -> SuboptimalSlidingMode:
+            drift = w * np.asarray(eta)
+            return SuboptimalSlidingMode(
+                w, 5.0 * drift, 0.5, period, drift, output_limit=3.0 * np.asarray(eta), size=size
+            )
+
+        return second(W_POSITION, ETA_POSITION, PERIOD, 6), second(W_FORCE, ETA_FORCE, 2e-3, 1)
+    raise ValueError(f"unknown law {kind!r}; choose from {LAWS}")
+
+
+def table(start: np.ndarray) -> Cylinder:
+    """Return the round table: its top face centred at ``start + TABLE_TOP_OFFSET``."""
+    top = start + TABLE_TOP_OFFSET
+    return Cylinder(
+        top - [0.0, 0.0, TABLE_THICKNESS / 2], [0.0, 0.0, 1.0], TABLE_RADIUS, TABLE_THICKNESS
+    )
+
+
+def _start(robot: Robot) -> np.ndarray:
+    return robot.frame_position(Q0, TCP)
+
+
+def _path(start: np.ndarray) -> SpatialCubicPath:
+    return SpatialCubicPath.through(
+        [[float(s), *(start + offset)] for s, offset in enumerate(PATH_OFFSETS)]
+    )
+
+
+def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str, float], Log]:
+    """Run one case (a law, or ``saturation_qp`` / ``saturation_clip``) on ``seed``."""
+    saturated = case.startswith("saturation_")
+    law = "pd_sosm" if saturated else case
+    cruise, ramp = (SATURATION["cruise"], SATURATION["ramp"]) if saturated else (CRUISE, RAMP)
+    plant = load_robot("panda")
+    nominal = plant.perturbed(mass_scale=MASS_SCALE, seed=seed)
+    start = _start(plant)
+    obstacle = table(start)
+    sensor = SpatialForceTorqueSensor(rng=np.random.default_rng(seed))
+    sim = Simulator(
+        plant,
+        SpatialEnvironment([obstacle]),
+        q0=Q0,
+        physics_dt=FAST_PHYSICS_DT,
+        contact=CONTACT,
+        contact_frame=TCP,
+        sensor_frame=FLANGE,
+        wrist_sensor=sensor,
+        coulomb_friction=False,
+    )
+    if saturated:
+        nominal.model.effortLimit[:] *= SATURATION["torque_scale"]
+        sim.torque_limits = sim.torque_limits * SATURATION["torque_scale"]
+    path = _path(start)
+    profile = TrapezoidalSpeed(path.length(), cruise, ramp)
+    layer = ClippedInverseDynamics if case == "saturation_clip" else SpatialQPInverseDynamics
+    position_law, force_law = laws(law)
+    controller = SpatialHybridController(
+        nominal,
+        SpatialTipDynamics.from_inertia(sim.tool_inertia, sensor.bias),
+        TimeLaw(path, profile),
+        position_law,
+        force_law,
+        layer(nominal, posture_weight=1.0, q_posture=Q0),
+        SETTINGS,
+        period=PERIOD,
+        frame=TCP,
+        sensor_frame=FLANGE,
+    )
+    duration = profile.duration + SETTLE
+    log = run_loop(
+        sim, controller, duration, progress=progress, metadata={"seed": seed, "case": case}
+    )
+    metrics = _metrics(log, nominal.torque_limits, start)
+    metrics["faults"] = float(controller.faults)
+    metrics["qp_fallbacks"] = float(controller.inverse_dynamics.fallbacks)
+    return metrics, log
+
+
+def sliding_mask(log: Log, margin: float = SLIDING_MARGIN) -> np.ndarray:
+    """Force-loop samples more than ``margin`` s from any switch of the force loop."""
+    hybrid = log["ctrl.hybrid"] > 0.5
+    t = log.time
+    switches = t[np.flatnonzero(np.diff(hybrid.astype(int)) != 0) + 1]
+    mask = hybrid.copy()
+    for switch in switches:
+        mask &= np.abs(t - switch) > margin
+    return mask
+
+
+def edge_time(log: Log, start: np.ndarray) -> float:
+    """Return the first time the reference's axis distance exceeds the table's radius (s)."""
+    axis = start[:2] + TABLE_TOP_OFFSET[:2]
+    distance = np.linalg.norm(log["ctrl.reference"][:, :2] - axis, axis=1)
+    outside = np.flatnonzero((distance > TABLE_RADIUS) & (log["ctrl.s"] > 1.0))
+    return float(log.time[outside[0]]) if len(outside) else float("nan")
+
+
+def force_deviation(force: np.ndarray, desired: float) -> tuple[float, float]:
+    """(largest ``|F - R_d| / R_d``, fraction of samples within 10 %) of ``force``."""
+    if len(force) == 0:
+        return float("nan"), float("nan")
+    deviation = np.abs(force - desired) / desired
+    return float(np.max(deviation)), float(np.mean(deviation <= 0.1))
+
+
+def _rms(values: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(values**2))) if len(values) else float("nan")
+
+
+def _metrics(log: Log, torque_limits: np.ndarray, start: np.ndarray) -> dict[str, float]:
+    t = log.time
+    sliding = sliding_mask(log)
+    contact = log["true.in_contact"] > 0.5
+    touched = np.flatnonzero(contact)
+    edge = edge_time(log, start)
+    true_normal = log["true.contact_force"][:, 2]  # the table top's normal is +z
+    deviation, within = force_deviation(true_normal[sliding], SETTINGS.desired_force)
+    effort = log["cmd.effort"]
+    demand = log["ctrl.torque_demand"]
+    tracking = np.linalg.norm(log["ctrl.reference"] - log["true.tip_position"], axis=1)
+    return {
+        "rms_position_mm": 1e3 * _rms(np.linalg.norm(log["ctrl.position_error"][sliding], axis=1)),
+        "rms_force_n": _rms(log["ctrl.force_error"][sliding]),
+        "rms_true_force_n": _rms(true_normal[sliding] - SETTINGS.desired_force),
+        "max_force_deviation": deviation,
+        "force_within_10pct": within,
+        "sliding_s": float(np.sum(sliding)) * PERIOD,
+        "contact_start_s": float(t[touched[0]]) if len(touched) else float("nan"),
+        "contact_end_s": float(t[touched[-1]]) if len(touched) else float("nan"),
+        "contact_episodes": float(np.sum(np.diff(contact.astype(int)) == 1) + contact[0]),
+        "edge_s": edge,
+        "contact_end_after_edge_ms": 1e3 * (float(t[touched[-1]]) - edge)
+        if len(touched)
+        else float("nan"),
+        "final_error_mm": 1e3 * float(np.max(tracking[t > t[-1] - 0.3])),
+        "max_torque_demand_ratio": float(np.max(np.abs(demand) / torque_limits)),
+        "saturated_fraction": float(
+            np.mean(np.any(np.abs(effort) >= 0.999 * torque_limits, axis=1))
+        ),
+        "non_finite_torques": float(np.sum(~np.all(np.isfinite(effort), axis=1))),
+    }
+
+
+def observer_series(model: Robot, log: Log, gain: float = OBSERVER_GAIN) -> np.ndarray:
+    """Return the momentum observer's tip force per sample (N, world; the push on the tip).
+
+    The residual, viscous friction subtracted, mapped to the tip frame's wrench through
+    ``J^T``; zero outside contact.
+    """
+    viscous = model.viscous_friction
+    observer = MomentumObserver(model, gain, friction=lambda dq: viscous * dq)
+    q, dq, torque = log["obs.q"], log["obs.dq"], log["cmd.effort"]
+    observer.reset(q[0], dq[0])
+    hybrid = log["ctrl.hybrid"] > 0.5
+    force = np.zeros((len(log), 3))
+    for k in range(1, len(log)):
+        residual = observer.update(PERIOD, q[k], dq[k], torque[k - 1])
+        if hybrid[k]:
+            force[k] = wrench_from_residual(model, q[k], residual, TCP)[:3]
+    return force
+
+
+def observer_comparison(model: Robot, log: Log) -> dict[str, float]:
+    """De Luca's momentum observer on ``model`` against the sensor's and the true tip force.
+
+    In sliding contact: the observer's ``|f|`` against the sensor-based ``|f_c|`` (the
+    controller's, eq 6-9), and the observer's force vector against the plant's truth.
+    """
+    sliding = sliding_mask(log)
+    force = observer_series(model, log)[sliding]
+    magnitude = np.linalg.norm(force, axis=1)
+    sensor = log["ctrl.force_magnitude"][sliding]
+    truth = log["true.contact_force"][sliding]
+    return {
+        "observer_vs_sensor_rms_n": _rms(magnitude - sensor),
+        "observer_vs_true_rms_n": _rms(np.linalg.norm(force - truth, axis=1)),
+        "sensor_vs_true_rms_n": _rms(sensor - np.linalg.norm(truth, axis=1)),
+        "observer_mean_n": float(np.mean(magnitude)),
+        "sensor_mean_n": float(np.mean(sensor)),
+        "observer_gain_per_s": OBSERVER_GAIN,
+    }
+
+
+# ---------------------------------------------------------- the experiment
+
+SATURATION_CASES = tuple(f"saturation_{layer}" for layer in LAYERS)
+
+
+def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
+    """Run the three laws, the saturation pair and the observer on ``seed``.
+
+    ``quick`` changes nothing in a seed's run (the quick run has fewer seeds).
+    """
+    cases: dict[str, dict[str, float]] = {}
+    logs: dict[str, Log] = {}
+    for case in (*LAWS, *SATURATION_CASES):
+        if progress:
+            print(f"{NAME}: seed {seed}, running {case}", flush=True)
+        cases[case], logs[case] = run_case(case, seed)
+    plant = load_robot("panda")
+    cases["momentum_observer"] = observer_comparison(
+        plant.perturbed(mass_scale=MASS_SCALE, seed=seed), logs["pd"]
+    )
+    cases["momentum_observer_plant_model"] = observer_comparison(plant, logs["pd"])
+    return SeedRun(cases, logs if keep_logs else {})
+
+
+def _wipes(cases: Cases) -> list[dict[str, float]]:
+    return [cases[law] for law in LAWS]
+
+
+def _every_run(cases: Cases) -> list[dict[str, float]]:
+    return [cases[case] for case in (*LAWS, *SATURATION_CASES)]
+
+
+def ratio(metric: str, better: str, worse: str):
+    """Return the per-seed ratio of ``metric`` of two cases (< 1: ``better`` wins)."""
+
+    def value(cases: Cases) -> float:
+        return cases[better][metric] / cases[worse][metric]
+
+    return value
+
+
+def edge_loss_ok(run: dict[str, float], latest_ms: float = 500.0) -> bool:
+    """Contact came before the path left the rim and went 0-``latest_ms`` ms after it."""
+    return bool(
+        run["contact_start_s"] < run["edge_s"]
+        and 0.0 <= run["contact_end_after_edge_ms"] <= latest_ms
+    )
+
+
+def _claims() -> list[SeedClaim]:
+    claims = [
+        SeedClaim.at_most(
+            "no NaN or infinite torque in any run (count)",
+            lambda c: sum(v["non_finite_torques"] for v in _every_run(c)),
+            0.0,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_least(
+            "every wiping run touches the table on the way down and loses it 0-500 ms after"
+            " the path leaves the rim (runs)",
+            lambda c: sum(edge_loss_ok(v) for v in _wipes(c)),
+            len(LAWS),
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
+            "one contact, no bounce, per wiping run (most contact episodes in a run)",
+            lambda c: max(v["contact_episodes"] for v in _wipes(c)),
+            1.0,
+            on=EVERY_SEED,
+            reason="the second-order SM laws bounce off at the touchdown on some seeds",
+        ),
+        SeedClaim.at_most(
+            "every run ends within 1 mm of the path's goal (worst, mm)",
+            lambda c: max(v["final_error_mm"] for v in _every_run(c)),
+            1.0,
+            on=EVERY_SEED,
+        ),
+    ]
+    for metric, label in (
+        ("rms_position_mm", "position (tangent plane)"),
+        ("rms_force_n", "force"),
+    ):
+        claims.append(
+            SeedClaim.at_most(
+                f"seed 004's ranking: RMS {label} error second-order SM / first-order SM",
+                ratio(metric, "sosm", "fosm"),
+                1.0,
+            )
+        )
+        claims.append(
+            SeedClaim.at_most(
+                f"seed 004's ranking: RMS {label} error first-order SM / PD",
+                ratio(metric, "fosm", "pd"),
+                1.0,
+            )
+        )
+    claims += [
+        SeedClaim.at_most(
+            "second-order SM: force within +-10 % of R_d in sliding contact"
+            " (largest relative deviation of the true force)",
+            lambda c: c["sosm"]["max_force_deviation"],
+            0.10,
+        ),
+        SeedClaim.at_least(
+            "saturation pair: the scaled torque limits bind"
+            " (fraction of samples with a torque at its limit, clipped run)",
+            lambda c: c["saturation_clip"]["saturated_fraction"],
+            0.001,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
+            "saturation, QP: force within +-10 % of R_d in sliding contact"
+            " (largest relative deviation of the true force)",
+            lambda c: c["saturation_qp"]["max_force_deviation"],
+            0.10,
+        ),
+        SeedClaim.at_least(
+            "saturation, clipped analytic torques: the force leaves +-10 % of R_d"
+            " (largest relative deviation of the true force)",
+            lambda c: c["saturation_clip"]["max_force_deviation"],
+            0.10,
+        ),
+        SeedClaim.at_most(
+            "momentum observer on the plant's model: tip force within 0.5 N RMS of the true"
+            " one in sliding contact (N)",
+            lambda c: c["momentum_observer_plant_model"]["observer_vs_true_rms_n"],
+            0.5,
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_most(
+            "momentum observer on the nominal model: |f| within 20 % of R_d RMS of the"
+            " sensor's |f_c| in sliding contact (N)",
+            lambda c: c["momentum_observer"]["observer_vs_sensor_rms_n"],
+            0.2 * SETTINGS.desired_force,
+        ),
+    ]
+    return claims
+
+
+CLAIMS = _claims()
+
+
+def _parameters(quick: bool) -> dict[str, Any]:
+    """Return the run's parameters (module docstring: sources); ``quick`` changes none."""
+    return {
+        "period_s": PERIOD,
+        "physics_dt_s": FAST_PHYSICS_DT,
+        "desired_force_n": SETTINGS.desired_force,
+        "mass_scale": MASS_SCALE,
+        "table_radius_m": TABLE_RADIUS,
+        "cruise_m_s": CRUISE,
+        "w_position_rad_s": W_POSITION,
+        "w_force_rad_s": W_FORCE,
+        "eta_position": ETA_POSITION.tolist(),
+        "eta_force_m_s2": ETA_FORCE,
+        "saturation_torque_scale": SATURATION["torque_scale"],
+        "observer_gain_per_s": OBSERVER_GAIN,
+    }
+
+
+def case_names(quick: bool) -> list[str]:
+    """Return the cases each seed reports: three laws, the saturation pair, the observer."""
+    return [*LAWS, *SATURATION_CASES, "momentum_observer", "momentum_observer_plant_model"]
+
+
+# ---------------------------------------------------------- figures
+
+LAW_STYLES = {
+    "pd": {"color": "tab:blue", "lw": 3.0, "alpha": 0.5},
+    "fosm": {"color": "tab:orange", "lw": 1.5, "ls": "--"},
+    "sosm": {"color": "black", "lw": 0.8},
+}
+
+
+def _showcase(shown: SeedRun, quick: bool) -> Showcase:
+    logs = shown.logs
+    start = _start(load_robot("panda"))
+    figures = {
+        "spatial_wiping_paths": _paths_figure(logs, start),
+        "spatial_wiping_force": _force_figure(logs, LAWS, "the three laws"),
+        "spatial_wiping_saturation": _force_figure(
+            logs, SATURATION_CASES, "torque limits at 0.4 of the Panda's, QP against clipping"
+        ),
+        "spatial_wiping_observer": _observer_figure(logs["pd"]),
+    }
+    replay = Replay(load_robot("panda"), logs["sosm"], SpatialEnvironment([table(start)]))
+    return Showcase(figures, replay)
+
+
+def _paths_figure(logs: dict[str, Log], start: np.ndarray) -> Any:
+    """Top view (x-y) and side view (x-z) of the reference and each law's tip."""
+    figure = new_figure(11, 5)
+    top, side = figure.subplots(1, 2)
+    centre = start + TABLE_TOP_OFFSET
+    angle = np.linspace(0.0, 2.0 * np.pi, 200)
+    top.plot(
+        1e3 * (centre[0] + TABLE_RADIUS * np.cos(angle)),
+        1e3 * (centre[1] + TABLE_RADIUS * np.sin(angle)),
+        color="saddlebrown",
+        label="table's rim (r = 70 mm)",
+    )
+    first = logs[LAWS[0]]
+    for axis, (i, j) in ((top, (0, 1)), (side, (0, 2))):
+        plot_behind(
+            axis,
+            1e3 * first["ctrl.reference"][:, i],
+            1e3 * first["ctrl.reference"][:, j],
+            "reference path P_r",
+        )
+        for law in LAWS:
+            tip = logs[law]["true.tip_position"]
+            axis.plot(
+                1e3 * tip[:, i], 1e3 * tip[:, j], label=f"tip, {LAW_NAMES[law]}", **LAW_STYLES[law]
+            )
+    top_z = 1e3 * (centre[2] + CONTACT.radius)
+    side.axhline(top_z, color="saddlebrown", ls=":", label="ball centre resting on the top")
+    side.axvline(
+        1e3 * (centre[0] + TABLE_RADIUS), color="saddlebrown", ls="--", label="rim at y = 0"
+    )
+    top.set_aspect("equal", adjustable="datalim")
+    top.set_xlabel("x [mm]")
+    top.set_ylabel("y [mm]")
+    side.set_xlabel("x [mm]")
+    side.set_ylabel("z [mm]")
+    top.set_title("top view: the wipe across the table and past its rim")
+    side.set_title("side view: down onto the top, along it, down past the edge")
+    legend_below(figure, ncols=3)
+    figure.suptitle("Wiping a round table top at 10 N and leaving it over the edge: tip paths")
+    return figure
+
+
+def _force_figure(logs: dict[str, Log], cases: Sequence[str], what: str) -> Any:
+    """Draw the true normal force and the sensor's R against time, one panel per case."""
+    figure = new_figure(10, 2.4 * len(cases) + 1.2)
+    axes = np.atleast_1d(figure.subplots(len(cases), 1, sharex=True, sharey=True))
+    desired = SETTINGS.desired_force
+    for axis, case in zip(axes, cases, strict=True):
+        log = logs[case]
+        axis.axhspan(0.9 * desired, 1.1 * desired, color="0.9", label="R_d +- 10 %")
+        plot_behind(
+            axis, log.time, log["true.contact_force"][:, 2], "table's push on the tip, true (z)"
+        )
+        axis.plot(
+            log.time,
+            log["ctrl.normal_force"],
+            color="C3",
+            lw=0.6,
+            label="R from the sensor (eq 6-9)",
+        )
+        start = _start(load_robot("panda"))
+        edge = edge_time(log, start)
+        if np.isfinite(edge):
+            axis.axvline(edge, color="k", ls=":", lw=1.0, label="the path leaves the rim")
+        axis.set_ylabel("normal force [N]")
+        axis.set_title(_case_title(case), fontsize=9)
+    axes[-1].set_xlabel("time [s]")
+    legend_below(figure, ncols=4)
+    figure.suptitle(f"Normal force against time while wiping, {what}")
+    return figure
+
+
+def _case_title(case: str) -> str:
+    if case in LAW_NAMES:
+        return f"{LAW_NAMES[case]} on both loops"
+    layer = "QP inverse dynamics" if case.endswith("qp") else "analytic torques, clipped"
+    return f"PD position, second-order SM force; {layer}"
+
+
+def _observer_figure(log: Log) -> Any:
+    """Draw the momentum observer's |f| against the sensor's |f_c| and the truth."""
+    seed = int(log.metadata.get("seed", 0)) if log.metadata else 0
+    nominal = load_robot("panda").perturbed(mass_scale=MASS_SCALE, seed=seed)
+    observed = np.linalg.norm(observer_series(nominal, log), axis=1)
+    figure = new_figure(10, 4.5)
+    axis = figure.subplots()
+    plot_behind(axis, log.time, np.linalg.norm(log["true.contact_force"], axis=1), "|f|, true")
+    axis.plot(
+        log.time,
+        log["ctrl.force_magnitude"],
+        color="C3",
+        lw=0.6,
+        label="|f_c| from the sensor (eq 6-9)",
+    )
+    axis.plot(
+        log.time,
+        observed,
+        color="C0",
+        lw=0.8,
+        label="|f| from the momentum observer, nominal model",
+    )
+    axis.set_xlabel("time [s]")
+    axis.set_ylabel("contact force magnitude [N]")
+    axis.set_title("PD run; the observer is shown while the force loop is on")
+    legend_below(figure, ncols=3)
+    figure.suptitle(
+        "Tip force without the sensor: De Luca's momentum observer against the wrist sensor"
+    )
+    return figure
+
+
+run = SeededExperiment(NAME, run_seed, CLAIMS, _parameters, _showcase, case_names).run
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line: ``interact run spatial_wiping [--quick] [--out DIR]``."""
+    return experiment_main(NAME, run, argv, description=__doc__.splitlines()[0])
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -53,6 +53,8 @@ first-order SM beats PD (both 3-4 N above R_d), but second-order SM on both loop
 only 3-7 N and bounces at the touchdown (fails). The +-10 % band fails for every case,
 and the saturation pair shows no QP advantage: the limits bind only at the touchdown and
 the drop. The momentum observer is within 0.5-1.5 N RMS of the sensor (nominal model).
+Full run (seeds 0-19): the same 9 hold, the position ranking on 80-85 % only: on 4 seeds a
+touchdown's tilted normal estimate lets the release latch switch the force loop off.
 """
 
 from __future__ import annotations

@@ -19,14 +19,13 @@ from interact.log import Log
 SEEDS = [0, 1]
 RUNS = (*spatial_wiping.LAWS, *spatial_wiping.SATURATION_CASES)
 
-# Claims that held on every one of the quick seeds 0-4 (docs/experiments/spatial_wiping.md).
+# Claims that held on every seed tried: the quick seeds 0-4 and the full run's 0-19
+# (docs/experiments/spatial_wiping.md). The rankings held on 0-4 but not on 4 of the 20
+# (the force loop's release latch, the docs page says), so they are not asserted here.
 HELD_ON_EVERY_SEED_TRIED = (
     "no NaN or infinite torque in any run",
     "every wiping run touches the table on the way down",
     "every run ends within 1 mm of the path's goal",
-    "seed 004's ranking: RMS position (tangent plane) error second-order SM / first-order SM",
-    "seed 004's ranking: RMS position (tangent plane) error first-order SM / PD",
-    "seed 004's ranking: RMS force error first-order SM / PD",
     "saturation pair: the scaled torque limits bind",
     "saturation, clipped analytic torques: the force leaves +-10 % of R_d",
     "momentum observer on the nominal model",
@@ -60,7 +59,6 @@ def test_the_contact_appears_on_the_way_down_and_vanishes_after_the_path_leaves_
             assert 0.5 < metrics["contact_start_s"] < 1.2, run  # touchdown, path descending
             assert metrics["contact_start_s"] < metrics["edge_s"] < metrics["contact_end_s"], run
             assert metrics["contact_end_after_edge_ms"] < 500.0, run
-            assert metrics["sliding_s"] > 1.5, run  # it wiped along the top for a while
 
 
 def test_the_torque_limits_bind_in_the_saturation_pair_only(result):

@@ -52,7 +52,7 @@ def cluster_rate(workers: int, tasks: int) -> tuple[float, float]:
         n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
     )
     client = Client(cluster)
-    client.submit(run_task, SweepTask("hold_and_press", 999, (), True)).result()  # warm
+    client.run(run_task, SweepTask("hold_and_press", 999, (), True))  # warm every worker
     startup = time.perf_counter() - started
     with tempfile.TemporaryDirectory() as folder:
         store = SweepStore(folder)

@@ -242,10 +242,13 @@ def test_claims_are_judged_on_per_seed_values_and_a_failing_one_is_reported(in_p
     difference = a_x - in_process.across_seeds("b", "x")
     assert below.seed_values == tuple(a_x) and exceeds.seed_values == tuple(difference)
     assert exceeds.fraction_holding == pytest.approx(np.mean(difference >= 0.0))
-    # Fails by construction (the seed numbers are 0-5), whatever the machine or the run.
-    assert impossible.holds is False and impossible.fraction_holding == 0.0
-    assert impossible.value == 0.0  # the worst (smallest) seed
-    assert not in_process.all_claims_hold
+    # The judgement against its closed form: on every seed the value must reach 1e6.
+    seeds = np.array(impossible.seed_values)
+    assert seeds.tolist() == [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]  # the synthetic seed metric
+    assert impossible.holds == bool(np.all(seeds >= 1e6))
+    assert impossible.fraction_holding == pytest.approx(np.mean(seeds >= 1e6))
+    assert impossible.value == seeds.min()  # the worst seed
+    assert in_process.all_claims_hold == all(claim.holds for claim in in_process.claims)
 
 
 def test_metrics_json_keeps_the_contract_and_adds_the_seed_keys(in_process, tmp_path):

@@ -127,12 +127,17 @@ def run_task(task: SweepTask) -> dict[str, Any]:
     run = module.run_seed(
         task.seed, quick=task.quick, keep_logs=False, progress=False, **dict(task.parameters)
     )
+    return _record(task, run.cases, time.perf_counter() - started)
+
+
+def _record(task: SweepTask, cases: Mapping[str, Any], seconds: float) -> dict[str, Any]:
+    """One task's line of the store."""
     return {
         "task": task.key,
         "seed": task.seed,
         "parameters": dict(task.parameters),
-        "cases": run.cases,
-        "seconds": time.perf_counter() - started,
+        "cases": cases,
+        "seconds": seconds,
     }
 
 
@@ -146,14 +151,7 @@ def run_batch_task(batch: SweepBatch) -> list[dict[str, Any]]:
     )
     seconds = (time.perf_counter() - started) / len(batch.tasks)
     return [
-        {
-            "task": task.key,
-            "seed": task.seed,
-            "parameters": dict(task.parameters),
-            "cases": cases,
-            "seconds": seconds,
-            "batch": len(batch.tasks),
-        }
+        _record(task, cases, seconds) | {"batch": len(batch.tasks)}
         for task, cases in zip(batch.tasks, per_seed, strict=True)
     ]
 

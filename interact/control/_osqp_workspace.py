@@ -54,8 +54,6 @@ class OSQPWorkspace:
         self._p_rows, self._p_columns = _dense_pattern(n, n, upper=True)
         self._a_rows, self._a_columns = _dense_pattern(m, n, upper=False)
         self._solver: Any = None
-        self.iterations = 0
-        """ADMM iterations of the last solve."""
 
     def reset(self) -> None:
         """Drop the workspace: the next solve sets it up afresh and starts from zero."""
@@ -83,8 +81,6 @@ class OSQPWorkspace:
         if np.any(lower > upper):  # contradictory bounds: OSQP's setup would raise
             self._solver = None
             return None
-        p_values = cost[self._p_rows, self._p_columns]
-        a_values = rows[self._a_rows, self._a_columns]
         if self._solver is None:
             self._solver = osqp.OSQP()
             self._solver.setup(
@@ -96,9 +92,10 @@ class OSQPWorkspace:
                 **self.settings,
             )
         else:
+            p_values = cost[self._p_rows, self._p_columns]
+            a_values = rows[self._a_rows, self._a_columns]
             self._solver.update(q=linear, l=lower, u=upper, Px=p_values, Ax=a_values)
         result = self._solver.solve(raise_error=False)
-        self.iterations = int(result.info.iter)
         if result.info.status != "solved" or result.x is None:
             self._solver = None  # a failed solve leaves no iterate worth starting from
             return None

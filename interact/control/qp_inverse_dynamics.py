@@ -27,6 +27,7 @@ period (``warm_start=False``: a fresh ``qpsolvers.solve_qp`` setup each period).
 
 from __future__ import annotations
 
+import functools
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -106,7 +107,6 @@ class QPInverseDynamics:
         self._upper = np.minimum(upper, _FREE)
         self._velocity = np.minimum(robot.declared_velocity_limits, _FREE)
         self._data = robot.make_data()
-        self._below_diagonal = np.tril_indices(robot.nv, -1)
         self._previous: np.ndarray | None = None
         self._workspace = (
             OSQPWorkspace(robot.nv, 2 * robot.nv, _OSQP_SETTINGS)
@@ -153,7 +153,7 @@ class QPInverseDynamics:
         if not (np.all(np.isfinite(tau_a)) and np.all(np.isfinite(qdd_a))):
             self.last_status = "non-finite analytic solution"
             return torque_a, ddq_a  # the caller's own fallback handles it
-        mass = self._mass_matrix(q)
+        mass = mass_matrix(self.robot.model, self._data, q)
         bias = tau_a - mass @ qdd_a
         low, high = self._torque_bounds()
         lb, ub = self._acceleration_bounds(q, dq)
@@ -214,12 +214,6 @@ class QPInverseDynamics:
     def _torque_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return torque_bounds(self.torque_limits, self.rate_limit, self._previous, self.period)
 
-    def _mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """``B(q)`` from ``pin.crba`` (its upper triangle), mirrored below the diagonal."""
-        mass = pin.crba(self.robot.model, self._data, q)
-        mass[self._below_diagonal] = mass.T[self._below_diagonal]
-        return mass
-
     def _acceleration_bounds(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if not self.use_joint_limits:
             free = np.full(len(dq), 1e12)
@@ -246,6 +240,22 @@ class QPInverseDynamics:
 
     def _settings(self) -> dict[str, Any]:
         return dict(_OSQP_SETTINGS) if self.solver == "osqp" else {}
+
+
+def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """``B(q)`` from ``pin.crba`` (its upper triangle) mirrored below the diagonal; unchecked.
+
+    The control loops' form of :meth:`interact.robot.Robot.mass_matrix`, which checks ``q``.
+    """
+    mass = pin.crba(model, data, q)
+    below = _below_diagonal(model.nv)
+    mass[below] = mass.T[below]
+    return mass
+
+
+@functools.cache
+def _below_diagonal(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.tril_indices(n, -1)
 
 
 def torque_bounds(

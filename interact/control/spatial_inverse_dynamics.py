@@ -34,6 +34,7 @@ import pinocchio as pin
 from interact.control._osqp_workspace import OSQPWorkspace
 from interact.control.qp_inverse_dynamics import (
     acceleration_bounds,
+    mass_matrix,
     torque_bounds,
     within_bounds,
 )
@@ -115,7 +116,6 @@ class SpatialQPInverseDynamics:
         if robot.nq != robot.nv:
             raise ConfigurationError("robot", robot.name, "needs nq == nv (revolute joints)")
         self._data = robot.make_data()
-        self._below_diagonal = np.tril_indices(robot.nv, -1)
         self._workspace = OSQPWorkspace(robot.nv, 2 * robot.nv, _OSQP_SETTINGS)
         self._previous: np.ndarray | None = None
         self.fallbacks = 0
@@ -137,8 +137,7 @@ class SpatialQPInverseDynamics:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``B``, ``b = C qdot + g + Fv qdot + J_p^T f_cd`` (eq 23), ``N``, ``N qddot_post``."""
         model, data = self.robot.model, self._data
-        mass = pin.crba(model, data, q)
-        mass[self._below_diagonal] = mass.T[self._below_diagonal]
+        mass = mass_matrix(model, data, q)
         bias = pin.nonLinearEffects(model, data, q, dq) + self.robot.viscous_friction * dq
         if contact_force is not None:
             bias = bias + task.jacobian[:3].T @ contact_force  # seed 004 eq 23: p J^T f_cd

@@ -84,7 +84,8 @@ from interact.experiment import (
 from interact.log import Log
 from interact.loop import run as run_loop
 from interact.planning.path3d import SpatialCubicPath
-from interact.planning.time_law import TimeLaw, TrapezoidalSpeed
+from interact.planning.replanner import Replanner
+from interact.planning.time_law import TrapezoidalSpeed
 from interact.robot import Robot, load_robot
 from interact.sim.arm import FAST_PHYSICS_DT, Simulator
 from interact.sim.ball_contact import BallContact
@@ -216,7 +217,7 @@ def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str,
     controller = SpatialHybridController(
         nominal,
         SpatialTipDynamics.from_inertia(sim.tool_inertia, sensor.bias),
-        TimeLaw(path, profile),
+        Replanner(path, profile, PERIOD),
         position_law,
         force_law,
         layer(nominal, posture_weight=1.0, q_posture=Q0),

@@ -54,7 +54,7 @@ from interact.errors import (
     SignalError,
     check_positive,
 )
-from interact.sim.obstacles3d import Cylinder, Plane, SpatialEnvironment, Sphere
+from interact.sim.obstacles3d import Box, Cylinder, Plane, SpatialEnvironment, Sphere
 from interact.urdf_checks import check_mesh_paths
 
 try:
@@ -206,14 +206,16 @@ def _placement(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
     return matrix
 
 
-def _spatial_obstacle_object(obstacle: Plane | Sphere | Cylinder) -> tuple[mg.Geometry, np.ndarray]:
+def _spatial_obstacle_object(
+    obstacle: Plane | Sphere | Cylinder | Box,
+) -> tuple[mg.Geometry, np.ndarray]:
     """Meshcat geometry and world transform of a solid in space.
 
     A :class:`Plane`: a :data:`PLANE_SIZE` square box ``_PLANE_THICKNESS`` thick, its
     local z the plane's normal, its top face on the surface, centred below the plane's
     point. A :class:`Sphere` at its centre. A :class:`Cylinder` (meshcat's is along its
     local y) turned so that local y is the axis, centred at its centre, of its length or,
-    infinite, :data:`INFINITE_CYLINDER_LENGTH`.
+    infinite, :data:`INFINITE_CYLINDER_LENGTH`. A :class:`Box` as itself.
     """
     if isinstance(obstacle, Plane):
         below = obstacle.point - 0.5 * _PLANE_THICKNESS * obstacle.normal
@@ -221,6 +223,9 @@ def _spatial_obstacle_object(obstacle: Plane | Sphere | Cylinder) -> tuple[mg.Ge
         return box, _placement(_rotation_with_axis(obstacle.normal, 2), below)
     if isinstance(obstacle, Sphere):
         return mg.Sphere(obstacle.radius), _placement(np.eye(3), obstacle.center)
+    if isinstance(obstacle, Box):
+        box = mg.Box((2.0 * obstacle.half_extents).tolist())
+        return box, _placement(obstacle.rotation, obstacle.center)
     length = obstacle.length if math.isfinite(obstacle.length) else INFINITE_CYLINDER_LENGTH
     cylinder = mg.Cylinder(length, radius=obstacle.radius)
     return cylinder, _placement(_rotation_with_axis(obstacle.axis, 1), obstacle.center)
@@ -236,7 +241,7 @@ def _obstacle_object(obstacle: Any, depth: float) -> tuple[mg.Geometry, np.ndarr
     Raises:
         ConfigurationError: An obstacle of neither kind.
     """
-    if isinstance(obstacle, Plane | Sphere | Cylinder):
+    if isinstance(obstacle, Plane | Sphere | Cylinder | Box):
         return _spatial_obstacle_object(obstacle)
     outline = getattr(obstacle, "outline", None)
     if not callable(outline):
@@ -244,7 +249,7 @@ def _obstacle_object(obstacle: Any, depth: float) -> tuple[mg.Geometry, np.ndarr
             "environment",
             f"an obstacle of type {type(obstacle).__name__}",
             "must hold obstacles the viewer can draw: planar ones with an outline() "
-            "(HalfPlane, Disk, Polygon) or the spatial Plane, Sphere and Cylinder",
+            "(HalfPlane, Disk, Polygon) or the spatial Plane, Sphere, Cylinder and Box",
         )
     return ExtrudedOutline(outline(), depth), _obstacle_placement(depth)
 
@@ -703,8 +708,8 @@ class Viewer:
             :class:`~interact.sim.obstacles3d.SpatialEnvironment`'s as meshcat solids: a
             ``Plane`` as a :data:`PLANE_SIZE` square (a thin box, its top face on the
             surface, centred at the plane's point), a ``Sphere``, a ``Cylinder`` (an
-            infinite one :data:`INFINITE_CYLINDER_LENGTH` long), all centred where the
-            obstacle says.
+            infinite one :data:`INFINITE_CYLINDER_LENGTH` long), a ``Box``, all centred
+            where the obstacle says.
         zmq_url: A running ``meshcat-server``'s ZMQ address; None starts a server.
         open: Open the viewer's page in a web browser.
         visualizer: Draw into this ``meshcat.Visualizer`` instead (for example one on a
@@ -1729,7 +1734,7 @@ def _scene_key(plant: Any) -> tuple[Any, ...]:
 def _obstacle_key(obstacle: Any) -> tuple[str, bytes]:
     """Return an obstacle's type and geometry (a spatial one's parameters, or outline)."""
     outline = getattr(obstacle, "outline", None)
-    if isinstance(obstacle, Plane | Sphere | Cylinder):
+    if isinstance(obstacle, Plane | Sphere | Cylinder | Box):
         geometry = obstacle.encode()[1]
     elif callable(outline):
         geometry = np.asarray(outline(), dtype=float)

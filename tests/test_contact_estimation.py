@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 
 from interact.errors import ConfigurationError
-from interact.estimation.contact import ContactDetector, DirectionRate, contact_from_wrench
+from interact.estimation.contact import (
+    ContactDetector,
+    DirectionRate,
+    NormalRate,
+    contact_from_wrench,
+)
 
 
 def synthetic_wrench(magnitude, direction, tip_length):
@@ -65,6 +70,47 @@ def test_direction_rate_stays_low_on_noise_from_a_20_newton_contact(rng):
         estimate = contact_from_wrench(force, 0.0, 0.1)
         peak = max(peak, abs(rate.update(estimate.direction)))
     assert peak < 1.0  # V_max of the experiment is 2 rad/s
+
+
+def _turning_normal(rate, axis, k, h=2e-3):
+    """A unit normal turning at ``rate`` (rad/s) about the unit ``axis`` (closed form)."""
+    start = np.array([0.0, 0.0, -1.0])
+    start -= axis * (axis @ start)
+    start /= np.linalg.norm(start)
+    angle = rate * k * h
+    return np.cos(angle) * start + np.sin(angle) * np.cross(axis, start)
+
+
+def test_normal_rate_measures_a_steady_rotation_in_space():
+    axis = np.array([1.0, 2.0, 0.5]) / np.linalg.norm([1.0, 2.0, 0.5])
+    estimator = NormalRate(2e-3, 2.0)
+    for k in range(3000):
+        normal = estimator.update(_turning_normal(3.0, axis, k))
+    # the smoothed velocity is a vector turning at omega: the first-order filter scales it
+    # by |G(e^{j omega h})| = a / |1 - (1 - a) e^{-j omega h}| (0.97 here)
+    a = 1.0 - math.exp(-2.0 * math.pi * 2.0 * 2e-3)
+    gain = a / abs(1.0 - (1.0 - a) * np.exp(-1j * 3.0 * 2e-3))
+    assert estimator.rate == pytest.approx(3.0 * gain, rel=1e-3)
+    assert np.linalg.norm(normal) == pytest.approx(1.0, abs=1e-12)
+    # ndot = omega axis x n, scaled by |G| and lagging by arg G about the axis, and by
+    # half a sample more (each step is the chord from n_(k-1) to n_k)
+    lag = -np.angle(a / (1.0 - (1.0 - a) * np.exp(-1j * 3.0 * 2e-3))) + 3.0 * 2e-3 / 2
+    lagged = np.cos(lag) * normal - np.sin(lag) * np.cross(axis, normal)
+    np.testing.assert_allclose(estimator.velocity, 3.0 * gain * np.cross(axis, lagged), atol=1e-3)
+    assert estimator.samples == 3000
+
+
+def test_normal_rate_starts_at_the_first_sample_and_stays_low_on_10_newton_noise(rng):
+    estimator = NormalRate(2e-3, 2.0)
+    first = np.array([0.0, 0.6, -0.8])
+    assert np.array_equal(estimator.update(first), first) and estimator.rate == 0.0
+    estimator.reset()
+    peak = 0.0
+    for _ in range(5000):  # ~10 deg per sample, as a 10 N push reads on the ball tip
+        noisy = np.array([0.0, 0.0, -1.0]) + 0.17 * rng.standard_normal(3)
+        estimator.update(noisy / np.linalg.norm(noisy))
+        peak = max(peak, estimator.rate)
+    assert peak < 1.5  # the raw steps' norm alone would read ~2 rad/s on average
 
 
 def test_contact_flag_needs_r_high_to_start_and_n_samples_below_r_low_to_end():

@@ -4,9 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from interact.errors import ConfigurationError
-from interact.sim.obstacles3d import Cylinder, Plane, SpatialEnvironment, Sphere
+from interact.sim.obstacles3d import Box, Cylinder, Plane, SpatialEnvironment, Sphere
 
 RNG = np.random.default_rng(3)
 POINTS = RNG.uniform(-1.0, 1.0, size=(200, 3))
@@ -69,6 +70,40 @@ def test_a_cylinder_matches_its_closed_form_inside_beside_above_and_beyond_the_r
     assert len(regions) == (5 if math.isfinite(length) else 2)  # every case was visited
 
 
+def _box_reference(local, half):
+    """The exact signed distance of a box in its own axes (the usual closed form)."""
+    q = np.abs(local) - half
+    return float(np.linalg.norm(np.maximum(q, 0.0)) + min(np.max(q), 0.0))
+
+
+def test_a_turned_box_matches_its_closed_form_on_faces_edges_and_corners():
+    rotation = Rotation.from_rotvec([0.3, -0.5, 0.8]).as_matrix()
+    center, half = np.array([0.1, -0.2, 0.05]), np.array([0.3, 0.2, 0.4])
+    box = Box(center, half, rotation)
+    features = set()
+    for point in np.vstack([POINTS * 1.5, POINTS * 0.3]):
+        surface = _check_consistent(box, point)
+        local = rotation.T @ (point - center)
+        assert surface.distance == pytest.approx(_box_reference(local, half), abs=1e-12)
+        on_bound = np.isclose(np.abs(rotation.T @ (surface.point - center)), half, atol=1e-12)
+        assert on_bound.any()  # the closest point is on the surface
+        features.add((surface.distance < 0, int(on_bound.sum())))
+    # inside; outside nearest a face, an edge and a corner
+    assert {(True, 1), (False, 1), (False, 2), (False, 3)} <= features
+
+
+def test_over_a_box_edge_the_normal_turns_with_the_query_point():
+    # a ridge: the edge along y at the top of a box turned 45 deg about y
+    c = math.sqrt(0.5)
+    roof = Box([0.0, 0.0, 0.0], [0.1, 0.5, 0.1], [[c, 0.0, c], [0.0, 1.0, 0.0], [-c, 0.0, c]])
+    ridge = np.array([0.0, 0.0, 0.1 * math.sqrt(2.0)])
+    for angle in np.linspace(-math.pi / 4, math.pi / 4, 9):
+        direction = np.array([math.sin(angle), 0.0, math.cos(angle)])
+        surface = roof.closest(ridge + 0.01 * direction)
+        np.testing.assert_allclose(surface.point, ridge, atol=1e-12)
+        np.testing.assert_allclose(surface.normal, direction, atol=1e-12)
+
+
 def test_a_point_on_the_axis_gets_a_normal_across_the_axis():
     cylinder = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.2)
     surface = cylinder.closest(np.array([0.0, 0.0, 0.5]))
@@ -95,6 +130,8 @@ def test_the_environment_returns_the_nearest_obstacle():
         (lambda: Sphere([0.0, 0.0, 0.0], -1.0), "radius"),
         (lambda: Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.1, 0.0), "length"),
         (lambda: SpatialEnvironment(["a wall"]), "obstacles"),
+        (lambda: Box([0.0, 0.0, 0.0], [0.1, 0.0, 0.1]), "half_extents"),
+        (lambda: Box([0.0, 0.0, 0.0], [0.1, 0.1, 0.1], np.diag([1.0, 1.0, -1.0])), "rotation"),
     ],
 )
 def test_bad_obstacles_are_refused_by_name(build, name):

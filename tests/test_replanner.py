@@ -10,6 +10,7 @@ from interact.control.laws import PD
 from interact.estimation.tip_dynamics import TipDynamics
 from interact.loop import run
 from interact.planning.path import CubicPath
+from interact.planning.path3d import SpatialCubicPath, SpatialStraightSegment
 from interact.planning.replanner import Mode, Replanner
 from interact.planning.time_law import TrapezoidalSpeed
 from interact.sim.arm import Simulator
@@ -139,6 +140,64 @@ def test_path_coming_out_of_the_obstacle_hands_back_to_position_control():
     assert kinds(planner)[-1] == "path_crossed" and not reference.mode.hybrid
     # the flag is still up while lifting off: no immediate re-detection
     assert step(planner, 0.02, [1.10, -0.606, 2.8], contact=True).mode is Mode.RETURN
+
+
+# ------------------------------------------------------------------ in space
+
+DOWN_3D = (0.0, 0.0, -1.0)  # the tip pushes along -z
+
+
+def spatial_replanner(**options):
+    path = SpatialCubicPath.through([[s, 0.4 + 0.03 * s, 0.0, 0.30] for s in range(4)])
+    return Replanner(path, TrapezoidalSpeed(path.length(), 0.05, 0.2), 1e-3, **options)
+
+
+def test_in_space_vanishing_contact_returns_along_a_3d_segment_and_rejoins():
+    planner = spatial_replanner(rejoin_timeout=5.0)
+    assert planner.axes == 3
+    for k in range(300):
+        planner.update_push(k * 1e-3, (0.41, 0.0, 0.3), True, DOWN_3D, 0.0)
+    target = planner.path.pose(planner.law.s)
+    here = (0.42, 0.004, 0.31)  # 1 cm above the path point: z counts in space
+    reference = planner.update_push(0.3, here, False, DOWN_3D, 0.0)
+    assert reference.mode is Mode.RETURN and reference.pose == pytest.approx(here)
+    assert isinstance(planner._segment_law.path, SpatialStraightSegment)
+    for k in range(1, 2000):
+        reference = planner.update_push(0.3 + k * 1e-3, here, False, DOWN_3D, 0.0)
+    assert planner.mode is Mode.RETURN  # held 1 cm off in z, the tip has not arrived
+    assert reference.pose == pytest.approx(target)  # the segment ended at Pd(s(T))
+    planner.update_push(2.5, tuple(target), False, DOWN_3D, 0.0)
+    assert kinds(planner)[-1] == "path_rejoined"
+
+
+def test_in_space_the_segment_speed_is_measured_on_x_y_and_z():
+    segment = SpatialStraightSegment(np.zeros(3), np.array([0.0, 0.0, 0.02]))
+    assert segment.length() == pytest.approx(0.02) and segment.planar_speed(0.5) == 0.02
+
+
+def test_in_space_a_fast_turning_normal_is_a_direction_jump_once_settled():
+    planner = spatial_replanner(max_direction_rate=2.0)
+    planner.update_push(0.0, (0.4, 0.0, 0.3), True, DOWN_3D, 0.0)
+    reference = planner.update_push(0.001, (0.4, 0.0, 0.3), True, DOWN_3D, 3.0, settled=False)
+    assert reference.mode is Mode.CONTACT  # still converging after the touchdown: waits
+    reference = planner.update_push(0.002, (0.4, 0.0, 0.3), True, DOWN_3D, 3.0)
+    assert kinds(planner)[-1] == "direction_jump" and reference.mode is Mode.RETURN
+
+
+def test_in_space_the_path_crossed_and_the_alignment_read_the_3d_normal():
+    planner = spatial_replanner()
+    planner.update_push(0.0, (0.4, 0.0, 0.3), True, DOWN_3D, 0.0)
+    # the path point lies 3 mm above the tip along +z, the free side of a -z push
+    planner.update_push(0.001, (0.4, 0.0, 0.297), True, DOWN_3D, 0.0)
+    assert kinds(planner)[-1] == "path_crossed"
+    # a path going along +x, the surface's normal tilted towards +x: aligned
+    planner = spatial_replanner()
+    planner.update_push(0.0, (0.4, 0.0, 0.3), True, DOWN_3D, 0.0)
+    for k in range(1, 200):  # the time law gets up to speed
+        planner.update_push(k * 1e-3, (0.4, 0.0, 0.31), True, DOWN_3D, 0.0)
+    assert planner.mode is Mode.CONTACT
+    planner.update_push(0.2, (0.4, 0.0, 0.31), True, (0.99, 0.0, -0.141), 0.0)
+    assert kinds(planner)[-1] == "alignment" and planner.mode is Mode.DETOUR
 
 
 # ------------------------------------------------------------------ closed loop

@@ -20,7 +20,7 @@ from interact.control import (
 from interact.control.spatial_task import SpatialTaskMap, motion_selection, tangent_projector
 from interact.errors import ConfigurationError
 from interact.estimation.spatial_tip_dynamics import SpatialTipDynamics
-from interact.planning import SpatialCubicPath, TimeLaw, TrapezoidalSpeed
+from interact.planning import Replanner, SpatialCubicPath, TrapezoidalSpeed
 from interact.signals import SignalRecord
 from interact.sim import FAST_PHYSICS_DT, Simulator
 from interact.sim.ball_contact import BallContact
@@ -156,13 +156,13 @@ def test_bad_qp_settings_are_refused_with_the_input_named(panda):
 
 
 def _controller(nominal, sim, sensor, path, settings=None):
-    time_law = TimeLaw(path, TrapezoidalSpeed(path.length(), 0.05, 0.5))
+    replanner = Replanner(path, TrapezoidalSpeed(path.length(), 0.05, 0.5))
     tip = SpatialTipDynamics.from_inertia(sim.tool_inertia, sensor.bias)  # the known tool
     force_law = SuboptimalSlidingMode(40.0, 400.0, 0.5, 2e-3, 80.0, output_limit=6.0, size=1)
     return SpatialHybridController(
         nominal,
         tip,
-        time_law,
+        replanner,
         PD.critically_damped(30.0, size=6),
         force_law,
         SpatialQPInverseDynamics(nominal, posture_weight=1.0, q_posture=Q0),
@@ -256,10 +256,16 @@ def test_the_force_loop_lets_go_when_the_path_leaves_the_surface(lift_run):
     assert hybrid.sum() * 1e-3 > 0.5  # it pressed for a while
     last = len(t) - 1 - np.argmax(hybrid[::-1])  # the force loop's last period
     released = t[last]
-    # released when the path is crossing_margin = 1 mm on the free side of the tip
+    # released when the path is crossing_margin = 1 mm on the free side of the tip (event
+    # 4): position control returns along a short segment from P(T), then the path
+    kinds = [event.kind for event in controller.replanner.events]
+    assert kinds == ["contact_detected", "path_crossed", "path_rejoined"]
+    crossed = controller.replanner.events[1]
+    assert crossed.time == pytest.approx(t[last + 1])
     gap = log["ctrl.reference"][:, 2] - log["true.tip_position"][:, 2]
-    assert gap[last + 1] == pytest.approx(1e-3, abs=3e-4)
+    assert gap[last] == pytest.approx(1e-3, abs=3e-4)  # the a-priori path's last period
     assert np.all(gap[hybrid] < 1.3e-3)
+    assert np.linalg.norm(log["ctrl.reference"][last + 1] - crossed.pose) < 1e-4
     assert not log["true.in_contact"][t > released + 0.3].any()
     end = t > t[-1] - 0.5
     error = np.linalg.norm(log["ctrl.reference"][end] - log["true.tip_position"][end], axis=1)

@@ -7,6 +7,7 @@ placements, and the logged contact force.
 
 import base64
 import json
+import math
 import re
 from pathlib import Path
 from types import SimpleNamespace
@@ -22,7 +23,7 @@ from interact.loop import run
 from interact.robot import Robot, load_robot
 from interact.sim.arm import FAST_PHYSICS_DT, Simulator
 from interact.sim.obstacles import Environment
-from interact.sim.obstacles3d import Cylinder, Plane, SpatialEnvironment, Sphere
+from interact.sim.obstacles3d import Box, Cylinder, Plane, SpatialEnvironment, Sphere
 from interact.types import Command
 
 viz = pytest.importorskip("interact.viz")
@@ -33,12 +34,16 @@ TCP, FLANGE = "panda_hand_tcp", "panda_link8"
 PUSH = np.array([0.0, 0.0, -15.0])  # N, world: what the controller pushes the tip with
 DURATION = 0.4  # s
 FPS = 30.0
-NAMES = ["0_plane", "1_sphere", "2_cylinder", "3_cylinder"]
+NAMES = ["0_plane", "1_sphere", "2_cylinder", "3_cylinder", "4_box"]
 
 
 @pytest.fixture(scope="module")
 def panda() -> Robot:
     return load_robot("panda")
+
+
+_C, _S = math.cos(0.6), math.sin(0.6)
+ROOF = np.array([[_C, 0.0, _S], [0.0, 1.0, 0.0], [-_S, 0.0, _C]])  # 0.6 rad about y
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +55,7 @@ def scene(panda: Robot) -> SpatialEnvironment:
             Sphere([0.6, 0.5, 0.3], 0.1),
             Cylinder([0.4, -0.5, 0.25], [1.0, 1.0, 0.5], 0.05, 0.3),
             Cylinder([-0.6, 0.0, 0.3], [0.0, 0.0, 1.0], 0.04),  # infinite
+            Box([0.3, 0.6, 0.1], [0.05, 0.02, 0.03], ROOF),
         ]
     )
 
@@ -144,7 +150,7 @@ def _assert_rotation(matrix: np.ndarray) -> None:
 
 def _assert_obstacles_placed(transforms: dict, commands: list[dict], scene) -> None:
     """Every obstacle's node transform (and its geometry) against its parameters."""
-    plane, sphere, finite, infinite = scene.obstacles
+    plane, sphere, finite, infinite, _ = scene.obstacles
     matrix = transforms["/meshcat/obstacles/0_plane"]
     box = _geometry(commands, "/meshcat/obstacles/0_plane")
     assert box["type"] == "BoxGeometry"
@@ -174,6 +180,14 @@ def _assert_obstacles_placed(transforms: dict, commands: list[dict], scene) -> N
         _assert_rotation(matrix)
         np.testing.assert_allclose(matrix[:3, 1], cylinder.axis, atol=1e-12)  # local y = axis
         np.testing.assert_allclose(matrix[:3, 3], cylinder.center, atol=1e-12)
+    box_obstacle = scene.obstacles[4]
+    matrix = transforms["/meshcat/obstacles/4_box"]
+    shape = _geometry(commands, "/meshcat/obstacles/4_box")
+    assert shape["type"] == "BoxGeometry"
+    sides = [shape["width"], shape["height"], shape["depth"]]
+    np.testing.assert_allclose(sides, 2.0 * box_obstacle.half_extents, atol=1e-12)
+    np.testing.assert_allclose(matrix[:3, :3], box_obstacle.rotation, atol=1e-12)
+    np.testing.assert_allclose(matrix[:3, 3], box_obstacle.center, atol=1e-12)
 
 
 def _row(log: Log, t: float) -> int:
@@ -302,7 +316,7 @@ class _Box:
 def test_an_obstacle_of_an_unknown_type_is_refused_naming_it_and_the_known_ones(panda):
     recorder = viz.SceneRecorder()
     for environment in (Environment((_Box(),)), SimpleNamespace(obstacles=(_Box(),))):
-        with pytest.raises(ConfigurationError, match=r"_Box.*Plane, Sphere and Cylinder"):
+        with pytest.raises(ConfigurationError, match=r"_Box.*Plane, Sphere, Cylinder and Box"):
             viz.Viewer(panda, environment, visualizer=viz.meshcat.Visualizer(window=recorder))
     assert recorder.commands == []  # refused before drawing anything
 

@@ -9,17 +9,18 @@ One control period, on the controller's nominal model and the identified tool lo
    force, point and normal ``n`` on the ball tip (eq 7-9 in space,
    :func:`~interact.estimation.spatial_contact.spatial_contact_from_wrench`), the
    contact flag on ``|f_c|`` (:class:`~interact.estimation.contact.ContactDetector`,
-   sec V-A.1) and ``n`` low-passed (``n`` points from the tool into the surface);
-3. the reference ``P_r(s(t))`` of a 3-D path and its time law (eq 10-17); the force loop
-   is on while the flag is, and off from the moment the path lies on the free side of
-   the surface, ``n . (P_r - P) < -crossing_margin`` (sec V-A's event 4), until contact
-   is lost (the minimal replanner: no RETURN or DETOUR segments);
+   sec V-A.1), ``n`` low-passed and its rate ``ndot`` (eq 19-21 in space,
+   :class:`~interact.estimation.contact.NormalRate`; ``n`` points into the surface);
+3. the replanner (sec V-A, :class:`~interact.planning.replanner.Replanner` on a 3-D
+   path) picks the reference ``P_r`` and whether the force loop is on: the four events
+   (contact lost, alignment, direction jump on ``|ndot|``, path crossed) with ``n``;
 4. projectors ``Sigma_p = I - n n^T`` on the position (eq 26 in space), the orientation
    always motion-controlled;
 5. errors: ``e = [Sigma_p (P_r - P); log3(R_d R^T)]`` and rates ``[Sigma_p (Pdot_r -
-   Pdot); -omega]`` (eq 18, 31); the force error on the virtual spring along ``n``,
-   ``chi = (R_d - R) / K_s`` (m), its rate ``-n . Pdot`` (``R = -f_c . n``);
-6. ``y = diag(Sigma_p, I) C1(e) + n C2(chi) + [Sigma_p Pddot_r; 0]`` (eq 27-28, 37, 39);
+   Pdot) + Sigma_p_dot (P_r - P); -omega]`` (eq 18, 29, 31); the force error on the
+   virtual spring along ``n``, ``chi = (R_d - R) / K_s`` (m), its rate ``-n . Pdot``;
+6. ``y = diag(Sigma_p, I) C1(e) + n C2(chi) + [Sigma_p Pddot_r - (ndot . Pdot_r) n; 0]``
+   (eq 27-28, 37, 39; the last term keeps the tip on a curved surface);
 7. inverse dynamics (:class:`~interact.control.spatial_inverse_dynamics.
    SpatialQPInverseDynamics`, eq 23-24) with ``f_cd = R_d n`` in contact.
 
@@ -46,12 +47,11 @@ from interact.control.spatial_task import (
     tangent_projector,
 )
 from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
-from interact.estimation.contact import ContactDetector
+from interact.estimation.contact import ContactDetector, NormalRate
 from interact.estimation.differentiation import FilteredDerivative
 from interact.estimation.spatial_contact import BallTip, spatial_contact_from_wrench
 from interact.estimation.spatial_tip_dynamics import SpatialTipDynamics, spatial_tip_motion
-from interact.planning.path import Triple
-from interact.planning.time_law import TimeLaw
+from interact.planning.replanner import Mode, ReferenceValues, Replanner
 from interact.robot import Robot
 from interact.signals import SignalLayout, SignalRecord
 from interact.types import Command, Observation
@@ -70,12 +70,16 @@ class SpatialContactSettings:
         samples: ``N`` of the vanishing-contact test.
         spring_stiffness: ``K_s`` (N/m), the virtual spring of the force error.
         ball_radius: The ball tip's radius (m), centred on the task frame.
-        normal_cutoff_hz: Low-pass of the estimated normal (Hz); 2 Hz: a 10 N push reads a
-            per-sample normal noisy by ~10 deg (docs/design/spatial-hybrid.md).
+        normal_cutoff_hz: Low-pass of the estimated normal and its rate (Hz); 2 Hz: a
+            10 N push reads a per-sample normal noisy by ~10 deg
+            (docs/design/spatial-hybrid.md).
+        force_period: The 6-axis sensor's sample period (s), ``h`` of eq 21.
+        normal_settle_time: After a touchdown the replanner's direction events (2-4)
+            wait this long (s) for the normal filter to converge: a touchdown's first
+            estimates are tilted by 30-50 deg (impact on the tool-load compensation),
+            and the filter's convergence from them reads as a direction jump.
         acceleration_cutoff_hz: Filter of ``qddot`` for the tool-load compensation (Hz).
         max_bad_samples: Consecutive faulty wrenches before contact is declared lost.
-        crossing_margin: How far (m) the path must lie on the free side of the surface
-            to hand the normal back to motion control (step 3).
     """
 
     desired_force: float = 10.0
@@ -85,14 +89,16 @@ class SpatialContactSettings:
     spring_stiffness: float = 2.0e4
     ball_radius: float = 0.01
     normal_cutoff_hz: float = 2.0
+    force_period: float = 2e-3
+    normal_settle_time: float = 0.3
     acceleration_cutoff_hz: float = 40.0
     max_bad_samples: int = 5
-    crossing_margin: float = 1e-3
 
     def __post_init__(self) -> None:
-        check_nonnegative("crossing_margin", self.crossing_margin)
         for name in ("desired_force", "spring_stiffness", "ball_radius", "normal_cutoff_hz"):
             check_positive(name, getattr(self, name))
+        check_positive("force_period", self.force_period)
+        check_nonnegative("normal_settle_time", self.normal_settle_time)
         check_positive("acceleration_cutoff_hz", self.acceleration_cutoff_hz)
         if not 0.0 < self.r_low < self.r_high < self.desired_force:
             raise ConfigurationError(
@@ -110,8 +116,9 @@ class SpatialHybridController:
     Args:
         robot: The nominal model (never the plant's).
         tip: The tool's load beyond the sensor (identified or known), with its bias.
-        time_law: The time law of a 3-D path of the task frame's position (e.g. a
-            :class:`~interact.planning.path3d.SpatialCubicPath`); it advances each period.
+        replanner: The a-priori 3-D path of the task frame's position (a
+            :class:`~interact.planning.path3d.SpatialCubicPath`), its speed profile and
+            the event thresholds (its ``events`` list what happened).
         position_law: C1, a Law of 6 coordinates (3 position, 3 orientation, task space).
         force_law: C2, a Law of 1 coordinate (the deflection error along ``n``).
         inverse_dynamics: The QP layer (its posture task and limits).
@@ -121,18 +128,19 @@ class SpatialHybridController:
         sensor_frame: The 6-axis sensor's frame.
         orientation: ``R_d`` (3 x 3, world); default the tool's orientation at reset.
 
-    Diagnostics: ``torque_demand`` (N m), ``hybrid`` (0/1), ``reference`` and ``position``
-    (m), ``position_error`` (``Sigma_p (P_r - P)``), ``orientation_error`` (rad),
-    ``normal`` (world), ``normal_force`` (``R``, N), ``force_magnitude`` (``|f_c|``,
-    N), ``force_error`` (``R_d - R``; NaN outside the force loop), ``s``,
-    ``auxiliary_input`` (``y``), ``joint_acceleration``.
+    Diagnostics: ``torque_demand`` (N m), ``hybrid`` (0/1), ``mode`` (the replanner's:
+    0 free, 1 contact, 2 return, 3 detour), ``reference`` and ``position`` (m),
+    ``position_error`` (``Sigma_p (P_r - P)``), ``orientation_error`` (rad), ``normal``
+    (world), ``normal_rate`` (``|ndot|``, rad/s), ``normal_force`` (``R``, N),
+    ``force_magnitude`` (``|f_c|``, N), ``force_error`` (``R_d - R``; NaN outside the
+    force loop), ``s``, ``auxiliary_input`` (``y``), ``joint_acceleration``.
     """
 
     def __init__(
         self,
         robot: Robot,
         tip: SpatialTipDynamics,
-        time_law: TimeLaw,
+        replanner: Replanner,
         position_law: Law,
         force_law: Law,
         inverse_dynamics: SpatialQPInverseDynamics,
@@ -142,7 +150,13 @@ class SpatialHybridController:
         sensor_frame: str = "panda_link8",
         orientation: np.ndarray | None = None,
     ):
-        self.robot, self.tip, self.time_law = robot, tip, time_law
+        if replanner.axes != 3:
+            raise ConfigurationError(
+                "replanner",
+                type(replanner.path).__name__,
+                "needs a path in space (a SpatialCubicPath of x, y, z)",
+            )
+        self.robot, self.tip, self.replanner = robot, tip, replanner
         self.position_law, self.force_law = position_law, force_law
         self.inverse_dynamics = inverse_dynamics
         self.settings = s = settings or SpatialContactSettings()
@@ -164,18 +178,20 @@ class SpatialHybridController:
         self.orientation = None if orientation is None else _rotation(orientation)
         self.detector = ContactDetector(s.r_low, s.r_high, s.samples)
         self.acceleration = FilteredDerivative(period, s.acceleration_cutoff_hz, robot.nv)
-        self._normal_gain = 1.0 - math.exp(-2.0 * math.pi * s.normal_cutoff_hz * 2e-3)
+        self.normal_rate = NormalRate(s.force_period, s.normal_cutoff_hz)
         self._data = robot.make_data()
         self.torque_limits = robot.torque_limits
         self.diagnostics_layout = SignalLayout(
             [
                 ("torque_demand", robot.nv),
                 ("hybrid", ()),
+                ("mode", ()),
                 ("reference", 3),
                 ("position", 3),
                 ("position_error", 3),
                 ("orientation_error", 3),
                 ("normal", 3),
+                ("normal_rate", ()),
                 ("normal_force", ()),
                 ("force_magnitude", ()),
                 ("force_error", ()),
@@ -190,8 +206,9 @@ class SpatialHybridController:
         q, dq = self._read_joints(observation, first=True)
         task = self.task_map.values(q, dq)
         self._target = task.rotation.copy() if self.orientation is None else self.orientation
-        self.time_law.jump_to(self.time_law.path.s_start, 0.0)
+        self.replanner.reset()
         self.detector.reset()
+        self.normal_rate.reset()
         self.acceleration.reset(dq)
         self.inverse_dynamics.reset()
         self.position_law.reset()
@@ -199,7 +216,7 @@ class SpatialHybridController:
         self.normal = np.array([0.0, 0.0, -1.0])
         self.normal_force = self.magnitude = 0.0
         self.faults = self._bad_samples = 0
-        self._was_hybrid = self._released = False
+        self._was_hybrid = self._normal_measured = False
         self._feedback = np.zeros(6)
         self._force_output = 0.0
 
@@ -240,15 +257,18 @@ class SpatialHybridController:
         was_in_contact = self.detector.in_contact
         in_contact = self.detector.update(estimate.magnitude)
         rotation = self._data.oMf[self._sensor_id].rotation  # placed by spatial_tip_motion
-        if (
+        # In contact but at or below R_TH the normal is held, not measured (its estimate
+        # is noisy there), and its rate reads zero; a new contact restarts the filter.
+        self._normal_measured = (
             in_contact
             and estimate.status == "contact"
             and estimate.magnitude > self.settings.r_high
-        ):
+        )
+        if self._normal_measured:
             measured = rotation @ estimate.normal
-            gain = self._normal_gain if was_in_contact else 1.0
-            normal = self.normal + gain * (measured - self.normal)
-            self.normal = normal / np.linalg.norm(normal)
+            if not was_in_contact:
+                self.normal_rate.reset()
+            self.normal = self.normal_rate.update(measured)
         self.normal_force = (
             -float(estimate.force @ (rotation.T @ self.normal)) if in_contact else 0.0
         )
@@ -263,17 +283,19 @@ class SpatialHybridController:
         fresh = "wrench6" in observation.fresh
         if fresh:  # step 2
             self._update_contact(observation["wrench6"], q, dq)
-        s, pose, velocity, acceleration = self.time_law.sample_values()  # step 3
-        self.time_law.advance(self.period)
-        hybrid = self._force_loop_on(pose, task)
+        reference = self._replan(t, task)  # step 3
+        hybrid = reference.mode.hybrid
         switched = hybrid != self._was_hybrid
         self._was_hybrid = hybrid
         projector = tangent_projector(self.normal) if hybrid else np.eye(3)  # step 4
         selection = motion_selection(projector)
-        y, error = self._motion_loop(task, (pose, velocity, acceleration), selection, switched)
+        y, error = self._motion_loop(task, reference, selection, switched)
         desired_force = None
         if hybrid:  # seed 004 eq 27, 39: y_f = (I - Sigma_p) C2 along n; f_cd = R_d n
             y[:3] += self._force_loop(task, fresh or switched, switched) * self.normal
+            # eq 28 in space: sliding at Pdot_r while n turns at ndot, n . Pddot = -ndot . Pdot
+            tangential = projector @ np.asarray(reference.velocity)
+            y[:3] -= float(self.normal_rate.velocity @ tangential) * self.normal
             desired_force = self.settings.desired_force * self.normal
         demand, qdd = self.inverse_dynamics.torque_values(q, dq, task, y, desired_force)
         if not np.all(np.isfinite(demand)):  # step 7's fallback: gravity compensation
@@ -284,52 +306,60 @@ class SpatialHybridController:
         diagnostics = np.concatenate(
             [
                 demand,
-                [float(hybrid)],
-                pose,
+                [float(hybrid), _MODE_CODES[reference.mode]],
+                reference.pose,
                 task.position,
                 error[:3],
                 error[3:],
                 self.normal,
-                [self.normal_force, self.magnitude, force_error, s],
+                [self.normal_rate.rate, self.normal_force, self.magnitude, force_error],
+                [reference.s],
                 y,
                 qdd,
             ]
         )
         return Command(torque, SignalRecord(self.diagnostics_layout, diagnostics))
 
-    def _force_loop_on(self, pose: Triple, task: SpatialTaskValues) -> bool:
-        """Step 3: on with the contact flag; off once the path is on the free side (event 4).
-
-        Once off it stays off until the contact is lost, so that motion control takes the
-        tip back to the path and off the surface.
-        """
-        if not self.detector.in_contact:
-            self._released = False
-            return False
-        free_side = float(self.normal @ (np.asarray(pose) - task.position))
-        if free_side < -self.settings.crossing_margin:
-            self._released = True
-        return not self._released
+    def _replan(self, t: float, task: SpatialTaskValues) -> ReferenceValues:
+        """Step 3: the replanner's events on the measured ``P``, the flag, ``n``, ``|ndot|``."""
+        in_contact = self.detector.in_contact
+        rate = self.normal_rate.rate if in_contact and self._normal_measured else 0.0
+        estimated = self.normal_rate.samples * self.settings.force_period
+        position = task.position
+        return self.replanner.update_push(
+            t,
+            (float(position[0]), float(position[1]), float(position[2])),
+            in_contact,
+            self.normal,
+            rate,
+            settled=estimated >= self.settings.normal_settle_time,
+        )
 
     def _motion_loop(
         self,
         task: SpatialTaskValues,
-        reference: tuple[Triple, Triple, Triple],
+        reference: ReferenceValues,
         selection: np.ndarray,
         switched: bool,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """``y_p = diag(Sigma_p, I) (C1(e) + [Pddot_r; 0])`` (eq 18, 27-28, 31); and ``e``.
+        """``y_p = diag(Sigma_p, I) (C1(e) + [Pddot_r; 0])`` (eq 18, 27-29, 31); and ``e``.
 
         ``reference``: ``P_r``, ``Pdot_r``, ``Pddot_r``; ``switched``: the force loop has
         just come on or gone off (it is on when ``self._was_hybrid``).
         """
-        pose, velocity, acceleration = reference
         # seed 004 eq 18 / 31 in space: projected position error, log3 orientation error
-        error = np.concatenate(
-            [np.asarray(pose) - task.position, pin.log3(self._target @ task.rotation.T)]
+        offset = np.asarray(reference.pose) - task.position
+        error = np.concatenate([offset, pin.log3(self._target @ task.rotation.T)])
+        rate = np.concatenate(
+            [np.asarray(reference.velocity) - task.velocity[:3], -task.velocity[3:]]
         )
-        rate = np.concatenate([np.asarray(velocity) - task.velocity[:3], -task.velocity[3:]])
         error, rate = selection @ error, selection @ rate
+        if self._was_hybrid:
+            # eq 29 in space: d/dt (Sigma_p e) = Sigma_p edot + Sigma_p_dot e, with
+            # Sigma_p_dot = -(ndot n^T + n ndot^T); on a curved surface the reference's
+            # offset into it makes the second term matter.
+            n, n_dot = self.normal, self.normal_rate.velocity
+            rate[:3] -= n_dot * float(n @ offset) + n * float(n_dot @ offset)
         if switched and not self._was_hybrid:
             self.position_law.reset(self._feedback)  # bumpless return to motion control
         if self._was_hybrid:
@@ -337,7 +367,7 @@ class SpatialHybridController:
         feedback = selection @ np.asarray(self.position_law(error, rate), dtype=float)
         self._feedback = feedback
         feed_forward = np.zeros(6)
-        feed_forward[:3] = acceleration
+        feed_forward[:3] = reference.acceleration
         return feedback + selection @ feed_forward, error
 
     def _force_loop(self, task: SpatialTaskValues, update: bool, switched: bool) -> float:
@@ -350,6 +380,9 @@ class SpatialHybridController:
             chi_rate = -float(self.normal @ task.velocity[:3])
             self._force_output = float(self.force_law(np.array([chi]), np.array([chi_rate]))[0])
         return self._force_output
+
+
+_MODE_CODES = {Mode.FREE: 0.0, Mode.CONTACT: 1.0, Mode.RETURN: 2.0, Mode.DETOUR: 3.0}
 
 
 def _rotation(value: np.ndarray) -> np.ndarray:

@@ -6,7 +6,8 @@ magnitude ``R`` applied on the tip at distance ``d`` along its axis, ``phi'`` th
 direction (from the tip axis, turning towards ``x_s``) in which the tip pushes. The
 torque sign is that of the right-handed sensor frame, for which eq 8-9 are exact (the
 extracted eq 7 prints ``-R d sin``, inconsistent with its own eq 8-9). The world
-direction is ``phi = phi' + phi_tip``.
+direction is ``phi = phi' + phi_tip``. :class:`NormalRate` is eq 19-21 in space, on the
+unit contact normal ``n`` instead of ``[sin phi, cos phi]``.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ __all__ = [
     "ContactDetector",
     "ContactEstimate",
     "DirectionRate",
+    "NormalRate",
     "contact_from_wrench",
 ]
 
@@ -119,6 +121,59 @@ class DirectionRate:
         self._vector = filtered
         self.direction = math.atan2(filtered[0], filtered[1])
         return self.rate
+
+
+class NormalRate:
+    """The estimated contact normal and its rate in space: eq 19-21 on a unit 3-vector.
+
+    :class:`DirectionRate` with ``v_k = n_k`` (world, unit): each sample is low-passed by
+    a first-order filter of cut-off ``cutoff_hz`` and renormalised (the normal the
+    projectors use); eq 21 differences the filtered vector over one sample,
+    ``ndot_k = (n_k - n_(k-1)) / h``, and that velocity is smoothed by the same filter
+    (the curvature feed-forward of eq 28 and the ``Sigma_p_dot`` term of eq 29 in space
+    use it). The rate is its norm, ``|ndot|``: the analogue of the signed planar rate,
+    whose noise averages out in the filter; the norm of each raw step would not (on a
+    flat surface it would read ~2 rad/s of pure sensor noise at 10 N); a steady turn at
+    ``omega`` reads ``omega |G(e^{j omega h})|`` (0.97 omega at 3 rad/s, 2 Hz). The first
+    sample after :meth:`reset` is taken as it is, with zero rate.
+
+    Args:
+        sample_period: ``h`` (s), the force sample period.
+        cutoff_hz: Filter cut-off (Hz).
+    """
+
+    def __init__(self, sample_period: float, cutoff_hz: float):
+        self.sample_period = check_positive("sample_period", sample_period)
+        check_positive("cutoff_hz", cutoff_hz)
+        self._alpha = 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * self.sample_period)
+        self.reset()
+
+    def reset(self, normal: Sequence[float] | np.ndarray | None = None) -> None:
+        """Forget the history (optionally start the filter at the unit ``normal``)."""
+        self.normal = None if normal is None else np.array(normal, dtype=float)
+        self.rate = 0.0
+        self.velocity = np.zeros(3)
+        self.samples = 0 if normal is None else 1
+        """Samples since :meth:`reset` (the first included)."""
+
+    def update(self, measured: np.ndarray) -> np.ndarray:
+        """Add one unit normal sample (world); return the filtered normal.
+
+        ``rate`` (``|ndot|``, rad/s) and ``velocity`` (``ndot``, 1/s) are updated with it.
+        """
+        if self.normal is None:
+            first = np.array(measured, dtype=float)
+            self.reset(first)
+            return first
+        old, a = self.normal, self._alpha
+        filtered = old + a * (measured - old)
+        filtered /= np.linalg.norm(filtered)
+        self.samples += 1
+        step = (filtered - old) / self.sample_period  # eq 21 in space
+        self.velocity += a * (step - self.velocity)
+        self.rate = float(np.linalg.norm(self.velocity))
+        self.normal = filtered
+        return filtered
 
 
 class ContactDetector:

@@ -1,8 +1,9 @@
 """A path in space for the tip position ``P = [x, y, z]`` (seed 004 eq 10-12 in 3-D).
 
 :class:`SpatialCubicPath` is eq 10 with the planar pose's third coordinate ``phi``
-replaced by ``z``: one cubic in ``s`` per coordinate through four points (eq 12). It
-declares ``speed_axes = 3``, so :class:`~interact.planning.time_law.TimeLaw` measures
+replaced by ``z``: one cubic in ``s`` per coordinate through four points (eq 12);
+:class:`SpatialStraightSegment` is the replanner's temporary trajectory in space. Both
+declare ``speed_axes = 3``, so :class:`~interact.planning.time_law.TimeLaw` measures
 the speed of eq 14 on all three coordinates and the
 :class:`~interact.planning.time_law.TrapezoidalSpeed` profile is met in space. The
 orientation is not part of the path (the spatial controller holds a fixed tool
@@ -17,9 +18,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from interact.errors import ConfigurationError
-from interact.planning.path import CubicPath, PathValues
+from interact.planning.path import CubicPath, PathValues, StraightSegment
 
-__all__ = ["SpatialCubicPath"]
+__all__ = ["SpatialCubicPath", "SpatialStraightSegment"]
 
 
 class SpatialCubicPath:
@@ -75,3 +76,21 @@ class SpatialCubicPath:
         s = np.linspace(self.s_start, self.s_end, samples)
         speed = np.array([np.linalg.norm(self.tangent(si)) for si in s])
         return float(np.trapezoid(speed, s))
+
+
+class SpatialStraightSegment(StraightSegment):
+    """A straight temporary trajectory ``P'(s_r) = start + s_r (end - start)`` in space (m).
+
+    :class:`~interact.planning.path.StraightSegment` with its speed and length measured
+    on x, y and z: the replanner's RETURN and DETOUR segments (seed 004 sec V-A) in 3-D.
+    """
+
+    speed_axes = 3
+
+    def planar_speed(self, s: float) -> float:
+        """Eq 14's ``v(dP'/ds)`` in space: the segment's 3-D length (constant)."""
+        return math.hypot(*self._floats[1])
+
+    def length(self) -> float:
+        """Length (m)."""
+        return math.hypot(*self._floats[1])

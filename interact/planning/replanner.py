@@ -24,7 +24,9 @@ Events (each logged with its time):
    -crossing_margin`` (the path lies on the free side of the surface) -> RETURN.
 
 While a temporary trajectory is followed the a-priori law is paused at ``s(T)``; a
-detour hands back at ``s(T + delta)``. Why each rule: docs/design/replanner.md.
+detour hands back at ``s(T + delta)``. In space (a path with ``speed_axes = 3``) the same
+events act on ``P = [x, y, z]`` with the push direction a unit 3-vector ``n`` and
+``|ndot|`` for ``|phidot|`` (:meth:`Replanner.update_push`). Why: docs/design/replanner.md.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ import numpy as np
 
 from interact.errors import check_nonnegative, check_positive
 from interact.planning.path import Path, StraightSegment, Triple
+from interact.planning.path3d import SpatialStraightSegment
 from interact.planning.time_law import SampleValues, TimeLaw, TrapezoidalSpeed
 
 __all__ = ["Mode", "ReplanEvent", "Reference", "ReferenceValues", "Replanner"]
@@ -154,6 +157,9 @@ class Replanner:
         self.jump_dwell = check_nonnegative("jump_dwell", jump_dwell)
         self.rejoin_timeout = check_positive("rejoin_timeout", rejoin_timeout)
         self.crossing_margin = check_nonnegative("crossing_margin", crossing_margin)
+        # the position axes of a pose: x, y of the planar (x, y, phi); x, y, z in space
+        self.axes = 3 if getattr(path, "speed_axes", 2) == 3 else 2
+        self._segment_type = SpatialStraightSegment if self.axes == 3 else StraightSegment
         self.reset()
 
     def reset(self) -> None:
@@ -178,7 +184,7 @@ class Replanner:
         self.events.append(ReplanEvent(t, kind, mode, pose))
 
     def _start_segment(self, pose: Triple, target: Triple, initial_speed: float) -> None:
-        segment = StraightSegment(np.array(pose), np.array(target))
+        segment = self._segment_type(np.array(pose), np.array(target))
         length = segment.length()
         if length < 1e-6:
             self._segment_law = None
@@ -229,6 +235,31 @@ class Replanner:
         direction_rate: float,
     ) -> ReferenceValues:
         """:meth:`update` with the pose as floats, returning the reference as floats."""
+        return self.update_push(
+            t, pose, in_contact, (math.sin(direction), math.cos(direction)), direction_rate
+        )
+
+    def update_push(
+        self,
+        t: float,
+        pose: Sequence[float] | np.ndarray,
+        in_contact: bool,
+        push: Sequence[float] | np.ndarray,
+        direction_rate: float,
+        settled: bool = True,
+    ) -> ReferenceValues:
+        """:meth:`update_values` with the push direction as a unit vector of the axes.
+
+        Args:
+            t: Time (s).
+            pose: ``P(t)``: ``(x, y, phi)`` on a planar path, ``(x, y, z)`` (m) in space.
+            in_contact: The contact flag (``ContactDetector``).
+            push: The direction the tip pushes into the surface: ``[sin phi, cos phi]``
+                on a planar path, the estimated normal ``n`` (world, unit) in space.
+            direction_rate: ``|phidot_hat|`` or ``|ndot_hat|`` (rad/s), eq 19-21.
+            settled: False while the direction estimate is still converging after a
+                touchdown: the events that read it (2, 3 and 4) wait.
+        """
         if type(pose) is not tuple:
             pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         mode = self.mode
@@ -239,7 +270,7 @@ class Replanner:
             self._enter(t, "contact_detected", Mode.CONTACT, pose)
         elif hybrid and not in_contact:
             self._return(t, "contact_lost", pose)
-        elif hybrid and abs(direction_rate) > self.max_direction_rate:
+        elif hybrid and settled and abs(direction_rate) > self.max_direction_rate:
             self._return(t, "direction_jump", pose)
             self._dwell_until = t + self.jump_dwell
         elif mode is Mode.RETURN:
@@ -254,14 +285,14 @@ class Replanner:
                 self._hand_back(t, "path_rejoined", Mode.FREE, pose)
             elif self._segment_done_since(t) > self.rejoin_timeout:
                 self._hand_back(t, "rejoin_timeout", Mode.FREE, pose)
-        elif mode is Mode.CONTACT and self._crossed(pose, direction):
+        elif mode is Mode.CONTACT and settled and self._crossed(pose, push):
             # Hand back through a short straight segment from P(T) to Pd(s(T)), so the
             # reference starts where the tip is (no jump of the position error). The
             # flag is still up while the tip lifts off: wait for it to drop before a
             # new contact may switch the force loop back on.
             self._return(t, "path_crossed", pose)
             self._released = False
-        elif mode is Mode.CONTACT and self._aligned(direction):
+        elif mode is Mode.CONTACT and settled and self._aligned(push):
             self._detour(t, pose)
         elif mode is Mode.DETOUR and (self._segment_law is None or self._segment_law.finished):
             s_ahead, clock_ahead = self._detour_hand_back or (self.law.s, self.law.clock)
@@ -287,7 +318,11 @@ class Replanner:
 
     def _arrived(self, pose: Triple) -> bool:
         target = self._target if self._target is not None else self._path_sample()[1]
-        near = math.hypot(pose[0] - target[0], pose[1] - target[1]) < self.arrival_tolerance
+        if self.axes == 3:
+            offset = math.hypot(pose[0] - target[0], pose[1] - target[1], pose[2] - target[2])
+        else:
+            offset = math.hypot(pose[0] - target[0], pose[1] - target[1])
+        near = offset < self.arrival_tolerance
         return near and (self._segment_law is None or self._segment_law.finished)
 
     def _path_sample(self) -> SampleValues:
@@ -300,22 +335,26 @@ class Replanner:
         self._detour_hand_back = None
         self._enter(t, kind, Mode.RETURN, pose)
 
-    def _crossed(self, pose: Triple, direction: float) -> bool:
-        target = self._path_sample()[1]
-        push = math.sin(direction) * (target[0] - pose[0]) + math.cos(direction) * (
-            target[1] - pose[1]
-        )
-        return push < -self.crossing_margin
+    def _along(self, push: Sequence[float] | np.ndarray, vector: Sequence[float]) -> float:
+        along = push[0] * vector[0] + push[1] * vector[1]
+        return along + push[2] * vector[2] if self.axes == 3 else along
 
-    def _aligned(self, direction: float) -> bool:
+    def _crossed(self, pose: Triple, push: Sequence[float] | np.ndarray) -> bool:
+        target = self._path_sample()[1]
+        offset = (target[0] - pose[0], target[1] - pose[1], target[2] - pose[2])
+        return self._along(push, offset) < -self.crossing_margin
+
+    def _aligned(self, push: Sequence[float] | np.ndarray) -> bool:
         # Event 2: the reference moves (nearly) along the force direction, into the
         # surface: Sigma_p = r r^T would leave it no tangential component.
         velocity = self._path_sample()[2]
-        speed = math.hypot(velocity[0], velocity[1])
+        if self.axes == 3:
+            speed = math.hypot(velocity[0], velocity[1], velocity[2])
+        else:
+            speed = math.hypot(velocity[0], velocity[1])
         if speed < 1e-6:
             return False
-        along = velocity[0] * math.sin(direction) + velocity[1] * math.cos(direction)
-        return along / speed > self.alignment_cosine
+        return self._along(push, velocity) / speed > self.alignment_cosine
 
     def _detour(self, t: float, pose: Triple) -> None:
         # Event 2: re-aim at Pd(s(T + delta)) instead of Pd(s(T)).

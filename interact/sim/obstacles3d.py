@@ -1,8 +1,9 @@
 """Obstacles in space, known only to the simulator: exact geometry of solids in the world.
 
 Each obstacle is a solid region of the world (m, world frame): a :class:`Plane` (the
-half-space behind a point and an outward normal), a :class:`Sphere` and a
-:class:`Cylinder` (finite with flat caps, or infinite). For a query point it gives the
+half-space behind a point and an outward normal), a :class:`Sphere`, a :class:`Cylinder`
+(finite with flat caps, or infinite) and a :class:`Box` (any orientation: its edges are
+ridges). For a query point it gives the
 signed distance to the boundary (negative inside), the closest boundary point and the
 outward unit normal there. A :class:`SpatialEnvironment` holds them; handed to
 :class:`~interact.sim.arm.Simulator`, it switches the plant to the ball-tip contact of
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numba
@@ -23,6 +24,7 @@ import numpy as np
 from interact.errors import ConfigurationError, check_positive
 
 __all__ = [
+    "Box",
     "Cylinder",
     "Plane",
     "SpatialEnvironment",
@@ -32,8 +34,8 @@ __all__ = [
     "closest_point",
 ]
 
-PLANE, SPHERE, CYLINDER = 0, 1, 2
-PARAMETERS = 11
+PLANE, SPHERE, CYLINDER, BOX = 0, 1, 2, 3
+PARAMETERS = 12
 """Width of an obstacle's row of parameters (see :meth:`SpatialObstacle.encode`)."""
 
 
@@ -178,6 +180,85 @@ class Cylinder:
         return _closest_of(self, point)
 
 
+@dataclass(frozen=True)
+class Box:
+    """A solid rectangular box, in any orientation.
+
+    Args:
+        center: ``[x, y, z]`` (m, world).
+        half_extents: Half the side lengths along the box's own axes (m), each > 0.
+        rotation: ``3 x 3``, its columns the box's axes in the world (a rotation matrix;
+            default the world axes).
+    """
+
+    center: np.ndarray
+    half_extents: np.ndarray
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vector(self.center, "center"))
+        half = _vector(self.half_extents, "half_extents")
+        if not np.all(half > 0.0):
+            raise ConfigurationError("half_extents", self.half_extents, "each must be > 0 (m)")
+        object.__setattr__(self, "half_extents", half)
+        rotation = np.asarray(self.rotation, dtype=float)
+        if (
+            rotation.shape != (3, 3)
+            or not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
+            or not np.linalg.det(rotation) > 0.0
+        ):
+            raise ConfigurationError("rotation", self.rotation, "must be a 3 x 3 rotation matrix")
+        object.__setattr__(self, "rotation", rotation)
+
+    def encode(self) -> tuple[int, np.ndarray]:
+        """``(BOX, [center, x axis, y axis, half extents])`` (the z axis is x cross y)."""
+        row = np.zeros(PARAMETERS)
+        row[0:3], row[3:6], row[6:9] = self.center, self.rotation[:, 0], self.rotation[:, 1]
+        row[9:12] = self.half_extents
+        return BOX, row
+
+    def closest(self, point: np.ndarray) -> SpatialSurfacePoint:
+        """Outside: the nearest point of a face, an edge or a corner; inside: of a face."""
+        return _closest_of(self, point)
+
+
+@numba.njit(cache=True, nogil=True)
+def _box_closest(a, x, y, z):
+    """:func:`closest_point` of a :class:`Box` row (centre, x and y axes, half extents)."""
+    ux, uy, uz, vx, vy, vz = a[3], a[4], a[5], a[6], a[7], a[8]
+    wx, wy, wz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx  # z = x cross y
+    ox, oy, oz = x - a[0], y - a[1], z - a[2]
+    local = (ox * ux + oy * uy + oz * uz, ox * vx + oy * vy + oz * vz, ox * wx + oy * wy + oz * wz)
+    half = (a[9], a[10], a[11])
+    clamped = [min(max(local[i], -half[i]), half[i]) for i in range(3)]
+    gap = [local[i] - clamped[i] for i in range(3)]
+    outside = math.sqrt(gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2])
+    if outside > 0.0:  # a face, an edge or a corner: the normal points at the query
+        distance = outside
+        n = [gap[i] / outside for i in range(3)]
+        p = clamped
+    else:  # inside: the face with the least depth
+        depth = [local[i] - half[i] if local[i] >= 0.0 else -local[i] - half[i] for i in range(3)]
+        i = 0
+        if depth[1] > depth[i]:
+            i = 1
+        if depth[2] > depth[i]:
+            i = 2
+        distance = depth[i]
+        sign = 1.0 if local[i] >= 0.0 else -1.0
+        n = [0.0, 0.0, 0.0]
+        n[i] = sign
+        p = [local[0], local[1], local[2]]
+        p[i] = sign * half[i]
+    px = a[0] + p[0] * ux + p[1] * vx + p[2] * wx
+    py = a[1] + p[0] * uy + p[1] * vy + p[2] * wy
+    pz = a[2] + p[0] * uz + p[1] * vz + p[2] * wz
+    nx = n[0] * ux + n[1] * vx + n[2] * wx
+    ny = n[0] * uy + n[1] * vy + n[2] * wy
+    nz = n[0] * uz + n[1] * vz + n[2] * wz
+    return distance, px, py, pz, nx, ny, nz
+
+
 @numba.njit(cache=True, nogil=True)
 def closest_point(kind, parameters, x, y, z):
     """Return ``(distance, px, py, pz, nx, ny, nz)`` of one obstacle's row (world, m)."""
@@ -195,6 +276,8 @@ def closest_point(kind, parameters, x, y, z):
             nx, ny, nz = 0.0, 0.0, 1.0
         r = a[3]
         return norm - r, a[0] + r * nx, a[1] + r * ny, a[2] + r * nz, nx, ny, nz
+    if kind == BOX:
+        return _box_closest(a, x, y, z)
     # cylinder: axial coordinate t, radial offset (ux, uy, uz) of length rho
     ax, ay, az, radius, half = a[3], a[4], a[5], a[6], a[7]
     ox, oy, oz = x - a[0], y - a[1], z - a[2]
@@ -236,7 +319,8 @@ class SpatialEnvironment:
     """The obstacles of a scene in space. Only the simulator holds one.
 
     Args:
-        obstacles: The solid obstacles (:class:`Plane`, :class:`Sphere`, :class:`Cylinder`).
+        obstacles: The solid obstacles (:class:`Plane`, :class:`Sphere`, :class:`Cylinder`,
+            :class:`Box`).
 
     Raises:
         ConfigurationError: An obstacle of another type.
@@ -247,9 +331,9 @@ class SpatialEnvironment:
     def __post_init__(self) -> None:
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
         for obstacle in self.obstacles:
-            if not isinstance(obstacle, Plane | Sphere | Cylinder):
+            if not isinstance(obstacle, Plane | Sphere | Cylinder | Box):
                 raise ConfigurationError(
-                    "obstacles", type(obstacle).__name__, "must be Plane, Sphere or Cylinder"
+                    "obstacles", type(obstacle).__name__, "must be Plane, Sphere, Cylinder or Box"
                 )
 
     def encode(self) -> tuple[np.ndarray, np.ndarray]:

@@ -11,6 +11,7 @@ from interact.estimation.contact import (
     ContactDetector,
     ContactEstimate,
     DirectionRate,
+    NormalRate,
     contact_from_wrench,
 )
 from interact.estimation.differentiation import FilteredDerivative, savgol_derivatives
@@ -25,6 +26,7 @@ from interact.estimation.spatial_contact import (
     BallTip,
     SpatialContactEstimate,
     Wheel,
+    sliding_contact_normal,
     spatial_contact_from_wrench,
 )
 from interact.estimation.spatial_tip_dynamics import (
@@ -48,6 +50,7 @@ __all__ = [
     "ContactEstimate",
     "DirectionRate",
     "FilteredDerivative",
+    "NormalRate",
     "MomentumObserver",
     "SampleGate",
     "ScalarGate",
@@ -63,6 +66,7 @@ __all__ = [
     "identify_tip_dynamics",
     "planar_wrench_from_residual",
     "savgol_derivatives",
+    "sliding_contact_normal",
     "spatial_contact_from_wrench",
     "spatial_tip_motion",
     "spatial_tip_regressor",

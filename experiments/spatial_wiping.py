@@ -59,6 +59,7 @@ touchdown's tilted normal estimate lets the release latch switch the force loop 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -84,12 +85,12 @@ from interact.experiment import (
 from interact.log import Log
 from interact.loop import run as run_loop
 from interact.planning.path3d import SpatialCubicPath
-from interact.planning.replanner import Replanner
+from interact.planning.replanner import ReplanEvent, Replanner
 from interact.planning.time_law import TrapezoidalSpeed
 from interact.robot import Robot, load_robot
 from interact.sim.arm import FAST_PHYSICS_DT, Simulator
 from interact.sim.ball_contact import BallContact
-from interact.sim.obstacles3d import Cylinder, SpatialEnvironment
+from interact.sim.obstacles3d import Box, Cylinder, SpatialEnvironment, SpatialObstacle, Sphere
 from interact.sim.sensors import SpatialForceTorqueSensor
 
 NAME = "spatial_wiping"
@@ -109,6 +110,24 @@ PATH_OFFSETS = (
     (0.07, 0.0, -0.035),
     (0.13, -0.03, -0.035),
 )
+RIDGE_CREST = np.array([0.05, 0.0, -0.02])
+"""A point of the roof's crest (along y) relative to the start tip (m)."""
+RIDGE_HALF = 0.1
+"""Half the roof box's sides (m): its faces run 14 cm down from the crest at 45 deg."""
+RIDGE_PATH_OFFSETS = (
+    (0.0, 0.0, 0.0),
+    (0.025, 0.0, -0.045),
+    (0.05, 0.0, -0.025),
+    (0.09, 0.0, -0.06),
+)
+SPHERE_RADIUS = 0.06
+SPHERE_CENTRE = np.array([0.04, 0.0, -0.09])
+"""The ball's centre relative to the start tip (m): its top 3 cm below the start tip."""
+SPHERE_PATH_DIRECTIONS = ((-0.42, -0.2, 0.9), (0.17, 0.0, 0.98), (0.7, 0.3, 0.7))
+"""Directions from the ball's centre of the path's last three points (normalised)."""
+PATH_DEPTH = 0.015
+"""How far inside the surface the paths run (m): the force loop, not the path, holds R_d."""
+SCENES = ("table", "ridge", "sphere")
 CRUISE, RAMP, SETTLE = 0.05, 0.5, 0.8
 W_POSITION, W_FORCE = 30.0, 40.0
 ETA_POSITION = np.array([5.0, 5.0, 5.0, 25.0, 25.0, 25.0])
@@ -176,29 +195,67 @@ def table(start: np.ndarray) -> Cylinder:
     )
 
 
+def roof(start: np.ndarray) -> Box:
+    """Return the ridge: a box turned 45 deg about y, its top edge through ``RIDGE_CREST``."""
+    c = math.sqrt(0.5)
+    rotation = np.array([[c, 0.0, c], [0.0, 1.0, 0.0], [-c, 0.0, c]])
+    half = np.full(3, RIDGE_HALF)
+    crest = start + RIDGE_CREST
+    return Box(crest - rotation @ np.array([-RIDGE_HALF, 0.0, RIDGE_HALF]), half, rotation)
+
+
+def ball(start: np.ndarray) -> Sphere:
+    """Return the sphere to wipe: radius ``SPHERE_RADIUS`` at ``start + SPHERE_CENTRE``."""
+    return Sphere(start + SPHERE_CENTRE, SPHERE_RADIUS)
+
+
+def obstacle(scene: str, start: np.ndarray) -> SpatialObstacle:
+    """Return the scene's solid (``table``, ``ridge`` or ``sphere``)."""
+    return {"table": table, "ridge": roof, "sphere": ball}[scene](start)
+
+
 def _start(robot: Robot) -> np.ndarray:
     return robot.frame_position(Q0, TCP)
 
 
-def _path(start: np.ndarray) -> SpatialCubicPath:
-    return SpatialCubicPath.through(
-        [[float(s), *(start + offset)] for s, offset in enumerate(PATH_OFFSETS)]
-    )
+def _path(scene: str, start: np.ndarray) -> SpatialCubicPath:
+    """Return the scene's path (eq 10-12 through four points, module docstring)."""
+    if scene == "table":
+        points = [start + offset for offset in PATH_OFFSETS]
+    elif scene == "ridge":
+        points = [start + offset for offset in RIDGE_PATH_OFFSETS]
+    else:  # PATH_DEPTH inside the surface the ball's centre rests on
+        centre, reach = start + SPHERE_CENTRE, SPHERE_RADIUS + CONTACT.radius - PATH_DEPTH
+        points = [start] + [
+            centre + reach * np.asarray(d) / np.linalg.norm(d) for d in SPHERE_PATH_DIRECTIONS
+        ]
+    return SpatialCubicPath.through([[float(s), *p] for s, p in enumerate(points)])
+
+
+def scene_of(case: str) -> tuple[str, str]:
+    """``(scene, law or saturation case)`` of a case: ``ridge_pd`` -> (ridge, pd)."""
+    scene, _, rest = case.partition("_")
+    return (scene, rest) if scene in ("ridge", "sphere") else ("table", case)
 
 
 def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str, float], Log]:
-    """Run one case (a law, or ``saturation_qp`` / ``saturation_clip``) on ``seed``."""
-    saturated = case.startswith("saturation_")
-    law = "pd_sosm" if saturated else case
+    """Run one case on ``seed``.
+
+    A case is a law on the table, ``saturation_qp`` / ``saturation_clip``, or
+    ``ridge_LAW`` / ``sphere_LAW`` (a law on the ridge or the sphere).
+    """
+    scene, kind = scene_of(case)
+    saturated = kind.startswith("saturation_")
+    law = "pd_sosm" if saturated else kind
     cruise, ramp = (SATURATION["cruise"], SATURATION["ramp"]) if saturated else (CRUISE, RAMP)
     plant = load_robot("panda")
     nominal = plant.perturbed(mass_scale=MASS_SCALE, seed=seed)
     start = _start(plant)
-    obstacle = table(start)
+    solid = obstacle(scene, start)
     sensor = SpatialForceTorqueSensor(rng=np.random.default_rng(seed))
     sim = Simulator(
         plant,
-        SpatialEnvironment([obstacle]),
+        SpatialEnvironment([solid]),
         q0=Q0,
         physics_dt=FAST_PHYSICS_DT,
         contact=CONTACT,
@@ -210,7 +267,7 @@ def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str,
     if saturated:
         nominal.model.effortLimit[:] *= SATURATION["torque_scale"]
         sim.torque_limits = sim.torque_limits * SATURATION["torque_scale"]
-    path = _path(start)
+    path = _path(scene, start)
     profile = TrapezoidalSpeed(path.length(), cruise, ramp)
     layer = ClippedInverseDynamics if case == "saturation_clip" else SpatialQPInverseDynamics
     position_law, force_law = laws(law)
@@ -230,7 +287,9 @@ def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str,
     log = run_loop(
         sim, controller, duration, progress=progress, metadata={"seed": seed, "case": case}
     )
-    metrics = _metrics(log, nominal.torque_limits, start)
+    metrics = _metrics(log, nominal.torque_limits)
+    metrics.update(_scene_metrics(scene, log, start))
+    metrics.update(_event_metrics(controller.replanner.events))
     metrics["faults"] = float(controller.faults)
     metrics["qp_fallbacks"] = float(controller.inverse_dynamics.fallbacks)
     return metrics, log
@@ -267,37 +326,82 @@ def _rms(values: np.ndarray) -> float:
     return float(np.sqrt(np.mean(values**2))) if len(values) else float("nan")
 
 
-def _metrics(log: Log, torque_limits: np.ndarray, start: np.ndarray) -> dict[str, float]:
+def true_normal_force(log: Log) -> np.ndarray:
+    """Return the surface's true push on the tip along its outward normal (N), per sample."""
+    return np.sum(log["true.contact_force"] * log["true.contact_normal"], axis=1)
+
+
+def normal_error_deg(log: Log, mask: np.ndarray) -> float:
+    """RMS angle (deg) between the estimated normal and the surface's true one on ``mask``.
+
+    The controller's ``n`` points into the surface, the plant's out of it.
+    """
+    cosine = -np.sum(log["ctrl.normal"][mask] * log["true.contact_normal"][mask], axis=1)
+    return _rms(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
+
+
+def _metrics(log: Log, torque_limits: np.ndarray) -> dict[str, float]:
     t = log.time
     sliding = sliding_mask(log)
     contact = log["true.in_contact"] > 0.5
     touched = np.flatnonzero(contact)
-    edge = edge_time(log, start)
-    true_normal = log["true.contact_force"][:, 2]  # the table top's normal is +z
-    deviation, within = force_deviation(true_normal[sliding], SETTINGS.desired_force)
+    push = true_normal_force(log)
+    deviation, within = force_deviation(push[sliding], SETTINGS.desired_force)
     effort = log["cmd.effort"]
     demand = log["ctrl.torque_demand"]
     tracking = np.linalg.norm(log["ctrl.reference"] - log["true.tip_position"], axis=1)
     return {
         "rms_position_mm": 1e3 * _rms(np.linalg.norm(log["ctrl.position_error"][sliding], axis=1)),
         "rms_force_n": _rms(log["ctrl.force_error"][sliding]),
-        "rms_true_force_n": _rms(true_normal[sliding] - SETTINGS.desired_force),
+        "rms_true_force_n": _rms(push[sliding] - SETTINGS.desired_force),
         "max_force_deviation": deviation,
         "force_within_10pct": within,
+        "normal_error_deg": normal_error_deg(log, sliding),
         "sliding_s": float(np.sum(sliding)) * PERIOD,
         "contact_start_s": float(t[touched[0]]) if len(touched) else float("nan"),
         "contact_end_s": float(t[touched[-1]]) if len(touched) else float("nan"),
         "contact_episodes": float(np.sum(np.diff(contact.astype(int)) == 1) + contact[0]),
-        "edge_s": edge,
-        "contact_end_after_edge_ms": 1e3 * (float(t[touched[-1]]) - edge)
-        if len(touched)
-        else float("nan"),
         "final_error_mm": 1e3 * float(np.max(tracking[t > t[-1] - 0.3])),
         "max_torque_demand_ratio": float(np.max(np.abs(demand) / torque_limits)),
         "saturated_fraction": float(
             np.mean(np.any(np.abs(effort) >= 0.999 * torque_limits, axis=1))
         ),
         "non_finite_torques": float(np.sum(~np.all(np.isfinite(effort), axis=1))),
+    }
+
+
+EVENTS = ("contact_lost", "direction_jump", "path_crossed", "alignment")
+
+
+def _event_metrics(events: Sequence[ReplanEvent]) -> dict[str, float]:
+    """How often each replanner event of seed 004 sec V-A fired (events 1-4)."""
+    return {f"events_{kind}": float(sum(e.kind == kind for e in events)) for kind in EVENTS} | {
+        "first_direction_jump_s": next(
+            (e.time for e in events if e.kind == "direction_jump"), float("nan")
+        )
+    }
+
+
+def _scene_metrics(scene: str, log: Log, start: np.ndarray) -> dict[str, float]:
+    """Return the table's edge times or the ridge's crest crossing (the sphere: none)."""
+    t = log.time
+    touched = np.flatnonzero(log["true.in_contact"] > 0.5)
+    end = float(t[touched[-1]]) if len(touched) else float("nan")
+    if scene == "table":
+        edge = edge_time(log, start)
+        return {"edge_s": edge, "contact_end_after_edge_ms": 1e3 * (end - edge)}
+    if scene == "sphere":
+        return {}
+    crest_x = start[0] + RIDGE_CREST[0]
+    tip_x = log["true.tip_position"][:, 0]
+    reached = np.flatnonzero(tip_x >= crest_x - CONTACT.radius * math.sqrt(0.5))
+    crest = float(t[reached[0]]) if len(reached) else float("nan")
+    far = sliding_mask(log) & (tip_x > crest_x + CONTACT.radius)
+    push = true_normal_force(log)[far]
+    return {
+        "crest_s": crest,
+        "far_face_sliding_s": float(np.sum(far)) * PERIOD,
+        "far_face_rms_force_n": _rms(push - SETTINGS.desired_force),
     }
 
 
@@ -344,16 +448,20 @@ def observer_comparison(model: Robot, log: Log) -> dict[str, float]:
 # ---------------------------------------------------------- the experiment
 
 SATURATION_CASES = tuple(f"saturation_{layer}" for layer in LAYERS)
+RIDGE_CASES = tuple(f"ridge_{law}" for law in LAWS)
+SPHERE_CASES = tuple(f"sphere_{law}" for law in LAWS)
+RUNS = (*LAWS, *SATURATION_CASES, *RIDGE_CASES, *SPHERE_CASES)
+"""Every simulation run of a seed: the table's laws and saturation pair, ridge, sphere."""
 
 
 def run_seed(seed: int, *, quick: bool, keep_logs: bool, progress: bool) -> SeedRun:
-    """Run the three laws, the saturation pair and the observer on ``seed``.
+    """Run the laws on the table, ridge and sphere, the saturation pair, the observer.
 
     ``quick`` changes nothing in a seed's run (the quick run has fewer seeds).
     """
     cases: dict[str, dict[str, float]] = {}
     logs: dict[str, Log] = {}
-    for case in (*LAWS, *SATURATION_CASES):
+    for case in RUNS:
         if progress:
             print(f"{NAME}: seed {seed}, running {case}", flush=True)
         cases[case], logs[case] = run_case(case, seed)
@@ -370,7 +478,7 @@ def _wipes(cases: Cases) -> list[dict[str, float]]:
 
 
 def _every_run(cases: Cases) -> list[dict[str, float]]:
-    return [cases[case] for case in (*LAWS, *SATURATION_CASES)]
+    return [cases[case] for case in RUNS]
 
 
 def ratio(metric: str, better: str, worse: str):
@@ -503,7 +611,7 @@ def _parameters(quick: bool) -> dict[str, Any]:
 
 def case_names(quick: bool) -> list[str]:
     """Return the cases each seed reports: three laws, the saturation pair, the observer."""
-    return [*LAWS, *SATURATION_CASES, "momentum_observer", "momentum_observer_plant_model"]
+    return [*RUNS, "momentum_observer", "momentum_observer_plant_model"]
 
 
 # ---------------------------------------------------------- figures

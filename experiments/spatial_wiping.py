@@ -5,8 +5,9 @@ The spatial hybrid scheme (seed 004 Fig. 2 in 3-D, SpatialHybridController) foll
 does not know, wipes along a curve on it at R_d = 10 N and runs past its rim: the
 contact vanishes at the edge (sec V-A, event 2) and motion control takes the tip down
 to the path. PD, first-order and second-order SM laws (eq 32-39) on both loops; a
-saturation pair (torque limits scaled down, a faster path) compares the QP inverse
-dynamics with the same controller clipping the analytic torques; De Luca's momentum
+saturation pair (torque limits scaled down and a torque-rate bound that binds while
+sliding) compares the QP inverse dynamics with the same controller clipping the analytic
+torques to the same bounds; De Luca's momentum
 observer estimates the tip force without the sensor. A ridge (direction jump) is not
 crossed: the spatial controller has no direction-jump event yet.
 Why each choice, and the findings: docs/experiments/spatial_wiping.md.
@@ -33,9 +34,17 @@ Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
         PD Kp = w^2, Kd = 2w; first-order SM U_M = 1.5 eta, boundary layer U_M / (2 w);
         second-order SM alpha* = 0.5, F = w eta, U_M = 5 F, output clamped at 3 eta,
         no extremum hysteresis.
-    Saturation pair (ours): second-order SM, cruise 0.15 m/s and 0.2 s ramps, torque
-        limits scaled to 0.3 of the Panda's (26 N m, 3.6 N m) in plant and controller;
-        "qp": SpatialQPInverseDynamics; "clip": its analytic_values clipped.
+    Saturation pair (ours unless named): PD position and second-order SM force laws (as
+        above), the wiping path and speed; |tau| limits at 0.4 of the Panda's (34.8 N m,
+        4.8 N m) in plant and controller (they bind at the touchdown and the drop only);
+        |dtau/dt| <= 600 N m/s per joint in the controller (both layers), 0.6 of the
+        Panda's 1000 N m/s (Franka's documented torque-derivative limit; at 1000 the two
+        layers behave alike). Unbounded, the force law's switching asks for a median
+        400 and a 99th percentile 2700 N m/s on joint 2 while sliding (seed 0), so the
+        rate bound binds on joints 2 and 4 on > 90 % of the sliding samples. "qp":
+        SpatialQPInverseDynamics(rate_limit=600); "clip": its analytic_values clipped
+        per joint to the same |tau| and rate box. Why not a magnitude limit that binds
+        in sliding: docs/experiments/spatial_wiping.md.
     Metrics: "sliding contact" = force loop on and > 0.3 s from any switch of it;
         position error = |Sigma_p (P_r - P)| (tangent plane); force error R_d - R (the
         sensor's R); the deviation claims use the plant's true normal force.
@@ -45,16 +54,22 @@ Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
         noise; --quick runs the same cases. Seed 004's ranking must hold on >= 80 % of
         the seeds, the library's own checks on every one.
 
-What the simulation shows (quick, seeds 0-4): 9 of 14 claims hold. On every seed each
+What the simulation shows (quick, seeds 0-4): 12 of 17 claims hold. On every seed each
 wiping run touches the table and loses it 183-253 ms after the path leaves the rim, ends
 within 0.8 mm of the goal, with no NaN torque. The position ranking holds on every seed
 (RMS tangent error 3.6 / 1.8 / 0.29 mm, PD / first-order / second-order SM); on force
 first-order SM beats PD (both 3-4 N above R_d), but second-order SM on both loops pushes
-only 3-7 N and bounces at the touchdown (fails). The +-10 % band fails for every case,
-and the saturation pair shows no QP advantage: the limits bind only at the touchdown and
-the drop. The momentum observer is within 0.5-1.5 N RMS of the sensor (nominal model).
-Full run (seeds 0-19): the same 9 hold, the position ranking on 80-85 % only: on 4 seeds a
-touchdown's tilted normal estimate lets the release latch switch the force loop off.
+only 3-7 N and bounces at the touchdown (fails). The +-10 % band fails for every case.
+Saturation pair: the rate bound binds on 97-100 % of the sliding samples in both runs;
+the clipped run falls into a ~13 Hz force oscillation (0-22 N, 3-4 contact episodes),
+the QP's force stays within 10 % of R_d on 42-50 % of the sliding samples against 10-17 %
+(RMS error 1.6-1.9 N against 3.7-5.8 N), but not on all of them (worst 0.46-0.68: the
+paper's band fails for the QP too). The momentum observer is within 0.5-1.5 N RMS of
+the sensor (nominal model).
+Full run (seeds 0-19, before the saturation pair's rate bound): the same 9 hold, the
+position ranking on 80-85 % only: on 4 seeds a touchdown's tilted normal estimate lets
+the release latch switch the force loop off. The saturation pair alone on seeds 0-19:
+QP within 10 % on 40-62 %, clipped 8-21 %; the RMS ratio <= 0.43 on every seed.
 """
 
 from __future__ import annotations
@@ -66,6 +81,7 @@ import numpy as np
 from interact.experiments._plotting import legend_below, new_figure, plot_behind
 
 from interact.control.laws import PD, FirstOrderSlidingMode, Law, SuboptimalSlidingMode
+from interact.control.qp_inverse_dynamics import torque_bounds
 from interact.control.spatial_hybrid import SpatialContactSettings, SpatialHybridController
 from interact.control.spatial_inverse_dynamics import SpatialQPInverseDynamics
 from interact.control.spatial_task import SpatialTaskValues
@@ -114,7 +130,9 @@ ETA_POSITION = np.array([5.0, 5.0, 5.0, 25.0, 25.0, 25.0])
 ETA_FORCE = 2.0
 LAWS = ("pd", "fosm", "sosm")
 LAW_NAMES = {"pd": "PD", "fosm": "first-order SM", "sosm": "second-order SM"}
-SATURATION = {"torque_scale": 0.4, "cruise": 0.05, "ramp": 0.5}
+SATURATION = {"torque_scale": 0.4, "rate_limit": 600.0, "cruise": 0.05, "ramp": 0.5}
+"""The saturation pair's limits: the Panda's |tau| scaled (plant and controller) and a
+|dtau/dt| bound (N m/s per joint, the controller's; Franka's own is 1000)."""
 LAYERS = ("qp", "clip")
 OBSERVER_GAIN = 50.0
 SLIDING_MARGIN = 0.3
@@ -123,7 +141,9 @@ SLIDING_MARGIN = 0.3
 class ClippedInverseDynamics(SpatialQPInverseDynamics):
     """The QP layer's unbounded optimum (``analytic_values``), clipped to the torque limits.
 
-    The comparison of the saturation pair: the same eq 23-24 torque, with no QP.
+    The comparison of the saturation pair: the same eq 23-24 torque, with no QP, each
+    joint clipped on its own to the QP's box (``|tau| <= limit`` and, with a
+    ``rate_limit``, ``|tau - tau_prev| <= rate_limit period``).
     """
 
     def torque_values(
@@ -134,10 +154,11 @@ class ClippedInverseDynamics(SpatialQPInverseDynamics):
         y: np.ndarray,
         contact_force: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Return the analytic torque clipped to ``+-torque_limits`` and its ``qddot``."""
+        """Return the analytic torque clipped to the QP's torque and rate box, and ``qddot``."""
         torque, qdd = self.analytic_values(q, dq, task, y, contact_force)
+        low, high = torque_bounds(self.torque_limits, self.rate_limit, self._previous, self.period)
         self.last_status = "analytic, clipped"
-        return np.clip(torque, -self.torque_limits, self.torque_limits), qdd
+        return self._accept(np.clip(torque, low, high), qdd)
 
 
 def laws(kind: str) -> tuple[Law, Law]:
@@ -219,7 +240,7 @@ def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str,
         TimeLaw(path, profile),
         position_law,
         force_law,
-        layer(nominal, posture_weight=1.0, q_posture=Q0),
+        layer(nominal, posture_weight=1.0, q_posture=Q0, **_layer_options(saturated)),
         SETTINGS,
         period=PERIOD,
         frame=TCP,
@@ -232,7 +253,38 @@ def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str,
     metrics = _metrics(log, nominal.torque_limits, start)
     metrics["faults"] = float(controller.faults)
     metrics["qp_fallbacks"] = float(controller.inverse_dynamics.fallbacks)
+    if saturated:
+        metrics.update(bound_fractions(log, nominal.torque_limits, SATURATION["rate_limit"]))
     return metrics, log
+
+
+def _layer_options(saturated: bool) -> dict[str, Any]:
+    """Return the saturation pair's layer options: the torque-rate bound (both layers)."""
+    if not saturated:
+        return {}
+    return {"rate_limit": np.full(len(Q0), SATURATION["rate_limit"]), "period": PERIOD}
+
+
+def bound_fractions(log: Log, torque_limits: np.ndarray, rate_limit: float) -> dict[str, float]:
+    """Fractions of the sliding samples with some joint's command at a bound.
+
+    At its magnitude bound (``|tau| >= 0.999 limit``), at its rate bound (``|tau_k -
+    tau_k-1| >= 0.999 rate_limit PERIOD``), or at either; NaN without sliding contact.
+    """
+    sliding = sliding_mask(log)
+    effort = log["cmd.effort"]
+    magnitude = np.abs(effort) >= 0.999 * torque_limits
+    rate = np.zeros_like(magnitude)
+    rate[1:] = np.abs(np.diff(effort, axis=0)) >= 0.999 * rate_limit * PERIOD
+    if not np.any(sliding):
+        return dict.fromkeys(
+            ("bound_sliding", "magnitude_bound_sliding", "rate_bound_sliding"), np.nan
+        )
+    return {
+        "bound_sliding": float(np.mean(np.any(magnitude | rate, axis=1)[sliding])),
+        "magnitude_bound_sliding": float(np.mean(np.any(magnitude, axis=1)[sliding])),
+        "rate_bound_sliding": float(np.mean(np.any(rate, axis=1)[sliding])),
+    }
 
 
 def sliding_mask(log: Log, margin: float = SLIDING_MARGIN) -> np.ndarray:
@@ -450,6 +502,13 @@ def _claims() -> list[SeedClaim]:
             0.001,
             on=EVERY_SEED,
         ),
+        SeedClaim.at_least(
+            "saturation pair: a limit binds while sliding (fraction of the sliding samples"
+            " with a torque at its magnitude or rate bound, the smaller of the two runs)",
+            lambda c: min(c[case]["bound_sliding"] for case in SATURATION_CASES),
+            0.5,
+            on=EVERY_SEED,
+        ),
         SeedClaim.at_most(
             "saturation, QP: force within +-10 % of R_d in sliding contact"
             " (largest relative deviation of the true force)",
@@ -461,6 +520,17 @@ def _claims() -> list[SeedClaim]:
             " (largest relative deviation of the true force)",
             lambda c: c["saturation_clip"]["max_force_deviation"],
             0.10,
+        ),
+        SeedClaim.at_least(
+            "saturation: the QP keeps the true force within +-10 % of R_d on more sliding"
+            " samples than clipping (share within, QP / clipped)",
+            ratio("force_within_10pct", "saturation_qp", "saturation_clip"),
+            2.0,
+        ),
+        SeedClaim.at_most(
+            "saturation: RMS true-force error in sliding contact, QP / clipped",
+            ratio("rms_true_force_n", "saturation_qp", "saturation_clip"),
+            0.5,
         ),
         SeedClaim.at_most(
             "momentum observer on the plant's model: tip force within 0.5 N RMS of the true"
@@ -496,6 +566,7 @@ def _parameters(quick: bool) -> dict[str, Any]:
         "eta_position": ETA_POSITION.tolist(),
         "eta_force_m_s2": ETA_FORCE,
         "saturation_torque_scale": SATURATION["torque_scale"],
+        "saturation_rate_limit_n_m_s": SATURATION["rate_limit"],
         "observer_gain_per_s": OBSERVER_GAIN,
     }
 
@@ -521,7 +592,10 @@ def _showcase(shown: SeedRun, quick: bool) -> Showcase:
         "spatial_wiping_paths": _paths_figure(logs, start),
         "spatial_wiping_force": _force_figure(logs, LAWS, "the three laws"),
         "spatial_wiping_saturation": _force_figure(
-            logs, SATURATION_CASES, "torque limits at 0.4 of the Panda's, QP against clipping"
+            logs,
+            SATURATION_CASES,
+            f"torque limits at {SATURATION['torque_scale']} of the Panda's, rates at"
+            f" {SATURATION['rate_limit']:.0f} N m/s: QP against clipping",
         ),
         "spatial_wiping_observer": _observer_figure(logs["pd"]),
     }

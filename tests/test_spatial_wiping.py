@@ -27,7 +27,9 @@ HELD_ON_EVERY_SEED_TRIED = (
     "every wiping run touches the table on the way down",
     "every run ends within 1 mm of the path's goal",
     "saturation pair: the scaled torque limits bind",
+    "saturation pair: a limit binds while sliding",
     "saturation, clipped analytic torques: the force leaves +-10 % of R_d",
+    "saturation: RMS true-force error in sliding contact, QP / clipped",
     "momentum observer on the nominal model",
 )
 
@@ -65,6 +67,9 @@ def test_the_torque_limits_bind_in_the_saturation_pair_only(result):
     for cases in result.seed_cases.values():
         assert cases["saturation_clip"]["saturated_fraction"] > 0.0
         assert cases["saturation_qp"]["saturated_fraction"] > 0.0
+        for case in spatial_wiping.SATURATION_CASES:  # while sliding: the rate bound
+            assert cases[case]["bound_sliding"] > 0.5, case
+            assert cases[case]["rate_bound_sliding"] > 0.5, case
         for law in spatial_wiping.LAWS:
             assert cases[law]["max_torque_demand_ratio"] < 1.0
 
@@ -111,6 +116,20 @@ def test_the_force_deviation_is_the_worst_relative_error_and_the_share_within_10
     assert all(math.isnan(v) for v in spatial_wiping.force_deviation(np.array([]), 10.0))
 
 
+def test_the_bound_fractions_count_sliding_samples_at_the_magnitude_or_the_rate_bound():
+    log = Log()
+    efforts = ([0.0, 0.0], [1.0, 0.0], [1.5, 0.0], [1.5, 5.0])  # limits 10, 5; 1 N m a step
+    for k, effort in enumerate(efforts):
+        log.append(k * 0.1, {"ctrl.hybrid": 1.0, "cmd.effort": effort})
+    fractions = spatial_wiping.bound_fractions(log, np.array([10.0, 5.0]), 1e3)
+    # the rate bound on samples 1 and 3, the magnitude bound on sample 3
+    assert fractions == {
+        "bound_sliding": 0.5,
+        "magnitude_bound_sliding": 0.25,
+        "rate_bound_sliding": 0.5,
+    }
+
+
 def test_each_claim_reads_its_number_from_the_cases():
     run = {
         "rms_position_mm": 1.0,
@@ -123,12 +142,17 @@ def test_each_claim_reads_its_number_from_the_cases():
         "final_error_mm": 0.3,
         "max_force_deviation": 0.05,
         "saturated_fraction": 0.01,
+        "bound_sliding": 0.9,
+        "force_within_10pct": 0.5,
+        "rms_true_force_n": 2.0,
     }
     cases = {case: dict(run) for case in RUNS}
     cases["pd"].update(rms_position_mm=4.0, rms_force_n=2.0)
     cases["fosm"].update(rms_position_mm=2.0, rms_force_n=3.0)
     cases["sosm"].update(contact_episodes=2.0, contact_end_after_edge_ms=-10.0)
-    cases["saturation_clip"]["max_force_deviation"] = 0.3
+    cases["saturation_clip"].update(
+        max_force_deviation=0.3, force_within_10pct=0.2, rms_true_force_n=5.0, bound_sliding=0.6
+    )
     cases["momentum_observer"] = {"observer_vs_sensor_rms_n": 0.6}
     cases["momentum_observer_plant_model"] = {"observer_vs_true_rms_n": 0.7}
     values = {c.text: c.value(cases) for c in spatial_wiping.CLAIMS}
@@ -146,6 +170,10 @@ def test_each_claim_reads_its_number_from_the_cases():
         == 2
     )  # the sosm run lost it before the rim
     assert values["one contact, no bounce, per wiping run (most contact episodes in a run)"] == 2.0
+    saturation = {t: v for t, v in values.items() if t.startswith("saturation")}
+    assert saturation[next(t for t in saturation if "binds while sliding" in t)] == 0.6
+    assert saturation[next(t for t in saturation if "share within" in t)] == pytest.approx(2.5)
+    assert saturation[next(t for t in saturation if "RMS true-force" in t)] == pytest.approx(0.4)
     judged = {c.text: c.judge([cases] * 2) for c in spatial_wiping.CLAIMS}
     assert not judged[text.format("force", "first-order SM / PD")].holds
     assert judged[text.format("position (tangent plane)", "first-order SM / PD")].holds

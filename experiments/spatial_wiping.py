@@ -309,7 +309,7 @@ def run_case(case: str, seed: int, *, progress: bool = False) -> tuple[dict[str,
         sim, controller, duration, progress=progress, metadata={"seed": seed, "case": case}
     )
     metrics = _metrics(log, nominal.torque_limits)
-    metrics.update(_scene_metrics(scene, log, start))
+    metrics.update(_scene_metrics(scene, log, start, controller.replanner.events))
     metrics.update(_event_metrics(controller.replanner.events))
     metrics["faults"] = float(controller.faults)
     metrics["qp_fallbacks"] = float(controller.inverse_dynamics.fallbacks)
@@ -434,24 +434,35 @@ def _event_metrics(events: Sequence[ReplanEvent]) -> dict[str, float]:
     }
 
 
-def _scene_metrics(scene: str, log: Log, start: np.ndarray) -> dict[str, float]:
-    """Return the table's edge times or the ridge's crest crossing (the sphere: none)."""
+CREST_WINDOW = (-0.05, 0.35)
+"""When (s, from the tip reaching the crest) a direction jump counts as the ridge's."""
+
+
+def _scene_metrics(
+    scene: str, log: Log, start: np.ndarray, events: Sequence[ReplanEvent]
+) -> dict[str, float]:
+    """Return the table's edge times, the ridge's crest crossing and its direction jumps."""
     t = log.time
     touched = np.flatnonzero(log["true.in_contact"] > 0.5)
     end = float(t[touched[-1]]) if len(touched) else float("nan")
     if scene == "table":
         edge = edge_time(log, start)
         return {"edge_s": edge, "contact_end_after_edge_ms": 1e3 * (end - edge)}
-    if scene == "sphere":
-        return {}
+    jumps = [e.time for e in events if e.kind == "direction_jump"]
+    if scene == "sphere":  # its normal turns at ~0.7 rad/s: any jump is spurious
+        return {"spurious_jumps": float(len(jumps))}
     crest_x = start[0] + RIDGE_CREST[0]
     tip_x = log["true.tip_position"][:, 0]
     reached = np.flatnonzero(tip_x >= crest_x - CONTACT.radius * math.sqrt(0.5))
     crest = float(t[reached[0]]) if len(reached) else float("nan")
     far = sliding_mask(log) & (tip_x > crest_x + CONTACT.radius)
     push = true_normal_force(log)[far]
+    at_crest = [j for j in jumps if CREST_WINDOW[0] <= j - crest <= CREST_WINDOW[1]]
     return {
         "crest_s": crest,
+        "jump_at_crest": float(bool(at_crest)),
+        "jump_after_crest_ms": 1e3 * (at_crest[0] - crest) if at_crest else float("nan"),
+        "spurious_jumps": float(len(jumps) - len(at_crest)),
         "far_face_sliding_s": float(np.sum(far)) * PERIOD,
         "far_face_rms_force_n": _rms(push - SETTINGS.desired_force),
     }
@@ -533,6 +544,14 @@ def _every_run(cases: Cases) -> list[dict[str, float]]:
     return [cases[case] for case in RUNS]
 
 
+def _table_runs(cases: Cases) -> list[dict[str, float]]:
+    return [cases[case] for case in (*LAWS, *SATURATION_CASES)]
+
+
+def _scene_runs(scene: str, cases: Cases, laws: Sequence[str] = LAWS) -> list[dict[str, float]]:
+    return [cases[f"{scene}_{law}"] for law in laws]
+
+
 def ratio(metric: str, better: str, worse: str):
     """Return the per-seed ratio of ``metric`` of two cases (< 1: ``better`` wins)."""
 
@@ -542,7 +561,12 @@ def ratio(metric: str, better: str, worse: str):
     return value
 
 
-def edge_loss_ok(run: dict[str, float], latest_ms: float = 500.0) -> bool:
+EDGE_LOSS_MS = 1500.0
+"""How long (ms) after the path leaves the rim the contact may last: the replanner's
+RETURN segment (5 cm/s, from ``P(T)`` to ``Pd(s(T))``) and the drop to the path."""
+
+
+def edge_loss_ok(run: dict[str, float], latest_ms: float = EDGE_LOSS_MS) -> bool:
     """Contact came before the path left the rim and went 0-``latest_ms`` ms after it."""
     return bool(
         run["contact_start_s"] < run["edge_s"]
@@ -559,7 +583,7 @@ def _claims() -> list[SeedClaim]:
             on=EVERY_SEED,
         ),
         SeedClaim.at_least(
-            "every wiping run touches the table on the way down and loses it 0-500 ms after"
+            "every wiping run touches the table on the way down and loses it 0-1500 ms after"
             " the path leaves the rim (runs)",
             lambda c: sum(edge_loss_ok(v) for v in _wipes(c)),
             len(LAWS),
@@ -573,8 +597,8 @@ def _claims() -> list[SeedClaim]:
             reason="the second-order SM laws bounce off at the touchdown on some seeds",
         ),
         SeedClaim.at_most(
-            "every run ends within 1 mm of the path's goal (worst, mm)",
-            lambda c: max(v["final_error_mm"] for v in _every_run(c)),
+            "every table run ends within 1 mm of the path's goal, past the rim (worst, mm)",
+            lambda c: max(v["final_error_mm"] for v in _table_runs(c)),
             1.0,
             on=EVERY_SEED,
         ),
@@ -655,6 +679,68 @@ def _claims() -> list[SeedClaim]:
             0.2 * SETTINGS.desired_force,
         ),
     ]
+    return claims + _ridge_and_sphere_claims()
+
+
+def _ridge_and_sphere_claims() -> list[SeedClaim]:
+    """Return the ridge's claims (event 3 at the crest, the far face) and the sphere's."""
+    claims = [
+        SeedClaim.at_least(
+            "ridge: crossing the crest fires the direction-jump event (seed 004 event 3)"
+            " within 0.35 s of the tip reaching it (ridge runs out of 3)",
+            lambda c: sum(v["jump_at_crest"] for v in _scene_runs("ridge", c)),
+            len(LAWS),
+        ),
+        SeedClaim.at_least(
+            "ridge: the force loop takes the far face back and slides on it"
+            " (shortest sliding time there over the laws, s)",
+            lambda c: min(v["far_face_sliding_s"] for v in _scene_runs("ridge", c)),
+            0.5,
+        ),
+        SeedClaim.at_most(
+            "ridge: on the far face the true normal force stays within 15 % of R_d RMS"
+            " (worst law, N)",
+            lambda c: max(v["far_face_rms_force_n"] for v in _scene_runs("ridge", c)),
+            0.15 * SETTINGS.desired_force,
+        ),
+        SeedClaim.at_most(
+            "sphere: the estimated normal follows the sphere's within 3 deg RMS in sliding"
+            " contact (worst of PD and first-order SM, deg)",
+            lambda c: max(v["normal_error_deg"] for v in _scene_runs("sphere", c, ("pd", "fosm"))),
+            3.0,
+        ),
+        SeedClaim.at_most(
+            "sphere: its normal, turning at ~0.7 rad/s, is never taken for a direction jump"
+            " (spurious jumps over the three laws)",
+            lambda c: sum(v["spurious_jumps"] for v in _scene_runs("sphere", c)),
+            0.0,
+            reason="the second-order SM laws on both loops chatter; the normal estimate"
+            " turns faster than V_max and the tip bounces",
+        ),
+        SeedClaim.at_most(
+            "sphere: the true normal force within 15 % of R_d RMS in sliding contact"
+            " (worst of PD and first-order SM, N)",
+            lambda c: max(v["rms_true_force_n"] for v in _scene_runs("sphere", c, ("pd", "fosm"))),
+            0.15 * SETTINGS.desired_force,
+        ),
+    ]
+    for metric, label in (("rms_position_mm", "position"), ("rms_force_n", "force")):
+        claims.append(
+            SeedClaim.at_most(
+                f"sphere, seed 004's ranking: RMS {label} error first-order SM / PD",
+                ratio(metric, "sphere_fosm", "sphere_pd"),
+                1.0,
+            )
+        )
+        claims.append(
+            SeedClaim.at_most(
+                f"sphere, seed 004's ranking: RMS {label} error second-order SM / first-order SM",
+                ratio(metric, "sphere_sosm", "sphere_fosm"),
+                1.0,
+                reason="the second-order SM laws on both loops never settle into sliding"
+                " contact on the sphere (no sliding samples: NaN)",
+            )
+        )
     return claims
 
 

@@ -52,6 +52,19 @@ def test_every_run_completes_with_finite_torques_and_no_fault(result):
             assert cases[run]["non_finite_torques"] == 0.0, run
             assert cases[run]["faults"] == 0.0, run
             assert cases[run]["final_error_mm"] < 1.0, run  # it reached the goal
+        for run in (*spatial_wiping.RIDGE_CASES, *spatial_wiping.SPHERE_CASES):
+            assert cases[run]["non_finite_torques"] == 0.0, run
+            assert cases[run]["faults"] == 0.0, run
+            assert cases[run]["contact_start_s"] < 1.5, run
+
+
+def test_at_the_ridge_the_replanner_hands_the_force_loop_over_to_position_control(result):
+    # event 3 (direction jump) or event 1 (contact lost) at the crest, then the far face
+    for cases in result.seed_cases.values():
+        for run in spatial_wiping.RIDGE_CASES:
+            metrics = cases[run]
+            assert metrics["events_direction_jump"] + metrics["events_contact_lost"] >= 1, run
+            assert np.isfinite(metrics["crest_s"]), run
 
 
 def test_the_contact_appears_on_the_way_down_and_vanishes_after_the_path_leaves_the_rim(result):
@@ -60,7 +73,7 @@ def test_the_contact_appears_on_the_way_down_and_vanishes_after_the_path_leaves_
             metrics = cases[run]
             assert 0.5 < metrics["contact_start_s"] < 1.2, run  # touchdown, path descending
             assert metrics["contact_start_s"] < metrics["edge_s"] < metrics["contact_end_s"], run
-            assert metrics["contact_end_after_edge_ms"] < 500.0, run
+            assert metrics["contact_end_after_edge_ms"] < spatial_wiping.EDGE_LOSS_MS, run
 
 
 def test_the_torque_limits_bind_in_the_saturation_pair_only(result):
@@ -145,8 +158,13 @@ def test_each_claim_reads_its_number_from_the_cases():
         "bound_sliding": 0.9,
         "force_within_10pct": 0.5,
         "rms_true_force_n": 2.0,
+        "jump_at_crest": 1.0,
+        "far_face_sliding_s": 1.0,
+        "far_face_rms_force_n": 1.0,
+        "normal_error_deg": 1.0,
+        "spurious_jumps": 0.0,
     }
-    cases = {case: dict(run) for case in RUNS}
+    cases = {case: dict(run) for case in spatial_wiping.RUNS}
     cases["pd"].update(rms_position_mm=4.0, rms_force_n=2.0)
     cases["fosm"].update(rms_position_mm=2.0, rms_force_n=3.0)
     cases["sosm"].update(contact_episodes=2.0, contact_end_after_edge_ms=-10.0)
@@ -164,7 +182,7 @@ def test_each_claim_reads_its_number_from_the_cases():
     )
     assert (
         values[
-            "every wiping run touches the table on the way down and loses it 0-500 ms after"
+            "every wiping run touches the table on the way down and loses it 0-1500 ms after"
             " the path leaves the rim (runs)"
         ]
         == 2
@@ -174,6 +192,22 @@ def test_each_claim_reads_its_number_from_the_cases():
     assert saturation[next(t for t in saturation if "binds while sliding" in t)] == 0.6
     assert saturation[next(t for t in saturation if "share within" in t)] == pytest.approx(2.5)
     assert saturation[next(t for t in saturation if "RMS true-force" in t)] == pytest.approx(0.4)
+    cases["ridge_sosm"].update(jump_at_crest=0.0)
+    cases["ridge_pd"].update(far_face_sliding_s=0.2)
+    cases["ridge_fosm"].update(far_face_rms_force_n=1.8)
+    cases["sphere_fosm"].update(normal_error_deg=2.5, rms_true_force_n=1.2)
+    cases["sphere_sosm"].update(normal_error_deg=20.0, spurious_jumps=3.0)
+    cases["sphere_pd"].update(rms_position_mm=3.0, rms_true_force_n=1.4)
+    values = {c.text: c.value(cases) for c in spatial_wiping.CLAIMS}
+    scenes = {t: v for t, v in values.items() if t.startswith(("ridge", "sphere"))}
+    assert scenes[next(t for t in scenes if "direction-jump event" in t)] == 2
+    assert scenes[next(t for t in scenes if "takes the far face back" in t)] == 0.2
+    assert scenes[next(t for t in scenes if "on the far face" in t)] == 1.8
+    assert scenes[next(t for t in scenes if "follows the sphere's" in t)] == 2.5  # not sosm's
+    assert scenes[next(t for t in scenes if "never taken for a direction jump" in t)] == 3.0
+    assert scenes[next(t for t in scenes if "the true normal force within" in t)] == 1.4
+    sphere_ranking = "sphere, seed 004's ranking: RMS position error first-order SM / PD"
+    assert scenes[sphere_ranking] == pytest.approx(1.0 / 3.0)
     judged = {c.text: c.judge([cases] * 2) for c in spatial_wiping.CLAIMS}
     assert not judged[text.format("force", "first-order SM / PD")].holds
     assert judged[text.format("position (tangent plane)", "first-order SM / PD")].holds

@@ -201,6 +201,7 @@ class SpatialHybridController:
         self.detector = ContactDetector(s.r_low, s.r_high, s.samples)
         self.acceleration = FilteredDerivative(period, s.acceleration_cutoff_hz, robot.nv)
         self.normal_rate = NormalRate(s.force_period, s.normal_cutoff_hz)
+        self.point_normal = NormalRate(s.force_period, s.normal_cutoff_hz)
         self._velocity_gain = 1.0 - math.exp(-2.0 * math.pi * s.velocity_cutoff_hz * period)
         self._data = robot.make_data()
         self.torque_limits = robot.torque_limits
@@ -291,15 +292,24 @@ class SpatialHybridController:
         if self._normal_measured:
             if not was_in_contact:
                 self.normal_rate.reset()
+                self.point_normal.reset()
             s = self.settings
-            force = rotation @ estimate.force
+            point_normal = rotation @ estimate.normal
+            self.point_normal.update(point_normal)
+            independent = self.point_normal.normal  # not shaped by the projectors
             sliding = None
-            if was_in_contact:  # the tip slides along the normal estimated so far
+            if was_in_contact:
                 sliding = sliding_contact_normal(
-                    force, self._tip_velocity, s.sliding_speed, prior=self.normal
+                    rotation @ estimate.force,
+                    self._tip_velocity,
+                    s.sliding_speed,
+                    prior=independent,
+                    max_slope=0.25,
                 )
+            if sliding is not None and float(sliding @ independent) < math.cos(0.5):
+                sliding = None
             if sliding is None:
-                self.normal = self.normal_rate.update(rotation @ estimate.normal)
+                self.normal = self.normal_rate.update(point_normal)
             else:
                 self.normal = self.normal_rate.update(sliding, s.sliding_normal_cutoff_hz)
         self.normal_force = (

@@ -1,15 +1,15 @@
-"""The Panda wipes a round table top at 10 N and leaves it over the edge (seed 004 in space).
+"""The Panda wipes a table top, a ridge and a sphere at 10 N (seed 004 in space).
 
-The spatial hybrid scheme (seed 004 Fig. 2 in 3-D, SpatialHybridController) follows a
-3-D cubic path (eq 10-12) that comes down onto a disc-shaped table top the controller
-does not know, wipes along a curve on it at R_d = 10 N and runs past its rim: the
-contact vanishes at the edge (sec V-A, event 2) and motion control takes the tip down
-to the path. PD, first-order and second-order SM laws (eq 32-39) on both loops; a
-saturation pair (torque limits scaled down and a torque-rate bound that binds while
-sliding) compares the QP inverse dynamics with the same controller clipping the analytic
-torques to the same bounds; De Luca's momentum
-observer estimates the tip force without the sensor. A ridge (direction jump) is not
-crossed: the spatial controller has no direction-jump event yet.
+The spatial hybrid scheme (seed 004 Fig. 2 in 3-D, SpatialHybridController, with the
+replanner's four events of sec V-A in 3-D) follows 3-D cubic paths (eq 10-12) over
+solids the controller does not know, at R_d = 10 N: a disc-shaped table top (a plane
+with an edge) that the path runs past, so the contact vanishes at the rim (event 1 or
+4); a 90 deg ridge (a box turned 45 deg) whose crest turns the normal fast (event 3,
+the direction jump); and a sphere, whose normal turns slowly all along. PD, first-order
+and second-order SM laws (eq 32-39) on both loops in each scene; a saturation pair
+(torque limits scaled down and a torque-rate bound that binds while sliding) compares
+the QP inverse dynamics with the same controller clipping the analytic torques to the
+same bounds; De Luca's momentum observer estimates the tip force without the sensor.
 Why each choice, and the findings: docs/experiments/spatial_wiping.md.
 
 Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
@@ -23,11 +23,23 @@ Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
     Path (ours): SpatialCubicPath through start + (0, 0, 0), (0.02, 0.03, -0.035),
         (0.07, 0.0, -0.035), (0.13, -0.03, -0.035) m at s = 0..3: 1.3-1.7 cm below the
         contact height, crossing the rim at x ~ +0.10 m; trapezoidal speed, 0.05 m/s
-        cruise, 0.5 s ramps; 0.8 s at the goal.
+        cruise, 0.5 s ramps; 0.8 s at the goal (every scene).
+    Ridge (ours): a Box 20 cm a side turned 45 deg about y, its crest along y through
+        start + (0.05, 0, -0.02); the path through start + (0, 0, 0), (0.025, 0, -0.045),
+        (0.05, 0, -0.025), (0.09, 0, -0.06): up the near face ~1.5 cm inside the
+        surface, under the crest, down the far face. A direction jump counts as the
+        crest's from 0.05 s before to 0.35 s after the tip reaches it.
+    Sphere (ours): r = 6 cm, centred 4 cm ahead of and 9 cm below the start tip; the
+        path from the start through three points 1.5 cm inside the ball centre's
+        surface, towards (-0.42, -0.2, 0.9), (0.17, 0, 0.98), (0.7, 0.3, 0.7) from the
+        centre: over the top, at ~0.7 rad/s of normal turning.
     Controller's knowledge: the nominal model's link masses and inertias off by up to
         +-10 % (the seed's draw); the tool's load known (SpatialTipDynamics.from_inertia);
-        R_d = 10 N, R_th = 2 N, R_TH = 4 N, N = 10, K_s = 2e4 N/m, normal low-pass 2 Hz
-        (SpatialContactSettings defaults); QP posture weight 1 towards q0.
+        R_d = 10 N, R_th = 2 N, R_TH = 4 N, N = 10, K_s = 2e4 N/m, the normal from the
+        contact point at 2 Hz or, sliding above 1 cm/s, from the force across the
+        velocity at 8 Hz; 0.3 s of settling after a touchdown (SpatialContactSettings
+        defaults); the replanner's defaults (V_max = 2 rad/s, 0.1 s dwell, 5 cm/s
+        temporary segments); QP posture weight 1 towards q0.
     Laws, tuned as capisani2012 (same rate per loop, amplitudes from one bound): position
         loop (6 coordinates) w = 30 rad/s, force loop (1) w = 40 rad/s; eta = 2 m/s^2
         (rad/s^2) assumed, not measured (ours: the bound of test_spatial_hybrid's law);
@@ -793,9 +805,67 @@ def _showcase(shown: SeedRun, quick: bool) -> Showcase:
             f" {SATURATION['rate_limit']:.0f} N m/s: QP against clipping",
         ),
         "spatial_wiping_observer": _observer_figure(logs["pd"]),
+        "spatial_wiping_ridge": _scene_figure(logs, "ridge", start),
+        "spatial_wiping_sphere": _scene_figure(logs, "sphere", start),
     }
-    replay = Replay(load_robot("panda"), logs["sosm"], SpatialEnvironment([table(start)]))
+    replay = Replay(load_robot("panda"), logs["ridge_fosm"], SpatialEnvironment([roof(start)]))
     return Showcase(figures, replay)
+
+
+SCENE_TITLES = {
+    "ridge": "Crossing a 90 deg ridge at 10 N: the direction-jump event (seed 004 sec V-A.3)",
+    "sphere": "Wiping a sphere (r = 60 mm) at 10 N: a surface whose normal turns",
+}
+
+
+def _outline(scene: str, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Return the solid's outline (x, z) in the x-z plane through the start tip (m)."""
+    if scene == "ridge":
+        crest = start + RIDGE_CREST
+        run = np.array([-0.08, 0.0, 0.08])
+        return crest[0] + run, crest[2] - np.abs(run)
+    angle = np.linspace(0.0, 2.0 * np.pi, 200)
+    centre = start + SPHERE_CENTRE
+    return centre[0] + SPHERE_RADIUS * np.sin(angle), centre[2] + SPHERE_RADIUS * np.cos(angle)
+
+
+def _scene_figure(logs: dict[str, Log], scene: str, start: np.ndarray) -> Any:
+    """Side view (x-z) of the solid and the tips; the true normal force against time."""
+    figure = new_figure(11, 5)
+    side, force = figure.subplots(1, 2)
+    x, z = _outline(scene, start)
+    side.plot(1e3 * x, 1e3 * z, color="saddlebrown", label="the solid's outline (y = 0)")
+    first = logs[f"{scene}_{LAWS[0]}"]
+    reference = first["ctrl.reference"]
+    plot_behind(side, 1e3 * reference[:, 0], 1e3 * reference[:, 2], "reference path P_r")
+    desired = SETTINGS.desired_force
+    force.axhspan(0.9 * desired, 1.1 * desired, color="0.9", label="R_d +- 10 %")
+    for law in LAWS:
+        log = logs[f"{scene}_{law}"]
+        tip = log["true.tip_position"]
+        style = LAW_STYLES[law]
+        side.plot(1e3 * tip[:, 0], 1e3 * tip[:, 2], label=f"tip, {LAW_NAMES[law]}", **style)
+        force.plot(log.time, true_normal_force(log), **style)
+        returns = np.flatnonzero(np.diff(log["ctrl.mode"]) != 0) + 1
+        returns = returns[log["ctrl.mode"][returns] == 2.0]  # into RETURN: events 1, 3, 4
+        force.plot(
+            log.time[returns],
+            np.full(len(returns), 1.6 * desired),
+            "v",
+            color=style["color"],
+            label=f"replanner to RETURN, {LAW_NAMES[law]}",
+        )
+    side.set_aspect("equal", adjustable="datalim")
+    side.set_xlabel("x [mm]")
+    side.set_ylabel("z [mm]")
+    side.set_title("side view: the ball tip's centre and the solid", fontsize=9)
+    force.set_xlabel("time [s]")
+    force.set_ylabel("true normal force [N]")
+    force.set_ylim(0.0, 2.0 * desired)
+    force.set_title("the surface's push along its own normal", fontsize=9)
+    legend_below(figure, ncols=3)
+    figure.suptitle(SCENE_TITLES[scene])
+    return figure
 
 
 def _paths_figure(logs: dict[str, Log], start: np.ndarray) -> Any:

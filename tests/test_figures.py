@@ -152,6 +152,8 @@ SPATIAL = {
     "ctrl.normal_force": 0,
     "ctrl.force_magnitude": 0,
     "ctrl.hybrid": 0,
+    "ctrl.mode": 0,
+    "true.contact_normal": 3,
     "ctrl.s": 0,
     "obs.q": 7,
     "obs.dq": 7,
@@ -161,7 +163,7 @@ SPATIAL = {
 
 def spatial_wiping_run() -> SeedRun:
     experiment = _module("spatial_wiping")
-    keys = [*experiment.LAWS, *experiment.SATURATION_CASES]
+    keys = experiment.RUNS
     return SeedRun({}, {key: synthetic_log(SPATIAL, {"seed": 0}) for key in keys})
 
 
@@ -219,6 +221,8 @@ TITLES = {
         "spatial_wiping_force": "Normal force against time while wiping, the three laws",
         "spatial_wiping_saturation": "Normal force against time while wiping, torque limits",
         "spatial_wiping_observer": "Tip force without the sensor",
+        "spatial_wiping_ridge": "Crossing a 90 deg ridge at 10 N",
+        "spatial_wiping_sphere": "Wiping a sphere",
     },
     "faults": {
         "heat_map": "Faults (no paper figure): each controller's task-metric degradation",

@@ -11,7 +11,6 @@ from interact.estimation import (
     BallTip,
     Wheel,
     contact_from_wrench,
-    sliding_contact_normal,
     spatial_contact_from_wrench,
 )
 
@@ -179,25 +178,3 @@ def test_bad_tools_and_thresholds_are_refused_by_name():
     with pytest.raises(ConfigurationError, match="min_force"):
         spatial_contact_from_wrench(np.ones(6), BallTip([0.0, 0.0, 0.0], 0.01), min_force=-1.0)
 
-
-def test_the_sliding_normal_is_exact_for_coulomb_friction_of_any_coefficient():
-    rng = np.random.default_rng(11)
-    for _ in range(500):
-        normal = rng.normal(size=3)
-        normal /= np.linalg.norm(normal)
-        velocity = np.cross(normal, rng.normal(size=3))  # tangent to the surface
-        speed = rng.uniform(0.02, 0.5)
-        velocity *= speed / np.linalg.norm(velocity)
-        push, mu = rng.uniform(1.0, 50.0), rng.uniform(0.0, 1.5)
-        force = -push * normal - mu * push * velocity / speed  # friction opposes sliding
-        estimate = sliding_contact_normal(force, velocity, 0.01, prior=normal)
-        assert estimate is not None
-        np.testing.assert_allclose(estimate, normal, atol=1e-12)
-
-
-def test_the_sliding_normal_refuses_a_slow_tip_or_one_moving_into_the_surface():
-    force, normal = np.array([0.5, 0.0, 10.0]), np.array([0.0, 0.0, -1.0])
-    assert sliding_contact_normal(force, np.array([0.005, 0.0, 0.0]), 0.01) is None
-    down = np.array([0.01, 0.0, -0.05])  # a touchdown: mostly along the normal
-    assert sliding_contact_normal(force, down, 0.01, prior=normal) is None
-    assert sliding_contact_normal(force, down, 0.01) is not None  # without a prior it cannot tell

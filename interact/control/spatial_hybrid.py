@@ -49,11 +49,7 @@ from interact.control.spatial_task import (
 from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
 from interact.estimation.contact import ContactDetector, NormalRate
 from interact.estimation.differentiation import FilteredDerivative
-from interact.estimation.spatial_contact import (
-    BallTip,
-    sliding_contact_normal,
-    spatial_contact_from_wrench,
-)
+from interact.estimation.spatial_contact import BallTip, spatial_contact_from_wrench
 from interact.estimation.spatial_tip_dynamics import SpatialTipDynamics, spatial_tip_motion
 from interact.planning.replanner import Mode, ReferenceValues, Replanner
 from interact.robot import Robot
@@ -74,16 +70,9 @@ class SpatialContactSettings:
         samples: ``N`` of the vanishing-contact test.
         spring_stiffness: ``K_s`` (N/m), the virtual spring of the force error.
         ball_radius: The ball tip's radius (m), centred on the task frame.
-        normal_cutoff_hz: Low-pass of the normal estimated from the contact point, and
-            of its rate (Hz); 2 Hz: a 10 N push reads a per-sample normal noisy by ~10
-            deg on a 1 cm ball (docs/design/spatial-hybrid.md).
-        sliding_speed: Above this tip speed (m/s, low-passed) the normal comes from the
-            force and the sliding velocity instead (friction acts along the velocity:
-            :func:`~interact.estimation.spatial_contact.sliding_contact_normal`).
-        sliding_normal_cutoff_hz: Its low-pass (Hz): ~10 times less noisy, it is followed
-            fast enough for a ridge's direction jump (8 Hz, the planar scheme's).
-        velocity_cutoff_hz: Low-pass of the tip velocity for the sliding normal (Hz): a
-            bounce along the normal would tilt it.
+        normal_cutoff_hz: Low-pass of the estimated normal and its rate (Hz); 2 Hz: a
+            10 N push reads a per-sample normal noisy by ~10 deg
+            (docs/design/spatial-hybrid.md).
         force_period: The 6-axis sensor's sample period (s), ``h`` of eq 21.
         normal_settle_time: After a touchdown the replanner's direction events (2-4)
             wait this long (s) for the normal filter to converge: a touchdown's first
@@ -100,24 +89,13 @@ class SpatialContactSettings:
     spring_stiffness: float = 2.0e4
     ball_radius: float = 0.01
     normal_cutoff_hz: float = 2.0
-    sliding_speed: float = 0.01
-    sliding_normal_cutoff_hz: float = 8.0
-    velocity_cutoff_hz: float = 5.0
     force_period: float = 2e-3
     normal_settle_time: float = 0.3
     acceleration_cutoff_hz: float = 40.0
     max_bad_samples: int = 5
 
     def __post_init__(self) -> None:
-        for name in (
-            "desired_force",
-            "spring_stiffness",
-            "ball_radius",
-            "normal_cutoff_hz",
-            "sliding_speed",
-            "sliding_normal_cutoff_hz",
-            "velocity_cutoff_hz",
-        ):
+        for name in ("desired_force", "spring_stiffness", "ball_radius", "normal_cutoff_hz"):
             check_positive(name, getattr(self, name))
         check_positive("force_period", self.force_period)
         check_nonnegative("normal_settle_time", self.normal_settle_time)
@@ -201,8 +179,6 @@ class SpatialHybridController:
         self.detector = ContactDetector(s.r_low, s.r_high, s.samples)
         self.acceleration = FilteredDerivative(period, s.acceleration_cutoff_hz, robot.nv)
         self.normal_rate = NormalRate(s.force_period, s.normal_cutoff_hz)
-        self.point_normal = NormalRate(s.force_period, s.normal_cutoff_hz)
-        self._velocity_gain = 1.0 - math.exp(-2.0 * math.pi * s.velocity_cutoff_hz * period)
         self._data = robot.make_data()
         self.torque_limits = robot.torque_limits
         self.diagnostics_layout = SignalLayout(
@@ -241,7 +217,6 @@ class SpatialHybridController:
         self.normal_force = self.magnitude = 0.0
         self.faults = self._bad_samples = 0
         self._was_hybrid = self._normal_measured = False
-        self._tip_velocity = task.velocity[:3].copy()
         self._feedback = np.zeros(6)
         self._force_output = 0.0
 
@@ -290,28 +265,10 @@ class SpatialHybridController:
             and estimate.magnitude > self.settings.r_high
         )
         if self._normal_measured:
+            measured = rotation @ estimate.normal
             if not was_in_contact:
                 self.normal_rate.reset()
-                self.point_normal.reset()
-            s = self.settings
-            point_normal = rotation @ estimate.normal
-            self.point_normal.update(point_normal)
-            independent = self.point_normal.normal  # not shaped by the projectors
-            sliding = None
-            if was_in_contact:
-                sliding = sliding_contact_normal(
-                    rotation @ estimate.force,
-                    self._tip_velocity,
-                    s.sliding_speed,
-                    prior=independent,
-                    max_slope=0.25,
-                )
-            if sliding is not None and float(sliding @ independent) < math.cos(0.5):
-                sliding = None
-            if sliding is None:
-                self.normal = self.normal_rate.update(point_normal)
-            else:
-                self.normal = self.normal_rate.update(sliding, s.sliding_normal_cutoff_hz)
+            self.normal = self.normal_rate.update(measured)
         self.normal_force = (
             -float(estimate.force @ (rotation.T @ self.normal)) if in_contact else 0.0
         )
@@ -323,7 +280,6 @@ class SpatialHybridController:
         q, dq = self._read_joints(observation)
         self.acceleration.update_values(dq.tolist())
         task = self.task_map.values(q, dq)  # step 1
-        self._tip_velocity += self._velocity_gain * (task.velocity[:3] - self._tip_velocity)
         fresh = "wrench6" in observation.fresh
         if fresh:  # step 2
             self._update_contact(observation["wrench6"], q, dq)

@@ -26,7 +26,6 @@ from interact.estimation.spatial_contact import (
     BallTip,
     SpatialContactEstimate,
     Wheel,
-    sliding_contact_normal,
     spatial_contact_from_wrench,
 )
 from interact.estimation.spatial_tip_dynamics import (
@@ -66,7 +65,6 @@ __all__ = [
     "identify_tip_dynamics",
     "planar_wrench_from_residual",
     "savgol_derivatives",
-    "sliding_contact_normal",
     "spatial_contact_from_wrench",
     "spatial_tip_motion",
     "spatial_tip_regressor",

@@ -144,17 +144,9 @@ class NormalRate:
 
     def __init__(self, sample_period: float, cutoff_hz: float):
         self.sample_period = check_positive("sample_period", sample_period)
-        self.cutoff_hz = check_positive("cutoff_hz", cutoff_hz)
-        self._gains: dict[float, float] = {}
+        check_positive("cutoff_hz", cutoff_hz)
+        self._alpha = 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * self.sample_period)
         self.reset()
-
-    def _gain(self, cutoff_hz: float) -> float:
-        gain = self._gains.get(cutoff_hz)
-        if gain is None:
-            check_positive("cutoff_hz", cutoff_hz)
-            gain = 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * self.sample_period)
-            self._gains[cutoff_hz] = gain
-        return gain
 
     def reset(self, normal: Sequence[float] | np.ndarray | None = None) -> None:
         """Forget the history (optionally start the filter at the unit ``normal``)."""
@@ -164,18 +156,16 @@ class NormalRate:
         self.samples = 0 if normal is None else 1
         """Samples since :meth:`reset` (the first included)."""
 
-    def update(self, measured: np.ndarray, cutoff_hz: float | None = None) -> np.ndarray:
+    def update(self, measured: np.ndarray) -> np.ndarray:
         """Add one unit normal sample (world); return the filtered normal.
 
         ``rate`` (``|ndot|``, rad/s) and ``velocity`` (``ndot``, 1/s) are updated with it.
-        ``cutoff_hz`` filters this sample by another cut-off than the constructor's (a
-        sample from a less noisy estimator may be followed faster).
         """
         if self.normal is None:
             first = np.array(measured, dtype=float)
             self.reset(first)
             return first
-        old, a = self.normal, self._gain(self.cutoff_hz if cutoff_hz is None else cutoff_hz)
+        old, a = self.normal, self._alpha
         filtered = old + a * (measured - old)
         filtered /= np.linalg.norm(filtered)
         self.samples += 1

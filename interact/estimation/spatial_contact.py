@@ -38,7 +38,6 @@ import pinocchio as pin
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
 
 __all__ = [
-    "sliding_contact_normal",
     "BallTip",
     "ContactStatus",
     "SpatialContactEstimate",
@@ -268,45 +267,3 @@ def spatial_contact_from_wrench(
         status = "contact" if hit else "missed"
     unexplained = float(np.linalg.norm(torque - np.cross(point, force)))
     return SpatialContactEstimate(force.copy(), point, normal, magnitude, status, unexplained)
-
-
-def sliding_contact_normal(
-    force: np.ndarray,
-    velocity: np.ndarray,
-    min_speed: float,
-    prior: np.ndarray | None = None,
-    max_slope: float = 0.25,
-) -> np.ndarray | None:
-    """Return the contact normal from the force and the sliding velocity (Coulomb).
-
-    Isotropic sliding friction acts along ``-v``, ``v`` the contact's sliding velocity
-    (tangent to the surface), so the part of ``f`` across ``v`` is the normal push alone:
-    ``n = -(f - (f . v^) v^) / |f - (f . v^) v^|`` for ``f = -R n - mu R v^``, any ``mu``.
-    Its noise is that of ``f``'s direction (~1 deg at 10 N), where the contact point's
-    normal carries the force direction's noise times the sensor-to-tip lever over the tip
-    radius (~10 deg for a 1 cm ball 0.1 m from the sensor). A normal component of ``v``
-    (a bounce) tilts it by ``v_n / |v|``: pass a low-passed ``v``. For a ball tip whose
-    orientation is held, ``v`` is its centre's velocity.
-
-    Args:
-        force: ``f_c`` (N), the force on the tool, in any frame.
-        velocity: ``v`` (m/s), in the same frame; the normal is returned in it too
-            (pointing into the surface).
-        min_speed: Below this ``|v|`` (m/s) the direction of ``v`` is noise: None.
-        prior: A unit normal estimate (same frame); with it, a ``v`` that is not nearly
-            tangent to it, ``|v^ . prior| > max_slope``, gives None (the tip moves into
-            or off the surface, as at a touchdown, and is not sliding on it).
-        max_slope: See ``prior``.
-
-    Returns:
-        The unit normal, or None (too slow, not tangent, or no force across ``v``).
-    """
-    speed = float(np.linalg.norm(velocity))
-    if speed < min_speed:
-        return None
-    along = velocity / speed
-    if prior is not None and abs(float(along @ prior)) > max_slope:
-        return None
-    across = force - float(force @ along) * along
-    norm = float(np.linalg.norm(across))
-    return -across / norm if norm > 1e-9 else None

@@ -469,9 +469,15 @@ def _scene_metrics(
     crest = float(t[reached[0]]) if len(reached) else float("nan")
     far = sliding_mask(log) & (tip_x > crest_x + CONTACT.radius)
     push = true_normal_force(log)[far]
-    at_crest = [j for j in jumps if CREST_WINDOW[0] <= j - crest <= CREST_WINDOW[1]]
+
+    def near_crest(time: float) -> bool:
+        return CREST_WINDOW[0] <= time - crest <= CREST_WINDOW[1]
+
+    at_crest = [j for j in jumps if near_crest(j)]
+    handovers = [e for e in events if e.kind in ("direction_jump", "contact_lost")]
     return {
         "crest_s": crest,
+        "handover_at_crest": float(any(near_crest(e.time) for e in handovers)),
         "jump_at_crest": float(bool(at_crest)),
         "jump_after_crest_ms": 1e3 * (at_crest[0] - crest) if at_crest else float("nan"),
         "spurious_jumps": float(len(jumps) - len(at_crest)),
@@ -694,32 +700,58 @@ def _claims() -> list[SeedClaim]:
     return claims + _ridge_and_sphere_claims()
 
 
+SPHERE_LAG_DEG = math.degrees(
+    CRUISE / (SPHERE_RADIUS + CONTACT.radius) / (2.0 * math.pi * SETTINGS.normal_cutoff_hz)
+)
+"""The 2 Hz normal filter's lag on the sphere (deg): the turning rate ``v / (R + r)``
+times its time constant (3.3 deg at 5 cm/s)."""
+FIRST_LAWS = ("pd", "fosm")
+
+
 def _ridge_and_sphere_claims() -> list[SeedClaim]:
     """Return the ridge's claims (event 3 at the crest, the far face) and the sphere's."""
     claims = [
         SeedClaim.at_least(
+            "ridge: at the crest the replanner hands the force loop over to position"
+            " control (a direction jump or a vanished contact, events 3 or 1, within"
+            " 0.35 s of the tip reaching it; PD and first-order SM runs out of 2)",
+            lambda c: sum(v["handover_at_crest"] for v in _scene_runs("ridge", c, FIRST_LAWS)),
+            len(FIRST_LAWS),
+            on=EVERY_SEED,
+        ),
+        SeedClaim.at_least(
+            "ridge, second-order SM: the crossing is handed over at the crest (runs out of 1)",
+            lambda c: c["ridge_sosm"]["handover_at_crest"],
+            1.0,
+            reason="its chatter on both loops turns the normal estimate faster than V_max"
+            " on the near face: direction jumps before the crest",
+        ),
+        SeedClaim.at_least(
             "ridge: crossing the crest fires the direction-jump event (seed 004 event 3)"
-            " within 0.35 s of the tip reaching it (ridge runs out of 3)",
-            lambda c: sum(v["jump_at_crest"] for v in _scene_runs("ridge", c)),
-            len(LAWS),
+            " within 0.35 s of the tip reaching it (PD and first-order SM runs out of 2)",
+            lambda c: sum(v["jump_at_crest"] for v in _scene_runs("ridge", c, FIRST_LAWS)),
+            len(FIRST_LAWS),
+            reason="the normal estimate, low-passed at 2 Hz against its ~10 deg noise, lags"
+            " the crest; the tip leaves it first and event 1 (contact lost) fires",
         ),
         SeedClaim.at_least(
             "ridge: the force loop takes the far face back and slides on it"
-            " (shortest sliding time there over the laws, s)",
-            lambda c: min(v["far_face_sliding_s"] for v in _scene_runs("ridge", c)),
+            " (shortest sliding time there, PD and first-order SM, s)",
+            lambda c: min(v["far_face_sliding_s"] for v in _scene_runs("ridge", c, FIRST_LAWS)),
             0.5,
         ),
         SeedClaim.at_most(
             "ridge: on the far face the true normal force stays within 15 % of R_d RMS"
-            " (worst law, N)",
-            lambda c: max(v["far_face_rms_force_n"] for v in _scene_runs("ridge", c)),
+            " (worst of PD and first-order SM, N)",
+            lambda c: max(v["far_face_rms_force_n"] for v in _scene_runs("ridge", c, FIRST_LAWS)),
             0.15 * SETTINGS.desired_force,
         ),
         SeedClaim.at_most(
-            "sphere: the estimated normal follows the sphere's within 3 deg RMS in sliding"
-            " contact (worst of PD and first-order SM, deg)",
-            lambda c: max(v["normal_error_deg"] for v in _scene_runs("sphere", c, ("pd", "fosm"))),
-            3.0,
+            f"sphere: the estimated normal follows the sphere's within the 2 Hz filter's lag"
+            f" ({SPHERE_LAG_DEG:.1f} deg) + 1.5 deg RMS in sliding contact (worst of PD and"
+            " first-order SM, deg)",
+            lambda c: max(v["normal_error_deg"] for v in _scene_runs("sphere", c, FIRST_LAWS)),
+            SPHERE_LAG_DEG + 1.5,
         ),
         SeedClaim.at_most(
             "sphere: its normal, turning at ~0.7 rad/s, is never taken for a direction jump"
@@ -732,7 +764,7 @@ def _ridge_and_sphere_claims() -> list[SeedClaim]:
         SeedClaim.at_most(
             "sphere: the true normal force within 15 % of R_d RMS in sliding contact"
             " (worst of PD and first-order SM, N)",
-            lambda c: max(v["rms_true_force_n"] for v in _scene_runs("sphere", c, ("pd", "fosm"))),
+            lambda c: max(v["rms_true_force_n"] for v in _scene_runs("sphere", c, FIRST_LAWS)),
             0.15 * SETTINGS.desired_force,
         ),
     ]

@@ -177,4 +177,3 @@ def test_bad_tools_and_thresholds_are_refused_by_name():
         Wheel([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.05, half_width=-0.01)
     with pytest.raises(ConfigurationError, match="min_force"):
         spatial_contact_from_wrench(np.ones(6), BallTip([0.0, 0.0, 0.0], 0.01), min_force=-1.0)
-

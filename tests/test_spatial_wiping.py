@@ -159,6 +159,7 @@ def test_each_claim_reads_its_number_from_the_cases():
         "force_within_10pct": 0.5,
         "rms_true_force_n": 2.0,
         "jump_at_crest": 1.0,
+        "handover_at_crest": 1.0,
         "far_face_sliding_s": 1.0,
         "far_face_rms_force_n": 1.0,
         "normal_error_deg": 1.0,
@@ -192,15 +193,19 @@ def test_each_claim_reads_its_number_from_the_cases():
     assert saturation[next(t for t in saturation if "binds while sliding" in t)] == 0.6
     assert saturation[next(t for t in saturation if "share within" in t)] == pytest.approx(2.5)
     assert saturation[next(t for t in saturation if "RMS true-force" in t)] == pytest.approx(0.4)
-    cases["ridge_sosm"].update(jump_at_crest=0.0)
+    cases["ridge_fosm"].update(jump_at_crest=0.0, handover_at_crest=0.0)
+    cases["ridge_sosm"].update(jump_at_crest=0.0, handover_at_crest=0.0)  # not in the first
     cases["ridge_pd"].update(far_face_sliding_s=0.2)
     cases["ridge_fosm"].update(far_face_rms_force_n=1.8)
+    cases["ridge_sosm"].update(far_face_sliding_s=0.0, far_face_rms_force_n=9.0)  # not read
     cases["sphere_fosm"].update(normal_error_deg=2.5, rms_true_force_n=1.2)
     cases["sphere_sosm"].update(normal_error_deg=20.0, spurious_jumps=3.0)
     cases["sphere_pd"].update(rms_position_mm=3.0, rms_true_force_n=1.4)
     values = {c.text: c.value(cases) for c in spatial_wiping.CLAIMS}
     scenes = {t: v for t, v in values.items() if t.startswith(("ridge", "sphere"))}
-    assert scenes[next(t for t in scenes if "direction-jump event" in t)] == 2
+    assert scenes[next(t for t in scenes if "fires the direction-jump event" in t)] == 1
+    assert scenes[next(t for t in scenes if "hands the force loop over" in t)] == 1
+    assert scenes[next(t for t in scenes if "second-order SM: the crossing" in t)] == 0.0
     assert scenes[next(t for t in scenes if "takes the far face back" in t)] == 0.2
     assert scenes[next(t for t in scenes if "on the far face" in t)] == 1.8
     assert scenes[next(t for t in scenes if "follows the sphere's" in t)] == 2.5  # not sosm's

@@ -5,6 +5,8 @@ References: closed forms (projector identities), numpy's pseudo-inverse with Pin
 plant's truth (tip position, contact force) and the plane's normal.
 """
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -24,7 +26,7 @@ from interact.planning import Replanner, SpatialCubicPath, TrapezoidalSpeed
 from interact.signals import SignalRecord
 from interact.sim import FAST_PHYSICS_DT, Simulator
 from interact.sim.ball_contact import BallContact
-from interact.sim.obstacles3d import Plane, SpatialEnvironment
+from interact.sim.obstacles3d import Cylinder, Plane, SpatialEnvironment
 from interact.sim.sensors import SpatialForceTorqueSensor
 from interact.types import Observation
 
@@ -155,8 +157,8 @@ def test_bad_qp_settings_are_refused_with_the_input_named(panda):
 # ------------------------------------------------------------------ closed loop
 
 
-def _controller(nominal, sim, sensor, path, settings=None):
-    replanner = Replanner(path, TrapezoidalSpeed(path.length(), 0.05, 0.5))
+def _controller(nominal, sim, sensor, path, settings=None, **replanner_options):
+    replanner = Replanner(path, TrapezoidalSpeed(path.length(), 0.05, 0.5), **replanner_options)
     tip = SpatialTipDynamics.from_inertia(sim.tool_inertia, sensor.bias)  # the known tool
     force_law = SuboptimalSlidingMode(40.0, 400.0, 0.5, 2e-3, 80.0, output_limit=6.0, size=1)
     return SpatialHybridController(
@@ -172,7 +174,7 @@ def _controller(nominal, sim, sensor, path, settings=None):
     )
 
 
-def _closed_loop(panda, obstacles, offsets, duration):
+def _closed_loop(panda, obstacles, offsets, duration, **replanner_options):
     start = panda.frame_position(Q0, TCP)
     sensor = SpatialForceTorqueSensor(rng=np.random.default_rng(3))
     sim = Simulator(
@@ -190,7 +192,7 @@ def _closed_loop(panda, obstacles, offsets, duration):
     )
     path = SpatialCubicPath.through([[s, *(start + offset)] for s, offset in enumerate(offsets)])
     nominal = panda.perturbed(mass_scale=0.1, seed=1)
-    controller = _controller(nominal, sim, sensor, path)
+    controller = _controller(nominal, sim, sensor, path, **replanner_options)
     return run(sim, controller, duration), controller
 
 
@@ -270,6 +272,49 @@ def test_the_force_loop_lets_go_when_the_path_leaves_the_surface(lift_run):
     end = t > t[-1] - 0.5
     error = np.linalg.norm(log["ctrl.reference"][end] - log["true.tip_position"][end], axis=1)
     assert error.max() < 2e-3  # back on the path
+
+
+BAR_RADIUS = 0.03
+
+
+@pytest.fixture(scope="module")
+def bar_run(panda):
+    # a bar (a cylinder along y, r = 3 cm) under the start; the path runs over it 1.5 cm
+    # inside the ball centre's surface: the normal turns at v / (R + r) ~ 1.25 rad/s
+    centre = np.array([0.04, 0.0, -0.03 - BAR_RADIUS])
+    reach = BAR_RADIUS + 0.01 - 0.015
+    offsets = [np.zeros(3)] + [
+        centre + reach * np.array([math.sin(a), 0.0, math.cos(a)])
+        for a in np.radians([-35.0, 10.0, 50.0])
+    ]
+
+    def bar(start):
+        return [Cylinder(start + centre, [0.0, 1.0, 0.0], BAR_RADIUS, 0.3)]
+
+    return _closed_loop(panda, bar, np.array(offsets), 3.0, max_direction_rate=0.8)
+
+
+def test_a_normal_turning_faster_than_v_max_is_a_direction_jump_in_closed_loop(bar_run):
+    # seed 004 event 3 in space: |ndot| > V_max in contact -> position control (RETURN)
+    # for at least the dwell, then contact regained once the normal has settled
+    log, controller = bar_run
+    assert np.all(np.isfinite(log["cmd.effort"])) and controller.faults == 0
+    events = controller.replanner.events
+    kinds = [event.kind for event in events]
+    assert kinds[0] == "contact_detected" and "direction_jump" in kinds
+    settle = SpatialContactSettings().normal_settle_time
+    t, mode, rate = log.time, log["ctrl.mode"], log["ctrl.normal_rate"]
+    for k, event in enumerate(events):
+        if event.kind != "direction_jump":
+            continue
+        assert event.time > events[0].time + settle  # not from the touchdown's transient
+        row = int(np.argmin(np.abs(t - event.time)))
+        assert rate[row] > 0.8  # the rate the replanner was given, logged that period
+        following = [e for e in events[k + 1 :] if e.kind != "direction_jump"]
+        if following:  # the force loop comes back after the dwell (0.1 s) at the earliest
+            assert following[0].kind == "contact_regained"
+            assert following[0].time - event.time >= 0.1 - 1e-9
+            assert np.all(mode[(t > event.time) & (t < following[0].time)] == 2.0)
 
 
 def test_a_faulty_wrench_or_joint_reading_never_gives_a_nan_torque(panda):

@@ -66,22 +66,20 @@ Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
         noise; --quick runs the same cases. Seed 004's ranking must hold on >= 80 % of
         the seeds, the library's own checks on every one.
 
-What the simulation shows (quick, seeds 0-4): 12 of 17 claims hold. On every seed each
-wiping run touches the table and loses it 183-253 ms after the path leaves the rim, ends
-within 0.8 mm of the goal, with no NaN torque. The position ranking holds on every seed
-(RMS tangent error 3.6 / 1.8 / 0.29 mm, PD / first-order / second-order SM); on force
-first-order SM beats PD (both 3-4 N above R_d), but second-order SM on both loops pushes
-only 3-7 N and bounces at the touchdown (fails). The +-10 % band fails for every case.
-Saturation pair: the rate bound binds on 97-100 % of the sliding samples in both runs;
-the clipped run falls into a ~13 Hz force oscillation (0-22 N, 3-4 contact episodes),
-the QP's force stays within 10 % of R_d on 42-50 % of the sliding samples against 10-17 %
-(RMS error 1.6-1.9 N against 3.7-5.8 N), but not on all of them (worst 0.46-0.68: the
-paper's band fails for the QP too). The momentum observer is within 0.5-1.5 N RMS of
-the sensor (nominal model).
-Full run (seeds 0-19, before the saturation pair's rate bound): the same 9 hold, the
-position ranking on 80-85 % only: on 4 seeds a touchdown's tilted normal estimate lets
-the release latch switch the force loop off. The saturation pair alone on seeds 0-19:
-QP within 10 % on 40-62 %, clipped 8-21 %; the RMS ratio <= 0.43 on every seed.
+What the simulation shows (full run, seeds 0-19; docs page for every number): 20 of 29
+claims hold. Library: no NaN torque; the table's contact found on the way down and lost
+0.23-1.0 s after the path leaves the rim; every table run within 0.92 mm of the goal.
+The table's position ranking (3.4 / 1.7 / 0.6 mm, PD / first / second-order SM) and
+first-order SM < PD on force hold on all 20 seeds (the release-latch failure of 4 seeds
+is gone with the replanner's settling gate). Second-order SM on both loops fails on
+force everywhere (4-7 N RMS, bounces; its normal estimate 12-22 deg off). Ridge: PD and
+first-order SM hand over at the crest and take the far face back on every seed, but by
+event 1 (contact lost), never event 3: the 2 Hz normal lags the crest. Sphere: PD and
+first-order SM follow it (normal 2.4-3.4 deg off, force 0.65-1.55 N RMS), no spurious
+direction jump. Saturation: the rate bound binds on 90-98 % of the sliding samples; the
+QP is within 10 % on 38-67 % of them against clipping's 7-33 %, RMS ratio 0.17-0.36,
+but not within the band throughout. The momentum observer on the plant's model misses
+its 0.5 N bound (0.50-0.57 N).
 """
 
 from __future__ import annotations

@@ -1,11 +1,12 @@
-"""The spatial_wiping experiment: the Panda wipes a round table top and leaves it over the edge.
+"""The spatial_wiping experiment: the Panda wipes a table top, a ridge and a sphere.
 
-One quick run on seeds 0 and 1 (two workers, about 1 min on 2 cores) feeds the tests. They
+One quick run on seeds 0 and 1 (two workers, about 2 min on 2 cores) feeds the tests. They
 assert the library behaviour in every run (finite torques, every run completes, the
 contact appears on the way down and vanishes after the path leaves the rim, the end on the
-path), the claims that held on every one of the quick seeds 0-4 while this was written,
-and each claim's computation on synthetic numbers. Claims that fail (docs/experiments/
-spatial_wiping.md says which and why) are reported by the experiment, never asserted here.
+path, a hand-over at the ridge), the claims that held on every one of the seeds 0-19
+while this was written, and each claim's computation on synthetic numbers. Claims that
+fail (docs/experiments/spatial_wiping.md says which and why) are reported by the
+experiment, never asserted here.
 """
 
 import math
@@ -20,17 +21,25 @@ SEEDS = [0, 1]
 RUNS = (*spatial_wiping.LAWS, *spatial_wiping.SATURATION_CASES)
 
 # Claims that held on every seed tried: the quick seeds 0-4 and the full run's 0-19
-# (docs/experiments/spatial_wiping.md). The rankings held on 0-4 but not on 4 of the 20
-# (the force loop's release latch, the docs page says), so they are not asserted here.
+# (docs/experiments/spatial_wiping.md). Since the replanner runs in space (its settling
+# gate), the table's rankings hold on all 20; the claims that held on fewer (the QP's
+# share ratio, the far face's and the sphere's force bands) are not asserted here.
 HELD_ON_EVERY_SEED_TRIED = (
     "no NaN or infinite torque in any run",
     "every wiping run touches the table on the way down",
-    "every run ends within 1 mm of the path's goal",
+    "every table run ends within 1 mm of the path's goal",
+    "seed 004's ranking: RMS position (tangent plane) error second-order SM / first-order SM",
+    "seed 004's ranking: RMS position (tangent plane) error first-order SM / PD",
+    "seed 004's ranking: RMS force error first-order SM / PD",
     "saturation pair: the scaled torque limits bind",
     "saturation pair: a limit binds while sliding",
     "saturation, clipped analytic torques: the force leaves +-10 % of R_d",
     "saturation: RMS true-force error in sliding contact, QP / clipped",
     "momentum observer on the nominal model",
+    "ridge: at the crest the replanner hands the force loop over",
+    "ridge: the force loop takes the far face back",
+    "sphere: the estimated normal follows the sphere's",
+    "sphere, seed 004's ranking: RMS position error first-order SM / PD",
 )
 
 

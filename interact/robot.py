@@ -528,8 +528,13 @@ class PlanarTaskMap:
         model, data, fid = self.model, self.data, self.frame_id
         pin.forwardKinematics(model, data, q, v, self._zero)
         x, _, z = pin.updateFramePlacement(model, data, fid).translation.tolist()
-        jacobian = pin.computeFrameJacobian(model, data, q, fid, _LWA)[0::2].tolist()
-        bias = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[0::2].tolist()
+        # Rows (vx, vz, wy) picked from the lists: cheaper than slicing the arrays first.
+        rows = pin.computeFrameJacobian(model, data, q, fid, _LWA).tolist()
+        jacobian = [rows[0], rows[2], rows[4]]
+        ax, _, az, _, wy, _ = pin.getFrameClassicalAcceleration(
+            model, data, fid, _LWA
+        ).vector.tolist()
+        bias = [ax, az, wy]
         rates = v.tolist()
         velocity = (
             sum(map(mul, jacobian[0], rates)),

@@ -183,7 +183,7 @@ class HybridForceMotionController:
         self._position_step = _law_step(position_law)
         self._force_step = _law_step(force_law)
         self._project_diagonal = getattr(position_law, "project_diagonal", None)
-        self._last_joints: tuple[np.ndarray, np.ndarray] | None = None
+        self._last_joints: tuple[np.ndarray, np.ndarray, list[float]] | None = None
         self.diagnostics_layout = SignalLayout(
             [
                 ("torque_demand", robot.nv),
@@ -227,7 +227,7 @@ class HybridForceMotionController:
         laws, the inverse dynamics' state and the filters of the joint acceleration and
         the tip velocity restart from the present, as at a reset.
         """
-        q, dq = self._finite_joints(observation)
+        q, dq, _ = self._finite_joints(observation)
         if isinstance(self.inverse_dynamics, QPInverseDynamics):
             self.inverse_dynamics.reset()
         self.position_law.reset()
@@ -302,7 +302,7 @@ class HybridForceMotionController:
             self.force_law.reset(np.array([normal_feedback]))
         (rx, ry, rphi), (px, py, pphi) = reference.pose, task.pose
         offset = [rx - px, ry - py, rphi - pphi]
-        feedback, law_output = self._position_feedback(  # step 6
+        feedback, law_output, position_error = self._position_feedback(  # step 6
             task, reference, offset, project, push, tangent, inverse, hybrid, switched
         )
         ax, ay, aphi = project(reference.acceleration)
@@ -323,7 +323,7 @@ class HybridForceMotionController:
             _MODE_INDEX[reference.mode],
             *reference.pose,
             *task.pose,
-            *project(offset),
+            *position_error,
             *offset,
             self.magnitude,
             self.direction,
@@ -341,13 +341,16 @@ class HybridForceMotionController:
 
     def _joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray, list[float]]:
         """Return the encoders' ``q``, ``qdot`` and the filtered ``qddot`` (for eq 6)."""
-        q, dq = self._finite_joints(observation)
-        return q, dq, self.acceleration.update_values(dq.tolist())
+        q, dq, rates = self._finite_joints(observation)
+        return q, dq, self.acceleration.update_values(rates)
 
-    def _finite_joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray]:
-        """Return ``q``, ``qdot``; a non-finite reading is replaced by the last good one.
+    def _finite_joints(
+        self, observation: Observation
+    ) -> tuple[np.ndarray, np.ndarray, list[float]]:
+        """Return ``q``, ``qdot`` and ``qdot`` as floats; a non-finite reading is replaced.
 
-        A replaced reading counts as a fault (``faults``), as a bad force sample does.
+        It is replaced by the last good one (the three together); a replaced reading counts
+        as a fault (``faults``), as a bad force sample does.
 
         Raises:
             SignalError: ``q`` or ``dq`` missing.
@@ -359,9 +362,10 @@ class HybridForceMotionController:
             q, dq = signals["q"], signals["dq"]
         except KeyError as missing:
             raise SignalError(str(missing.args[0]), signals) from None
-        if all(map(math.isfinite, q.tolist())) and all(map(math.isfinite, dq.tolist())):
-            self._last_joints = (q, dq)
-            return q, dq
+        rates = dq.tolist()
+        if all(map(math.isfinite, q.tolist())) and all(map(math.isfinite, rates)):
+            self._last_joints = (q, dq, rates)
+            return q, dq, rates
         if self._last_joints is None:
             raise ConfigurationError(
                 "observation", "q, dq", "must be finite at the start of a run (NaN or inf read)"
@@ -451,10 +455,10 @@ class HybridForceMotionController:
         inverse_jacobian: list[list[float]],
         hybrid: bool,
         switched: bool,
-    ) -> tuple[list[float], list[float]]:
+    ) -> tuple[list[float], list[float], list[float]]:
         """``y_p = Sigma_p C1(e_p)`` (eq 18, 27, 31, 37), ``e_p`` from ``offset = P_r - P``.
 
-        Returns it with C1's output in the law's coordinates.
+        Returns it with C1's output in the law's coordinates and ``e_p``.
         """
         position_error = project(offset)
         (rx, ry, rphi), (vx, vy, vphi) = reference.velocity, task.velocity
@@ -491,7 +495,7 @@ class HybridForceMotionController:
             # u . (Sigma_p_dot e) is not a position error: keep the normal channel silent.
             law_error[slaved] = law_rate[slaved] = 0.0
         law_output = self._position_step(law_error, law_rate)
-        return project(matvec3(to_task, law_output)), law_output
+        return project(matvec3(to_task, law_output)), law_output, position_error
 
     def _project_law(
         self, hybrid: bool, keep: list[bool], project: Callable[[Sequence[float]], list[float]]
@@ -526,7 +530,7 @@ class HybridForceMotionController:
         if self.law_space != "joint":
             return _IDENTITY, _IDENTITY, -1
         if not hybrid:
-            return inverse_jacobian, [list(row) for row in task.jacobian], -1
+            return inverse_jacobian, task.jacobian, -1
         jx, jy = task.jacobian[0], task.jacobian[1]
         reach = [abs(jx[j] * push[0] + jy[j] * push[1]) for j in range(3)]
         slaved = reach.index(max(reach))

@@ -328,8 +328,12 @@ class Simulator:
         Raises:
             ControllerError: Wrong size or non-finite torques.
         """
-        limit = self.torque_limits if self.saturate else None
-        self._applied_torque[:] = checked_effort(command, self.robot.nv, "the arm", limit=limit)
+        torque = checked_effort(command, self.robot.nv, "the arm").tolist()
+        if self.saturate:
+            # On floats: NumPy's minimum and maximum on a few entries cost more than this.
+            limits = self.torque_limits.tolist()
+            torque = [min(max(u, -limit), limit) for u, limit in zip(torque, limits, strict=True)]
+        self._applied_torque[:] = torque
 
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` s (the control period: a whole number of physics steps).

@@ -18,6 +18,10 @@ sliding on the cylinder, sensors, logging, 1 ms control period), over its whole 
 - the loop's other parts per control period: physics, observation, truth, log row;
 - one physics step as a multiple of ``pin.aba``.
 
+A part is timed by wrapping its callable; the timer's own cost (``timer_cost_us`` per
+call, two thread-clock reads, measured on a no-op) is taken out of every timed figure, so
+the step's parts and its rest sum to the untimed step.
+
 Run ``python benchmarks/bench_arm.py [--quick]``.
 """
 
@@ -95,10 +99,15 @@ def median_time(function: Callable[[], object], repeats: int, inner: int) -> flo
 
 
 class _Timed:
-    """Accumulates the time spent in the callables it wraps, by part."""
+    """Accumulates the time spent in the callables it wraps, and their calls, by part.
+
+    A wrapped call costs two clock reads (~1 us each for the thread clock on a VM):
+    :meth:`corrected` takes the timer's own cost out again (see :func:`timer_cost`).
+    """
 
     def __init__(self) -> None:
         self.seconds: dict[str, float] = {}
+        self.calls: dict[str, int] = {}
 
     def wrap(self, owner: Any, attribute: str, part: str) -> None:
         *path, name = attribute.split(".")
@@ -106,6 +115,7 @@ class _Timed:
             owner = getattr(owner, step)
         inner = getattr(owner, name)
         self.seconds.setdefault(part, 0.0)
+        self.calls.setdefault(part, 0)
 
         def timed(*args: Any, **kwargs: Any) -> Any:
             start = _clock()
@@ -113,12 +123,42 @@ class _Timed:
                 return inner(*args, **kwargs)
             finally:
                 self.seconds[part] += _clock() - start
+                self.calls[part] += 1
 
         setattr(owner, name, timed)
 
+    def corrected(self, part: str, cost: tuple[float, float], inner: tuple[str, ...] = ()) -> float:
+        """Seconds in ``part`` less the timer's cost: its own, and that of ``inner`` parts."""
+        inside, whole = cost
+        return (
+            self.seconds[part]
+            - self.calls[part] * inside
+            - sum(self.calls[name] for name in inner) * whole
+        )
 
-def closed_loop(physics_dt: float, repeats: int) -> dict[str, float]:
-    """Seconds per simulated ms of the whole README run, and its parts per period."""
+
+class _Probe:
+    def call(self) -> None:
+        return None
+
+
+def timer_cost() -> tuple[float, float]:
+    """Per timed call: what the timer adds to the part it times, and to its caller (s)."""
+    plain, probed, timer = _Probe(), _Probe(), _Timed()
+    timer.wrap(probed, "call", "probe")
+    inner = 20000
+    bare = median_time(plain.call, 7, inner)
+    wrapped = median_time(probed.call, 7, inner)
+    inside = timer.seconds["probe"] / timer.calls["probe"] - bare
+    return inside, wrapped - bare
+
+
+def closed_loop(physics_dt: float, repeats: int, cost: tuple[float, float]) -> dict[str, float]:
+    """Seconds per simulated ms of the whole README run, and its parts per period.
+
+    The whole run is timed without the parts' timers; the parts, in a second run, less
+    the timer's cost (``cost``, from :func:`timer_cost`).
+    """
     per_ms, parts = [], []
     for _ in range(repeats):
         sim, controller, duration = readme_loop(physics_dt)
@@ -133,7 +173,7 @@ def closed_loop(physics_dt: float, repeats: int) -> dict[str, float]:
         timer.wrap(sim, "observe", "observation")
         timer.wrap(sim, "truth", "truth")
         interact.run(sim, controller, duration)
-        parts.append({name: seconds / periods for name, seconds in timer.seconds.items()})
+        parts.append({name: timer.corrected(name, cost) / periods for name in timer.seconds})
     figures = {"per_ms": statistics.median(per_ms)}
     for name in parts[0]:
         figures[name] = statistics.median(p[name] for p in parts)
@@ -143,8 +183,12 @@ def closed_loop(physics_dt: float, repeats: int) -> dict[str, float]:
     return figures
 
 
-def control_step_parts(repeats: int) -> dict[str, float]:
-    """The hybrid step's parts per control period over the fast-mode README run (s)."""
+def control_step_parts(repeats: int, cost: tuple[float, float]) -> dict[str, float]:
+    """The hybrid step's parts per control period over the fast-mode README run (s).
+
+    Each part less its timer's cost, the whole step less its own and its parts' timers
+    (``cost``, from :func:`timer_cost`): the parts and the rest sum to the untimed step.
+    """
     results = []
     for _ in range(repeats):
         sim, controller, duration = readme_loop(FAST_PHYSICS_DT)
@@ -154,7 +198,11 @@ def control_step_parts(repeats: int) -> dict[str, float]:
                 timer.wrap(controller, attribute, part)
         timer.wrap(controller, "step", "whole_step_instrumented")
         log = interact.run(sim, controller, duration)
-        results.append({name: seconds / len(log) for name, seconds in timer.seconds.items()})
+        corrected = {name: timer.corrected(name, cost) for name in PARTS}
+        corrected["whole_step_instrumented"] = timer.corrected(
+            "whole_step_instrumented", cost, tuple(PARTS)
+        )
+        results.append({name: seconds / len(log) for name, seconds in corrected.items()})
     parts = {name: statistics.median(r[name] for r in results) for name in results[0]}
     itemised = sum(parts[name] for name in PARTS)
     parts["rest"] = parts.pop("whole_step_instrumented") - itemised
@@ -178,12 +226,14 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
     q, v, tau = pin.neutral(model), np.full(model.nv, 0.1), np.zeros(model.nv)
     aba = median_time(lambda: pin.aba(model, data, q, v, tau), 7, 2000)
     rnea = rnea_time(model)
-    fast = closed_loop(FAST_PHYSICS_DT, repeats)
-    reference = closed_loop(REFERENCE_PHYSICS_DT, repeats)
+    cost = timer_cost()
+    fast = closed_loop(FAST_PHYSICS_DT, repeats, cost)
+    reference = closed_loop(REFERENCE_PHYSICS_DT, repeats, cost)
     rnea = statistics.median([rnea, rnea_time(model)])  # before and after the loops
-    parts = control_step_parts(repeats)
+    parts = control_step_parts(repeats, cost)
     figures: dict[str, float] = {
         "pin_rnea_us": 1e6 * rnea,
+        "timer_cost_us": 1e6 * cost[1],
         "pin_aba_us": 1e6 * aba,
         "loop_ms_fast_rnea (target <= 83)": fast["per_ms"] / rnea,
         "loop_ms_reference_rnea (target <= 333)": reference["per_ms"] / rnea,

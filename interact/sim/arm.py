@@ -328,12 +328,8 @@ class Simulator:
         Raises:
             ControllerError: Wrong size or non-finite torques.
         """
-        torque = checked_effort(command, self.robot.nv, "the arm").tolist()
-        if self.saturate:
-            # On floats: NumPy's minimum and maximum on a few entries cost more than this.
-            limits = self.torque_limits.tolist()
-            torque = [min(max(u, -limit), limit) for u, limit in zip(torque, limits, strict=True)]
-        self._applied_torque[:] = torque
+        limit = self.torque_limits if self.saturate else None
+        self._applied_torque[:] = checked_effort(command, self.robot.nv, "the arm", limit=limit)
 
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` s (the control period: a whole number of physics steps).

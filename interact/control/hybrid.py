@@ -51,7 +51,8 @@ from interact.types import Command, Observation
 
 __all__ = ["ContactSettings", "HybridForceMotionController"]
 
-_MODE_INDEX = {mode: float(index) for index, mode in enumerate(Mode)}  # ctrl.mode in logs
+# Per mode: its index (ctrl.mode in logs) and Mode.hybrid, read in one look-up a period.
+_MODE_FACTS = {mode: (float(index), mode.hybrid) for index, mode in enumerate(Mode)}
 
 
 @dataclass(frozen=True)
@@ -281,14 +282,14 @@ class HybridForceMotionController:
         chi_rate_velocity = self._tip_velocity(task)  # step 5
         fresh = "wrench" in observation.fresh
         if fresh:  # step 2
-            wrench = observation["wrench"]
+            wrench = observation.signals["wrench"]  # fresh, so present
             if wrench.shape != (3,):
                 raise ConfigurationError(
                     "wrench", wrench.shape, "must have shape (3,): [f_x, f_y, tau] (N, N, N m)"
                 )
             self._update_contact(wrench.tolist(), q, dq, ddq, task.pose[2])
         reference, rate = self._replan(t, task)  # step 3
-        hybrid = reference.mode.hybrid
+        mode_index, hybrid = _MODE_FACTS[reference.mode]
         switched = hybrid != self._was_hybrid
         self._was_hybrid = hybrid
         push = (math.sin(self.direction), math.cos(self.direction))
@@ -320,7 +321,7 @@ class HybridForceMotionController:
         diagnostics = [
             *demand,
             float(hybrid),
-            _MODE_INDEX[reference.mode],
+            mode_index,
             *reference.pose,
             *task.pose,
             *position_error,
@@ -476,7 +477,7 @@ class HybridForceMotionController:
         to_law, to_task, slaved = self._law_coordinates(
             task, project, push, inverse_jacobian, hybrid
         )
-        keep = [j != slaved for j in range(3)]
+        keep = [slaved != 0, slaved != 1, slaved != 2]  # three joints: no comprehension
         if switched and not hybrid:
             # Bumpless transfer back to position control: start from the last feedback.
             self.position_law.reset(np.array(matvec3(to_law, self._feedback)))
@@ -532,10 +533,19 @@ class HybridForceMotionController:
         if not hybrid:
             return inverse_jacobian, task.jacobian, -1
         jx, jy = task.jacobian[0], task.jacobian[1]
-        reach = [abs(jx[j] * push[0] + jy[j] * push[1]) for j in range(3)]
+        ux, uy = push
+        reach = [
+            abs(jx[0] * ux + jy[0] * uy),
+            abs(jx[1] * ux + jy[1] * uy),
+            abs(jx[2] * ux + jy[2] * uy),
+        ]
         slaved = reach.index(max(reach))
         # Rows of J^-1 Sigma_p: Sigma_p is symmetric, so row i is Sigma_p (J^-1)_i.
-        to_law = [project(row) for row in inverse_jacobian]
+        to_law = [
+            project(inverse_jacobian[0]),
+            project(inverse_jacobian[1]),
+            project(inverse_jacobian[2]),
+        ]
         to_law[slaved] = [push[0], push[1], 0.0]
         return to_law, inverse3(to_law), slaved
 

@@ -41,7 +41,7 @@ from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.control.laws import Law
 from interact.control.qp_inverse_dynamics import QPInverseDynamics
 from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
-from interact.estimation.contact import ContactDetector, DirectionRate, contact_from_wrench
+from interact.estimation.contact import ContactDetector, DirectionRate, contact_values
 from interact.estimation.differentiation import FilteredDerivative, InputObserver
 from interact.estimation.tip_dynamics import TipDynamics, TipMotionMap
 from interact.planning.replanner import Mode, ReferenceValues, Replanner
@@ -256,19 +256,19 @@ class HybridForceMotionController:
             return
         self._bad_samples = 0
         motion = self.tip_motion.values(q, dq, np.array(ddq))
-        compensated = self.tip.compensate_values(wrench, *motion)  # eq 6
-        estimate = contact_from_wrench(compensated[:2], compensated[2], self.settings.tip_length)
-        self.magnitude = estimate.magnitude
-        in_contact = self.detector.update(estimate.magnitude)
+        f_x, f_y, torque = self.tip.compensate_values(wrench, *motion)  # eq 6
+        magnitude, direction = contact_values(f_x, f_y, torque, self.settings.tip_length)
+        self.magnitude = magnitude
+        in_contact = self.detector.update(magnitude)
         # In contact but at or below R_TH the direction is held, not measured: its last
         # rate says nothing about now (events 3 and the return's hand-back ignore it).
-        self._direction_measured = in_contact and estimate.magnitude > self.settings.r_high
+        self._direction_measured = in_contact and magnitude > self.settings.r_high
         if self._direction_measured:
             # The projectors use the low-passed direction of DirectionRate: a raw
             # per-sample direction carries the sensor noise (7 mrad at 20 N) into
             # Sigma_p, which leaks the reference's large normal offset into the
             # tangential error (a few mm per 10 mrad at 5 cm).
-            self.direction_rate.update(estimate.world_direction(tip_angle))
+            self.direction_rate.update(direction + tip_angle)  # world phi = phi' + phi_tip
             self.direction = float(self.direction_rate.direction or 0.0)
         elif not in_contact:
             self.direction_rate.reset()

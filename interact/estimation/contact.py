@@ -24,6 +24,7 @@ __all__ = [
     "ContactEstimate",
     "DirectionRate",
     "contact_from_wrench",
+    "contact_values",
 ]
 
 
@@ -60,14 +61,20 @@ def contact_from_wrench(
         pushes along ``[sin phi', cos phi']`` (``atan2`` of eq 8's numerator and
         denominator, both negated because the force on the tip is ``-R [sin, cos]``).
     """
-    f_x, f_y = float(force_xy[0]), float(force_xy[1])
+    return ContactEstimate(
+        *contact_values(float(force_xy[0]), float(force_xy[1]), torque, tip_length)
+    )
+
+
+def contact_values(f_x: float, f_y: float, torque: float, tip_length: float) -> tuple[float, float]:
+    """:func:`contact_from_wrench` on floats: ``(R, phi')`` (N, rad), no object made."""
     d = float(tip_length)
     # eq 8: phi = arctan[(f_cx - tau_cz d) / (f_cy (1 + d^2))]
     direction = math.atan2(-(f_x - torque * d), -f_y * (1.0 + d * d))
     sin, cos = math.sin(direction), math.cos(direction)
     # eq 9: R = |((tau_cz d - f_cx) sin phi - f_cy cos phi) / (1 + d^2 sin^2 phi)|
     magnitude = abs(((torque * d - f_x) * sin - f_y * cos) / (1.0 + d * d * sin * sin))
-    return ContactEstimate(magnitude, direction)
+    return magnitude, direction
 
 
 class DirectionRate:

@@ -328,8 +328,13 @@ class Simulator:
         Raises:
             ControllerError: Wrong size or non-finite torques.
         """
-        limit = self.torque_limits if self.saturate else None
-        self._applied_torque[:] = checked_effort(command, self.robot.nv, "the arm", limit=limit)
+        effort = checked_effort(command, self.robot.nv, "the arm")
+        held = self._applied_torque
+        if self.saturate:  # checked_effort's clip, written into the held torque in place
+            limits = self.torque_limits
+            np.minimum(np.maximum(effort, -limits, out=held), limits, out=held)
+        else:
+            held[:] = effort
 
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` s (the control period: a whole number of physics steps).

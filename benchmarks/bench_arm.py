@@ -19,8 +19,9 @@ sliding on the cylinder, sensors, logging, 1 ms control period), over its whole 
 - one physics step as a multiple of ``pin.aba``.
 
 A part is timed by wrapping its callable; the timer's own cost (``timer_cost_us`` per
-call, two thread-clock reads, measured on a no-op) is taken out of every timed figure, so
-the step's parts and its rest sum to the untimed step.
+call, two thread-clock reads, measured on a no-op) is taken out of every timed figure.
+The step's parts and rest still sum to some 10 rnea more than the untimed step: the
+timers also slow the code around them (caches), which a no-op cannot measure.
 
 Run ``python benchmarks/bench_arm.py [--quick]``.
 """
@@ -187,7 +188,7 @@ def control_step_parts(repeats: int, cost: tuple[float, float]) -> dict[str, flo
     """The hybrid step's parts per control period over the fast-mode README run (s).
 
     Each part less its timer's cost, the whole step less its own and its parts' timers
-    (``cost``, from :func:`timer_cost`): the parts and the rest sum to the untimed step.
+    (``cost``, from :func:`timer_cost`); the rest is the whole less the parts.
     """
     results = []
     for _ in range(repeats):

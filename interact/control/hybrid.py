@@ -41,7 +41,7 @@ from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.control.laws import Law
 from interact.control.qp_inverse_dynamics import QPInverseDynamics
 from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
-from interact.estimation.contact import ContactDetector, DirectionRate, contact_from_wrench
+from interact.estimation.contact import ContactDetector, DirectionRate, contact_values
 from interact.estimation.differentiation import FilteredDerivative, InputObserver
 from interact.estimation.tip_dynamics import TipDynamics, TipMotionMap
 from interact.planning.replanner import Mode, ReferenceValues, Replanner
@@ -51,7 +51,8 @@ from interact.types import Command, Observation
 
 __all__ = ["ContactSettings", "HybridForceMotionController"]
 
-_MODE_INDEX = {mode: float(index) for index, mode in enumerate(Mode)}  # ctrl.mode in logs
+# Per mode: its index (ctrl.mode in logs) and Mode.hybrid, read in one look-up a period.
+_MODE_FACTS = {mode: (float(index), mode.hybrid) for index, mode in enumerate(Mode)}
 
 
 @dataclass(frozen=True)
@@ -183,7 +184,7 @@ class HybridForceMotionController:
         self._position_step = _law_step(position_law)
         self._force_step = _law_step(force_law)
         self._project_diagonal = getattr(position_law, "project_diagonal", None)
-        self._last_joints: tuple[np.ndarray, np.ndarray] | None = None
+        self._last_joints: tuple[np.ndarray, np.ndarray, list[float]] | None = None
         self.diagnostics_layout = SignalLayout(
             [
                 ("torque_demand", robot.nv),
@@ -227,7 +228,7 @@ class HybridForceMotionController:
         laws, the inverse dynamics' state and the filters of the joint acceleration and
         the tip velocity restart from the present, as at a reset.
         """
-        q, dq = self._finite_joints(observation)
+        q, dq, _ = self._finite_joints(observation)
         if isinstance(self.inverse_dynamics, QPInverseDynamics):
             self.inverse_dynamics.reset()
         self.position_law.reset()
@@ -255,19 +256,19 @@ class HybridForceMotionController:
             return
         self._bad_samples = 0
         motion = self.tip_motion.values(q, dq, np.array(ddq))
-        compensated = self.tip.compensate_values(wrench, *motion)  # eq 6
-        estimate = contact_from_wrench(compensated[:2], compensated[2], self.settings.tip_length)
-        self.magnitude = estimate.magnitude
-        in_contact = self.detector.update(estimate.magnitude)
+        f_x, f_y, torque = self.tip.compensate_values(wrench, *motion)  # eq 6
+        magnitude, direction = contact_values(f_x, f_y, torque, self.settings.tip_length)
+        self.magnitude = magnitude
+        in_contact = self.detector.update(magnitude)
         # In contact but at or below R_TH the direction is held, not measured: its last
         # rate says nothing about now (events 3 and the return's hand-back ignore it).
-        self._direction_measured = in_contact and estimate.magnitude > self.settings.r_high
+        self._direction_measured = in_contact and magnitude > self.settings.r_high
         if self._direction_measured:
             # The projectors use the low-passed direction of DirectionRate: a raw
             # per-sample direction carries the sensor noise (7 mrad at 20 N) into
             # Sigma_p, which leaks the reference's large normal offset into the
             # tangential error (a few mm per 10 mrad at 5 cm).
-            self.direction_rate.update(estimate.world_direction(tip_angle))
+            self.direction_rate.update(direction + tip_angle)  # world phi = phi' + phi_tip
             self.direction = float(self.direction_rate.direction or 0.0)
         elif not in_contact:
             self.direction_rate.reset()
@@ -281,14 +282,14 @@ class HybridForceMotionController:
         chi_rate_velocity = self._tip_velocity(task)  # step 5
         fresh = "wrench" in observation.fresh
         if fresh:  # step 2
-            wrench = observation["wrench"]
+            wrench = observation.signals["wrench"]  # fresh, so present
             if wrench.shape != (3,):
                 raise ConfigurationError(
                     "wrench", wrench.shape, "must have shape (3,): [f_x, f_y, tau] (N, N, N m)"
                 )
             self._update_contact(wrench.tolist(), q, dq, ddq, task.pose[2])
         reference, rate = self._replan(t, task)  # step 3
-        hybrid = reference.mode.hybrid
+        mode_index, hybrid = _MODE_FACTS[reference.mode]
         switched = hybrid != self._was_hybrid
         self._was_hybrid = hybrid
         push = (math.sin(self.direction), math.cos(self.direction))
@@ -302,7 +303,7 @@ class HybridForceMotionController:
             self.force_law.reset(np.array([normal_feedback]))
         (rx, ry, rphi), (px, py, pphi) = reference.pose, task.pose
         offset = [rx - px, ry - py, rphi - pphi]
-        feedback, law_output = self._position_feedback(  # step 6
+        feedback, law_output, position_error = self._position_feedback(  # step 6
             task, reference, offset, project, push, tangent, inverse, hybrid, switched
         )
         ax, ay, aphi = project(reference.acceleration)
@@ -320,10 +321,10 @@ class HybridForceMotionController:
         diagnostics = [
             *demand,
             float(hybrid),
-            _MODE_INDEX[reference.mode],
+            mode_index,
             *reference.pose,
             *task.pose,
-            *project(offset),
+            *position_error,
             *offset,
             self.magnitude,
             self.direction,
@@ -341,13 +342,16 @@ class HybridForceMotionController:
 
     def _joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray, list[float]]:
         """Return the encoders' ``q``, ``qdot`` and the filtered ``qddot`` (for eq 6)."""
-        q, dq = self._finite_joints(observation)
-        return q, dq, self.acceleration.update_values(dq.tolist())
+        q, dq, rates = self._finite_joints(observation)
+        return q, dq, self.acceleration.update_values(rates)
 
-    def _finite_joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray]:
-        """Return ``q``, ``qdot``; a non-finite reading is replaced by the last good one.
+    def _finite_joints(
+        self, observation: Observation
+    ) -> tuple[np.ndarray, np.ndarray, list[float]]:
+        """Return ``q``, ``qdot`` and ``qdot`` as floats; a non-finite reading is replaced.
 
-        A replaced reading counts as a fault (``faults``), as a bad force sample does.
+        It is replaced by the last good one (the three together); a replaced reading counts
+        as a fault (``faults``), as a bad force sample does.
 
         Raises:
             SignalError: ``q`` or ``dq`` missing.
@@ -359,9 +363,10 @@ class HybridForceMotionController:
             q, dq = signals["q"], signals["dq"]
         except KeyError as missing:
             raise SignalError(str(missing.args[0]), signals) from None
-        if all(map(math.isfinite, q.tolist())) and all(map(math.isfinite, dq.tolist())):
-            self._last_joints = (q, dq)
-            return q, dq
+        rates = dq.tolist()
+        if all(map(math.isfinite, q.tolist())) and all(map(math.isfinite, rates)):
+            self._last_joints = (q, dq, rates)
+            return q, dq, rates
         if self._last_joints is None:
             raise ConfigurationError(
                 "observation", "q, dq", "must be finite at the start of a run (NaN or inf read)"
@@ -451,10 +456,10 @@ class HybridForceMotionController:
         inverse_jacobian: list[list[float]],
         hybrid: bool,
         switched: bool,
-    ) -> tuple[list[float], list[float]]:
+    ) -> tuple[list[float], list[float], list[float]]:
         """``y_p = Sigma_p C1(e_p)`` (eq 18, 27, 31, 37), ``e_p`` from ``offset = P_r - P``.
 
-        Returns it with C1's output in the law's coordinates.
+        Returns it with C1's output in the law's coordinates and ``e_p``.
         """
         position_error = project(offset)
         (rx, ry, rphi), (vx, vy, vphi) = reference.velocity, task.velocity
@@ -472,7 +477,7 @@ class HybridForceMotionController:
         to_law, to_task, slaved = self._law_coordinates(
             task, project, push, inverse_jacobian, hybrid
         )
-        keep = [j != slaved for j in range(3)]
+        keep = [slaved != 0, slaved != 1, slaved != 2]  # three joints: no comprehension
         if switched and not hybrid:
             # Bumpless transfer back to position control: start from the last feedback.
             self.position_law.reset(np.array(matvec3(to_law, self._feedback)))
@@ -491,7 +496,7 @@ class HybridForceMotionController:
             # u . (Sigma_p_dot e) is not a position error: keep the normal channel silent.
             law_error[slaved] = law_rate[slaved] = 0.0
         law_output = self._position_step(law_error, law_rate)
-        return project(matvec3(to_task, law_output)), law_output
+        return project(matvec3(to_task, law_output)), law_output, position_error
 
     def _project_law(
         self, hybrid: bool, keep: list[bool], project: Callable[[Sequence[float]], list[float]]
@@ -526,12 +531,21 @@ class HybridForceMotionController:
         if self.law_space != "joint":
             return _IDENTITY, _IDENTITY, -1
         if not hybrid:
-            return inverse_jacobian, [list(row) for row in task.jacobian], -1
+            return inverse_jacobian, task.jacobian, -1
         jx, jy = task.jacobian[0], task.jacobian[1]
-        reach = [abs(jx[j] * push[0] + jy[j] * push[1]) for j in range(3)]
+        ux, uy = push
+        reach = [
+            abs(jx[0] * ux + jy[0] * uy),
+            abs(jx[1] * ux + jy[1] * uy),
+            abs(jx[2] * ux + jy[2] * uy),
+        ]
         slaved = reach.index(max(reach))
         # Rows of J^-1 Sigma_p: Sigma_p is symmetric, so row i is Sigma_p (J^-1)_i.
-        to_law = [project(row) for row in inverse_jacobian]
+        to_law = [
+            project(inverse_jacobian[0]),
+            project(inverse_jacobian[1]),
+            project(inverse_jacobian[2]),
+        ]
         to_law[slaved] = [push[0], push[1], 0.0]
         return to_law, inverse3(to_law), slaved
 

@@ -619,24 +619,13 @@ def _claims() -> list[SeedClaim]:
             on=EVERY_SEED,
         ),
     ]
-    for metric, label in (
-        ("rms_position_mm", "position (tangent plane)"),
-        ("rms_force_n", "force"),
-    ):
-        claims.append(
-            SeedClaim.at_most(
-                f"seed 004's ranking: RMS {label} error second-order SM / first-order SM",
-                ratio(metric, "sosm", "fosm"),
-                1.0,
-            )
-        )
-        claims.append(
-            SeedClaim.at_most(
-                f"seed 004's ranking: RMS {label} error first-order SM / PD",
-                ratio(metric, "fosm", "pd"),
-                1.0,
-            )
-        )
+    claims += ranking_claims(
+        "",
+        "",
+        "position (tangent plane)",
+        reason="the second-order SM laws on both loops chatter: the force falls short of"
+        " R_d and the tip bounces (the same force law under PD position holds it)",
+    )
     claims += [
         SeedClaim.at_most(
             "second-order SM: force within +-10 % of R_d in sliding contact"
@@ -766,23 +755,36 @@ def _ridge_and_sphere_claims() -> list[SeedClaim]:
             0.15 * SETTINGS.desired_force,
         ),
     ]
-    for metric, label in (("rms_position_mm", "position"), ("rms_force_n", "force")):
-        claims.append(
-            SeedClaim.at_most(
-                f"sphere, seed 004's ranking: RMS {label} error first-order SM / PD",
-                ratio(metric, "sphere_fosm", "sphere_pd"),
-                1.0,
+    return claims + ranking_claims(
+        "sphere, ",
+        "sphere_",
+        "position",
+        reason="the second-order SM laws on both loops chatter on the sphere: the force"
+        " falls short, the tip bounces and the normal estimate turns past V_max",
+    )
+
+
+def ranking_claims(prefix: str, cases: str, position: str, reason: str = "") -> list[SeedClaim]:
+    """Seed 004's ranking (SO < FO < PD) on RMS position and force error, per scene.
+
+    ``prefix`` starts each claim's text, ``cases`` each case's name (``"sphere_"``:
+    ``sphere_pd`` ...), ``position`` names the position error; ``reason`` is given to the
+    second-order SM claims.
+    """
+    claims = []
+    for metric, label in (("rms_position_mm", position), ("rms_force_n", "force")):
+        for better, worse, names, why in (
+            ("sosm", "fosm", "second-order SM / first-order SM", reason),
+            ("fosm", "pd", "first-order SM / PD", ""),
+        ):
+            claims.append(
+                SeedClaim.at_most(
+                    f"{prefix}seed 004's ranking: RMS {label} error {names}",
+                    ratio(metric, cases + better, cases + worse),
+                    1.0,
+                    reason=why,
+                )
             )
-        )
-        claims.append(
-            SeedClaim.at_most(
-                f"sphere, seed 004's ranking: RMS {label} error second-order SM / first-order SM",
-                ratio(metric, "sphere_sosm", "sphere_fosm"),
-                1.0,
-                reason="the second-order SM laws on both loops never settle into sliding"
-                " contact on the sphere (no sliding samples: NaN)",
-            )
-        )
     return claims
 
 

@@ -174,3 +174,19 @@ def test_contradictory_bounds_give_no_solution_instead_of_an_osqp_error():
     assert workspace.solve(cost, linear, rows, np.array([-1.0, 2.0]), np.array([1.0, 1.5])) is None
     again = workspace.solve(cost, linear, rows, np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
     np.testing.assert_allclose(again, 0.0, atol=1e-6)  # set up afresh after the refusal
+
+
+def test_data_osqp_refuses_gives_no_solution_instead_of_an_osqp_error():
+    # a plant running away: an upper bound of -inf (OSQP clamps -inf lower bounds to -1e30
+    # and then refuses them as above it), or a NaN cost; both on setup and on update
+    from interact.control._osqp_workspace import OSQPWorkspace
+
+    workspace = OSQPWorkspace(2, 2, {"eps_abs": 1e-9})
+    cost, linear, rows = np.eye(2), np.zeros(2), np.eye(2)
+    free, minus_inf = np.array([-np.inf, -1.0]), np.array([-np.inf, 1.0])
+    assert workspace.solve(cost, linear, rows, free, minus_inf) is None  # setup
+    ok = workspace.solve(cost, linear, rows, np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
+    np.testing.assert_allclose(ok, 0.0, atol=1e-6)
+    assert workspace.solve(cost, linear, rows, free, minus_inf) is None  # update
+    nan_cost = np.array([[np.nan, 0.0], [0.0, 1.0]])
+    assert workspace.solve(nan_cost, linear, rows, -np.ones(2), np.ones(2)) is None

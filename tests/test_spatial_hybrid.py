@@ -339,3 +339,31 @@ def test_a_faulty_wrench_or_joint_reading_never_gives_a_nan_torque(panda):
     command = controller.step(0.0, Observation(0.0, bad, frozenset({"wrench6", "q"})))
     assert np.all(np.isfinite(command.effort)) and controller.faults == 2
     assert isinstance(command.diagnostics, SignalRecord)
+
+
+@pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning", "ignore:invalid:RuntimeWarning")
+def test_a_running_away_joint_velocity_never_gives_a_nan_torque_or_an_exception(panda):
+    # dq from +1e308 to -1e308 in one period: the filtered acceleration overflows, so the
+    # wrench cannot be compensated (eq 6): the sample is discarded, a fault, no exception
+    sensor = SpatialForceTorqueSensor()
+    sim = Simulator(
+        panda,
+        SpatialEnvironment([]),
+        q0=Q0,
+        physics_dt=FAST_PHYSICS_DT,
+        contact_frame=TCP,
+        sensor_frame=FLANGE,
+        wrist_sensor=sensor,
+    )
+    start = panda.frame_position(Q0, TCP)
+    path = SpatialCubicPath.through([[s, *(start + [0.01 * s, 0.0, 0.0])] for s in range(4)])
+    controller = _controller(panda, sim, sensor, path)
+    observation = sim.observe()
+    controller.reset(observation)
+    fresh = frozenset({"wrench6", "q", "dq"})
+    for k, velocity in enumerate((1e308, -1e308, -1e308)):
+        signals = dict(observation.signals)
+        signals["dq"] = np.full(7, velocity)
+        command = controller.step(k * 1e-3, Observation(k * 1e-3, signals, fresh))
+        assert np.all(np.isfinite(command.effort))
+    assert controller.faults >= 2  # the discarded samples and the gravity fallbacks

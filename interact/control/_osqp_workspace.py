@@ -69,7 +69,9 @@ class OSQPWorkspace:
     ) -> np.ndarray | None:
         """Return the minimiser, or None when OSQP does not report it solved.
 
-        Contradictory bounds (some ``lower > upper``) give None without calling OSQP.
+        Contradictory or impossible bounds (some ``lower > upper``, a NaN, ``upper =
+        -inf``: a plant running away) give None without calling OSQP; so does other data
+        OSQP's setup refuses.
 
         Args:
             cost: ``P`` (n x n, symmetric; its upper triangle is read).
@@ -78,23 +80,29 @@ class OSQPWorkspace:
             lower: ``l`` (m); ``-inf`` for a free side.
             upper: ``u`` (m); ``+inf`` for a free side.
         """
-        if np.any(lower > upper):  # contradictory bounds: OSQP's setup would raise
+        # contradictory bounds, NaN ones, or an upper bound of -inf (a lower of +inf):
+        # OSQP's setup would raise, its update would solve as if they were not there
+        if not np.all(lower <= upper) or np.any(upper == -np.inf) or np.any(lower == np.inf):
             self._solver = None
             return None
-        if self._solver is None:
-            self._solver = osqp.OSQP()
-            self._solver.setup(
-                _csc(cost, self._p_rows, self._p_columns, (self.n, self.n)),
-                linear,
-                _csc(rows, self._a_rows, self._a_columns, (self.m, self.n)),
-                lower,
-                upper,
-                **self.settings,
-            )
-        else:
-            p_values = cost[self._p_rows, self._p_columns]
-            a_values = rows[self._a_rows, self._a_columns]
-            self._solver.update(q=linear, l=lower, u=upper, Px=p_values, Ax=a_values)
+        try:
+            if self._solver is None:
+                self._solver = osqp.OSQP()
+                self._solver.setup(
+                    _csc(cost, self._p_rows, self._p_columns, (self.n, self.n)),
+                    linear,
+                    _csc(rows, self._a_rows, self._a_columns, (self.m, self.n)),
+                    lower,
+                    upper,
+                    **self.settings,
+                )
+            else:
+                p_values = cost[self._p_rows, self._p_columns]
+                a_values = rows[self._a_rows, self._a_columns]
+                self._solver.update(q=linear, l=lower, u=upper, Px=p_values, Ax=a_values)
+        except (ValueError, osqp.OSQPException):  # OSQP's validation refused the data
+            self._solver = None
+            return None
         result = self._solver.solve(raise_error=False)
         if result.info.status != "solved" or result.x is None:
             self._solver = None  # a failed solve leaves no iterate worth starting from

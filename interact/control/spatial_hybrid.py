@@ -24,10 +24,10 @@ One control period, on the controller's nominal model and the identified tool lo
 7. inverse dynamics (:class:`~interact.control.spatial_inverse_dynamics.
    SpatialQPInverseDynamics`, eq 23-24) with ``f_cd = R_d n`` in contact.
 
-Faults: a non-finite wrench is discarded (after ``max_bad_samples`` in a row the contact
-is lost), a non-finite joint reading replaced by the last good one, a non-finite torque
-replaced by gravity compensation; each counted in ``faults``. Units SI, world axes.
-Why: docs/design/spatial-hybrid.md.
+Faults (each counted in ``faults``): a non-finite wrench or acceleration estimate is
+discarded (``max_bad_samples`` in a row: contact lost), a non-finite joint reading
+replaced by the last good one, a non-finite torque by gravity compensation. Units SI,
+world axes. Why: docs/design/spatial-hybrid.md.
 """
 
 from __future__ import annotations
@@ -242,14 +242,16 @@ class SpatialHybridController:
         """Step 2 on a fresh sample: eq 6, eq 7-9 in space, the flag and the normal."""
         if wrench.shape != (6,):
             raise ConfigurationError("wrench6", wrench.shape, "must be [f; tau], shape (6,)")
-        if not np.all(np.isfinite(wrench)):
+        ddq = self.acceleration.derivative
+        # a faulty wrench, or an acceleration estimate that overflowed (a plant running
+        # away): the sample cannot be compensated (eq 6), so it is discarded
+        if not (np.all(np.isfinite(wrench)) and np.all(np.isfinite(ddq))):
             self.faults += 1
             self._bad_samples += 1
             if self._bad_samples >= self.settings.max_bad_samples:
                 self.detector.reset(in_contact=False)
             return
         self._bad_samples = 0
-        ddq = self.acceleration.derivative
         motion = spatial_tip_motion(self.robot, q, dq, ddq, self.sensor_frame, self._data)
         compensated = self.tip.compensate(wrench, motion)  # seed 004 eq 6
         estimate = spatial_contact_from_wrench(compensated, self.ball, self.settings.r_low)

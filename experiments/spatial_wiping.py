@@ -26,23 +26,26 @@ Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
         cruise, 0.5 s ramps; 0.8 s at the goal (every scene).
     Ridge (ours): a Box 20 cm a side turned 45 deg about y, its crest along y through
         start + (0.05, 0, -0.02); the path through start + (0, 0, 0), (0.025, 0, -0.045),
-        (0.05, 0, -0.025), (0.09, 0, -0.06): up the near face ~1.5 cm inside the
-        surface, under the crest, down the far face. A direction jump counts as the
+        (0.05, 0, -0.025), (0.09, 0, -0.06): up the near face 1.0-1.35 cm inside the
+        ball centre's surface, 1.5 cm under the crest, down the far face 0.3-1.0 cm
+        inside it. A direction jump counts as the
         crest's from 0.05 s before to 0.35 s after the tip reaches it.
     Sphere (ours): r = 6 cm, centred 4 cm ahead of and 9 cm below the start tip; the
         path from the start through three points 1.5 cm inside the ball centre's
         surface, towards (-0.42, -0.2, 0.9), (0.17, 0, 0.98), (0.7, 0.3, 0.7) from the
-        centre: over the top, at ~0.7 rad/s of normal turning.
+        centre: over the top; the normal turns with the path's angle about the
+        centre, v / (R + r - 1.5 cm) ~ 0.9 rad/s.
     Controller's knowledge: the nominal model's link masses and inertias off by up to
         +-10 % (the seed's draw); the tool's load known (SpatialTipDynamics.from_inertia);
         R_d = 10 N, R_th = 2 N, R_TH = 4 N, N = 10, K_s = 2e4 N/m, the normal from the
-        contact point at 2 Hz or, sliding above 1 cm/s, from the force across the
-        velocity at 8 Hz; 0.3 s of settling after a touchdown (SpatialContactSettings
-        defaults); the replanner's defaults (V_max = 2 rad/s, 0.1 s dwell, 5 cm/s
-        temporary segments); QP posture weight 1 towards q0.
+        contact point low-passed at 2 Hz, 0.3 s of settling after a touchdown
+        (SpatialContactSettings defaults); the replanner's defaults (V_max = 2 rad/s,
+        0.1 s dwell, 5 cm/s temporary segments); QP posture weight 1 towards q0.
     Laws, tuned as capisani2012 (same rate per loop, amplitudes from one bound): position
-        loop (6 coordinates) w = 30 rad/s, force loop (1) w = 40 rad/s; eta = 2 m/s^2
-        (rad/s^2) assumed, not measured (ours: the bound of test_spatial_hybrid's law);
+        loop (6 coordinates) w = 30 rad/s, force loop (1) w = 40 rad/s; position eta =
+        5 m/s^2 and 25 rad/s^2, over the task-acceleration error's 99th percentile once
+        measured in contact (4.2 m/s^2, 21 rad/s^2; docs page); force eta = 2 m/s^2
+        (ours: the bound of test_spatial_hybrid's law);
         PD Kp = w^2, Kd = 2w; first-order SM U_M = 1.5 eta, boundary layer U_M / (2 w);
         second-order SM alpha* = 0.5, F = w eta, U_M = 5 F, output clamped at 3 eta,
         no extremum hysteresis.
@@ -396,8 +399,10 @@ def true_normal_force(log: Log) -> np.ndarray:
 def normal_error_deg(log: Log, mask: np.ndarray) -> float:
     """RMS angle (deg) between the estimated normal and the surface's true one on ``mask``.
 
-    The controller's ``n`` points into the surface, the plant's out of it.
+    Only where the plant is in contact (it has no normal elsewhere). The controller's
+    ``n`` points into the surface, the plant's out of it.
     """
+    mask = mask & (log["true.in_contact"] > 0.5)
     cosine = -np.sum(log["ctrl.normal"][mask] * log["true.contact_normal"][mask], axis=1)
     return _rms(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
 
@@ -459,7 +464,7 @@ def _scene_metrics(
         edge = edge_time(log, start)
         return {"edge_s": edge, "contact_end_after_edge_ms": 1e3 * (end - edge)}
     jumps = [e.time for e in events if e.kind == "direction_jump"]
-    if scene == "sphere":  # its normal turns at ~0.7 rad/s: any jump is spurious
+    if scene == "sphere":  # its normal turns at ~0.9 rad/s: any jump is spurious
         return {"spurious_jumps": float(len(jumps))}
     crest_x = start[0] + RIDGE_CREST[0]
     tip_x = log["true.tip_position"][:, 0]
@@ -688,10 +693,13 @@ def _claims() -> list[SeedClaim]:
 
 
 SPHERE_LAG_DEG = math.degrees(
-    CRUISE / (SPHERE_RADIUS + CONTACT.radius) / (2.0 * math.pi * SETTINGS.normal_cutoff_hz)
+    CRUISE
+    / (SPHERE_RADIUS + CONTACT.radius - PATH_DEPTH)
+    / (2.0 * math.pi * SETTINGS.normal_cutoff_hz)
 )
-"""The 2 Hz normal filter's lag on the sphere (deg): the turning rate ``v / (R + r)``
-times its time constant (3.3 deg at 5 cm/s)."""
+"""The 2 Hz normal filter's lag on the sphere (deg): the normal turns with the path's
+angle about the centre, ``v / (R + r - depth)``, times the filter's time constant (4.1
+deg at 5 cm/s)."""
 FIRST_LAWS = ("pd", "fosm")
 
 
@@ -741,7 +749,7 @@ def _ridge_and_sphere_claims() -> list[SeedClaim]:
             SPHERE_LAG_DEG + 1.5,
         ),
         SeedClaim.at_most(
-            "sphere: its normal, turning at ~0.7 rad/s, is never taken for a direction jump"
+            "sphere: its normal, turning at ~0.9 rad/s, is never taken for a direction jump"
             " (spurious jumps over the three laws)",
             lambda c: sum(v["spurious_jumps"] for v in _scene_runs("sphere", c)),
             0.0,

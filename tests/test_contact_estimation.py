@@ -106,11 +106,12 @@ def test_normal_rate_starts_at_the_first_sample_and_stays_low_on_10_newton_noise
     assert np.array_equal(estimator.update(first), first) and estimator.rate == 0.0
     estimator.reset()
     peak = 0.0
-    for _ in range(5000):  # ~10 deg per sample, as a 10 N push reads on the ball tip
+    for k in range(5000):  # ~14 deg per sample, more than a 10 N push reads on the ball tip
         noisy = np.array([0.0, 0.0, -1.0]) + 0.17 * rng.standard_normal(3)
         estimator.update(noisy / np.linalg.norm(noisy))
-        peak = max(peak, estimator.rate)
-    assert peak < 1.5  # the raw steps' norm alone would read ~2 rad/s on average
+        if k >= 150:  # after the controller's settling time (0.3 s): the first sample's
+            peak = max(peak, estimator.rate)  # own error converging is not noise
+    assert peak < 1.5  # below V_max = 2 rad/s; the raw steps' norm reads ~2.6 on average
 
 
 def test_contact_flag_needs_r_high_to_start_and_n_samples_below_r_low_to_end():

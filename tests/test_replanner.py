@@ -158,13 +158,13 @@ def test_in_space_vanishing_contact_returns_along_a_3d_segment_and_rejoins():
     for k in range(300):
         planner.update_push(k * 1e-3, (0.41, 0.0, 0.3), True, DOWN_3D, 0.0)
     target = planner.path.pose(planner.law.s)
-    here = (0.42, 0.004, 0.31)  # 1 cm above the path point: z counts in space
+    here = (float(target[0]), float(target[1]), float(target[2]) + 0.01)  # 1 cm above it
     reference = planner.update_push(0.3, here, False, DOWN_3D, 0.0)
     assert reference.mode is Mode.RETURN and reference.pose == pytest.approx(here)
     assert isinstance(planner._segment_law.path, SpatialStraightSegment)
     for k in range(1, 2000):
         reference = planner.update_push(0.3 + k * 1e-3, here, False, DOWN_3D, 0.0)
-    assert planner.mode is Mode.RETURN  # held 1 cm off in z, the tip has not arrived
+    assert planner.mode is Mode.RETURN  # 1 cm off in z only: in space it has not arrived
     assert reference.pose == pytest.approx(target)  # the segment ended at Pd(s(T))
     planner.update_push(2.5, tuple(target), False, DOWN_3D, 0.0)
     assert kinds(planner)[-1] == "path_rejoined"
@@ -182,6 +182,36 @@ def test_in_space_a_fast_turning_normal_is_a_direction_jump_once_settled():
     assert reference.mode is Mode.CONTACT  # still converging after the touchdown: waits
     reference = planner.update_push(0.002, (0.4, 0.0, 0.3), True, DOWN_3D, 3.0)
     assert kinds(planner)[-1] == "direction_jump" and reference.mode is Mode.RETURN
+
+
+@pytest.mark.parametrize(
+    "pose, push",
+    [((0.4, 0.0, 0.297), DOWN_3D), ((0.4, 0.0, 0.3), (0.99, 0.0, -0.141))],
+    ids=["path_crossed", "alignment"],
+)
+def test_in_space_events_that_read_the_normal_wait_while_it_settles(pose, push):
+    planner = spatial_replanner()
+    planner.update_push(0.0, (0.4, 0.0, 0.3), True, DOWN_3D, 0.0)
+    for k in range(1, 200):  # crossed, or aligned once the law is up to speed, unsettled
+        planner.update_push(k * 1e-3, pose, True, push, 0.0, settled=False)
+    assert planner.mode is Mode.CONTACT and kinds(planner) == ["contact_detected"]
+    planner.update_push(0.2, pose, True, push, 0.0)
+    assert planner.mode is not Mode.CONTACT  # the same inputs, settled: the event fires
+
+
+def test_the_planar_update_is_the_push_update_with_sin_and_cos():
+    one, two = replanner(), replanner()
+    rng = np.random.default_rng(5)
+    for k in range(400):
+        pose = (1.10 + 0.0005 * k, -0.60 + 0.002 * rng.standard_normal(), 2.8)
+        contact = bool(k % 97 > 10)
+        direction, rate = DOWN + 0.3 * rng.standard_normal(), 3.0 * rng.random()
+        a = one.update_values(k * 1e-3, pose, contact, direction, rate)
+        b = two.update_push(
+            k * 1e-3, pose, contact, (math.sin(direction), math.cos(direction)), rate
+        )
+        assert a == b  # bit for bit
+    assert kinds(one) == kinds(two) and len(kinds(one)) > 3
 
 
 def test_in_space_the_path_crossed_and_the_alignment_read_the_3d_normal():

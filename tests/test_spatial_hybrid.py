@@ -23,6 +23,7 @@ from interact.control.spatial_task import SpatialTaskMap, motion_selection, tang
 from interact.errors import ConfigurationError
 from interact.estimation.spatial_tip_dynamics import SpatialTipDynamics
 from interact.planning import Replanner, SpatialCubicPath, TrapezoidalSpeed
+from interact.planning.path import CubicPath
 from interact.signals import SignalRecord
 from interact.sim import FAST_PHYSICS_DT, Simulator
 from interact.sim.ball_contact import BallContact
@@ -152,6 +153,23 @@ def test_bad_qp_settings_are_refused_with_the_input_named(panda):
         SpatialQPInverseDynamics(panda, posture_weight=-1.0)
     with pytest.raises(ConfigurationError, match="r_low"):
         SpatialContactSettings(r_low=5.0, r_high=4.0)
+    with pytest.raises(ConfigurationError, match="force_period"):
+        SpatialContactSettings(force_period=0.0)
+    with pytest.raises(ConfigurationError, match="normal_settle_time"):
+        SpatialContactSettings(normal_settle_time=-0.1)
+
+
+def test_a_planar_path_is_refused_by_the_spatial_controller(panda):
+    planar = CubicPath.through([(s, 0.1 * s, 0.0, 0.0) for s in range(4)])
+    with pytest.raises(ConfigurationError, match="replanner"):
+        SpatialHybridController(
+            panda,
+            None,  # the tool: refused before it is read
+            Replanner(planar, TrapezoidalSpeed(planar.length(), 0.05, 0.2)),
+            PD.critically_damped(30.0, size=6),
+            PD.critically_damped(40.0, size=1),
+            SpatialQPInverseDynamics(panda),
+        )
 
 
 # ------------------------------------------------------------------ closed loop
@@ -235,6 +253,8 @@ def test_pressing_a_plane_holds_the_normal_force_and_finds_the_normal(press_run)
     np.testing.assert_allclose(windows, 10.0, rtol=0.10)  # measured within 4.5 %
     true_normal_force = log["true.contact_force"][last][:, 2]
     assert np.mean(true_normal_force) == pytest.approx(10.0, rel=0.05)
+    kinds = [event.kind for event in controller.replanner.events]
+    assert kinds == ["contact_detected"]  # no direction jump on a plane (the settling gate)
     normal = log["ctrl.normal"][last]  # points into the floor: -z
     angle = np.degrees(np.arccos(np.clip(-normal[:, 2], -1.0, 1.0)))
     assert np.max(angle) < 6.0  # measured 3.9 deg max, 1.5 deg mean
@@ -280,7 +300,8 @@ BAR_RADIUS = 0.03
 @pytest.fixture(scope="module")
 def bar_run(panda):
     # a bar (a cylinder along y, r = 3 cm) under the start; the path runs over it 1.5 cm
-    # inside the ball centre's surface: the normal turns at v / (R + r) ~ 1.25 rad/s
+    # inside the ball centre's surface: the normal turns with the path's angle about the
+    # axis, v / (R + r - 1.5 cm) ~ 2 rad/s
     centre = np.array([0.04, 0.0, -0.03 - BAR_RADIUS])
     reach = BAR_RADIUS + 0.01 - 0.015
     offsets = [np.zeros(3)] + [

@@ -75,9 +75,10 @@ class SpatialContactSettings:
             (docs/design/spatial-hybrid.md).
         force_period: The 6-axis sensor's sample period (s), ``h`` of eq 21.
         normal_settle_time: After a touchdown the replanner's direction events (2-4)
-            wait this long (s) for the normal filter to converge: a touchdown's first
-            estimates are tilted by 30-50 deg (impact on the tool-load compensation),
-            and the filter's convergence from them reads as a direction jump.
+            wait until the normal filter has had this many seconds' worth of measured
+            samples (a force dip below ``r_high`` lengthens the wait): a touchdown's
+            first estimates are tilted by 30-50 deg (impact on the tool-load
+            compensation), and the filter's convergence from them reads as a jump.
         acceleration_cutoff_hz: Filter of ``qddot`` for the tool-load compensation (Hz).
         max_bad_samples: Consecutive faulty wrenches before contact is declared lost.
     """
@@ -131,7 +132,8 @@ class SpatialHybridController:
     Diagnostics: ``torque_demand`` (N m), ``hybrid`` (0/1), ``mode`` (the replanner's:
     0 free, 1 contact, 2 return, 3 detour), ``reference`` and ``position`` (m),
     ``position_error`` (``Sigma_p (P_r - P)``), ``orientation_error`` (rad), ``normal``
-    (world), ``normal_rate`` (``|ndot|``, rad/s), ``normal_force`` (``R``, N),
+    (world), ``normal_rate`` (``|ndot|`` given to the replanner, rad/s; 0 while the
+    normal is held), ``normal_force`` (``R``, N),
     ``force_magnitude`` (``|f_c|``, N), ``force_error`` (``R_d - R``; NaN outside the
     force loop), ``s``, ``auxiliary_input`` (``y``), ``joint_acceleration``.
     """
@@ -217,6 +219,7 @@ class SpatialHybridController:
         self.normal_force = self.magnitude = 0.0
         self.faults = self._bad_samples = 0
         self._was_hybrid = self._normal_measured = False
+        self._rate = 0.0
         self._feedback = np.zeros(6)
         self._force_output = 0.0
 
@@ -266,11 +269,10 @@ class SpatialHybridController:
             and estimate.status == "contact"
             and estimate.magnitude > self.settings.r_high
         )
+        if in_contact and not was_in_contact:  # a touchdown: the filter and gate restart
+            self.normal_rate.reset()
         if self._normal_measured:
-            measured = rotation @ estimate.normal
-            if not was_in_contact:
-                self.normal_rate.reset()
-            self.normal = self.normal_rate.update(measured)
+            self.normal = self.normal_rate.update(rotation @ estimate.normal)
         self.normal_force = (
             -float(estimate.force @ (rotation.T @ self.normal)) if in_contact else 0.0
         )
@@ -295,9 +297,10 @@ class SpatialHybridController:
         desired_force = None
         if hybrid:  # seed 004 eq 27, 39: y_f = (I - Sigma_p) C2 along n; f_cd = R_d n
             y[:3] += self._force_loop(task, fresh or switched, switched) * self.normal
-            # eq 28 in space: sliding at Pdot_r while n turns at ndot, n . Pddot = -ndot . Pdot
+            # seed 004 eq 28 in space: sliding at Pdot_r while n turns at ndot,
+            # n . Pddot = -ndot . Pdot keeps the tip on the surface
             tangential = projector @ np.asarray(reference.velocity)
-            y[:3] -= float(self.normal_rate.velocity @ tangential) * self.normal
+            y[:3] -= float(self._normal_velocity() @ tangential) * self.normal
             desired_force = self.settings.desired_force * self.normal
         demand, qdd = self.inverse_dynamics.torque_values(q, dq, task, y, desired_force)
         if not np.all(np.isfinite(demand)):  # step 7's fallback: gravity compensation
@@ -314,7 +317,7 @@ class SpatialHybridController:
                 error[:3],
                 error[3:],
                 self.normal,
-                [self.normal_rate.rate, self.normal_force, self.magnitude, force_error],
+                [self._rate, self.normal_force, self.magnitude, force_error],
                 [reference.s],
                 y,
                 qdd,
@@ -325,8 +328,9 @@ class SpatialHybridController:
     def _replan(self, t: float, task: SpatialTaskValues) -> ReferenceValues:
         """Step 3: the replanner's events on the measured ``P``, the flag, ``n``, ``|ndot|``."""
         in_contact = self.detector.in_contact
-        rate = self.normal_rate.rate if in_contact and self._normal_measured else 0.0
-        estimated = self.normal_rate.samples * self.settings.force_period
+        # the rate of a normal held (not measured) this sample is zero, as in the planar step
+        self._rate = rate = self.normal_rate.rate if in_contact and self._normal_measured else 0.0
+        estimated = self.normal_rate.samples * self.normal_rate.sample_period
         position = task.position
         return self.replanner.update_push(
             t,
@@ -336,6 +340,10 @@ class SpatialHybridController:
             rate,
             settled=estimated >= self.settings.normal_settle_time,
         )
+
+    def _normal_velocity(self) -> np.ndarray:
+        """``ndot`` (1/s, world) of this sample's normal; zero while the normal is held."""
+        return self.normal_rate.velocity if self._normal_measured else np.zeros(3)
 
     def _motion_loop(
         self,
@@ -357,10 +365,10 @@ class SpatialHybridController:
         )
         error, rate = selection @ error, selection @ rate
         if self._was_hybrid:
-            # eq 29 in space: d/dt (Sigma_p e) = Sigma_p edot + Sigma_p_dot e, with
+            # seed 004 eq 29 in space: d/dt (Sigma_p e) = Sigma_p edot + Sigma_p_dot e, with
             # Sigma_p_dot = -(ndot n^T + n ndot^T); on a curved surface the reference's
             # offset into it makes the second term matter.
-            n, n_dot = self.normal, self.normal_rate.velocity
+            n, n_dot = self.normal, self._normal_velocity()
             rate[:3] -= n_dot * float(n @ offset) + n * float(n_dot @ offset)
         if switched and not self._was_hybrid:
             self.position_law.reset(self._feedback)  # bumpless return to motion control

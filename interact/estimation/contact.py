@@ -147,6 +147,10 @@ class NormalRate:
     Args:
         sample_period: ``h`` (s), the force sample period.
         cutoff_hz: Filter cut-off (Hz).
+
+    Attributes:
+        normal, rate, velocity: The filtered unit normal, ``|ndot|`` and ``ndot``.
+        samples: Samples since :meth:`reset` (the first included).
     """
 
     def __init__(self, sample_period: float, cutoff_hz: float):
@@ -161,7 +165,6 @@ class NormalRate:
         self.rate = 0.0
         self.velocity = np.zeros(3)
         self.samples = 0 if normal is None else 1
-        """Samples since :meth:`reset` (the first included)."""
 
     def update(self, measured: np.ndarray) -> np.ndarray:
         """Add one unit normal sample (world); return the filtered normal.
@@ -176,7 +179,7 @@ class NormalRate:
         filtered = old + a * (measured - old)
         filtered /= np.linalg.norm(filtered)
         self.samples += 1
-        step = (filtered - old) / self.sample_period  # eq 21 in space
+        step = (filtered - old) / self.sample_period  # seed 004 eq 21 in space
         self.velocity += a * (step - self.velocity)
         self.rate = float(np.linalg.norm(self.velocity))
         self.normal = filtered

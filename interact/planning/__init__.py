@@ -1,7 +1,7 @@
 """Planning (seed 004 sec V): the cubic paths (plane, space), their time law, the replanner."""
 
 from interact.planning.path import CubicPath, Path, StraightSegment
-from interact.planning.path3d import SpatialCubicPath
+from interact.planning.path3d import SpatialCubicPath, SpatialStraightSegment
 from interact.planning.replanner import Mode, Reference, ReplanEvent, Replanner
 from interact.planning.time_law import PathSample, TimeLaw, TrapezoidalSpeed
 
@@ -14,6 +14,7 @@ __all__ = [
     "ReplanEvent",
     "Replanner",
     "SpatialCubicPath",
+    "SpatialStraightSegment",
     "StraightSegment",
     "TimeLaw",
     "TrapezoidalSpeed",

@@ -88,7 +88,11 @@ class SpatialStraightSegment(StraightSegment):
     speed_axes = 3
 
     def planar_speed(self, s: float) -> float:
-        """Eq 14's ``v(dP'/ds)`` in space: the segment's 3-D length (constant)."""
+        """Eq 14's ``v(dP'/ds)`` in space: the segment's 3-D length (constant).
+
+        The name is the time law's (:class:`~interact.planning.time_law.TimeLaw` reads
+        ``planar_speed``); with ``speed_axes = 3`` it is the speed on x, y and z.
+        """
         return math.hypot(*self._floats[1])
 
     def length(self) -> float:

@@ -201,7 +201,7 @@ class Box:
         if not np.all(half > 0.0):
             raise ConfigurationError("half_extents", self.half_extents, "each must be > 0 (m)")
         object.__setattr__(self, "half_extents", half)
-        rotation = np.asarray(self.rotation, dtype=float)
+        rotation = np.array(self.rotation, dtype=float)  # a copy: the box stays frozen
         if (
             rotation.shape != (3, 3)
             or not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)

@@ -71,16 +71,16 @@ Parameters and sources ("ours": our choice; seed 004 sec VIII-A where named):
 
 What the simulation shows (full run, seeds 0-19; docs page for every number): 20 of 29
 claims hold. Library: no NaN torque; the table's contact found on the way down and lost
-0.23-1.0 s after the path leaves the rim; every table run within 0.92 mm of the goal.
-The table's position ranking (3.4 / 1.7 / 0.6 mm, PD / first / second-order SM) and
+0.22-1.14 s after the path leaves the rim; every table run within 0.92 mm of the goal.
+The table's position ranking (3.4 / 1.65 / 0.34 mm, PD / first / second-order SM) and
 first-order SM < PD on force hold on all 20 seeds (the release-latch failure of 4 seeds
 is gone with the replanner's settling gate). Second-order SM on both loops fails on
-force everywhere (4-7 N RMS, bounces; its normal estimate 12-22 deg off). Ridge: PD and
-first-order SM hand over at the crest and take the far face back on every seed, but by
+force everywhere (3.5-7 N RMS, bounces; its normal estimate 10-22 deg off). Ridge: PD and
+first-order SM hand over at the crest on every seed and take the far face back, but by
 event 1 (contact lost), never event 3: the 2 Hz normal lags the crest. Sphere: PD and
-first-order SM follow it (normal 2.4-3.4 deg off, force 0.65-1.55 N RMS), no spurious
-direction jump. Saturation: the rate bound binds on 90-98 % of the sliding samples; the
-QP is within 10 % on 38-67 % of them against clipping's 7-33 %, RMS ratio 0.17-0.36,
+first-order SM follow it (normal 2.4-3.3 deg off, force 0.65-1.55 N RMS), no spurious
+direction jump. Saturation: the rate bound binds on 86-97 % of the sliding samples; the
+QP is within 10 % on 40-63 % of them against clipping's 8-22 %, RMS ratio 0.23-0.47,
 but not within the band throughout. The momentum observer on the plant's model misses
 its 0.5 N bound (0.50-0.57 N).
 """

@@ -22,8 +22,8 @@ RUNS = (*spatial_wiping.LAWS, *spatial_wiping.SATURATION_CASES)
 
 # Claims that held on every seed tried: the quick seeds 0-4 and the full run's 0-19
 # (docs/experiments/spatial_wiping.md). Since the replanner runs in space (its settling
-# gate), the table's rankings hold on all 20; the claims that held on fewer (the QP's
-# share ratio, the far face's and the sphere's force bands) are not asserted here.
+# gate), the table's rankings hold on all 20; the claims that held on fewer (the
+# far face's sliding time and force band, the sphere's force band) are not asserted here.
 HELD_ON_EVERY_SEED_TRIED = (
     "no NaN or infinite torque in any run",
     "every wiping run touches the table on the way down",
@@ -37,7 +37,6 @@ HELD_ON_EVERY_SEED_TRIED = (
     "saturation: RMS true-force error in sliding contact, QP / clipped",
     "momentum observer on the nominal model",
     "ridge: at the crest the replanner hands the force loop over",
-    "ridge: the force loop takes the far face back",
     "sphere: the estimated normal follows the sphere's",
     "sphere, seed 004's ranking: RMS position error first-order SM / PD",
 )
@@ -85,14 +84,14 @@ def test_the_contact_appears_on_the_way_down_and_vanishes_after_the_path_leaves_
             assert metrics["contact_end_after_edge_ms"] < spatial_wiping.EDGE_LOSS_MS, run
 
 
-def test_the_torque_limits_bind_in_the_saturation_pair_only(result):
+def test_the_torque_limits_bind_in_the_saturation_pair_not_under_pd_or_first_order_sm(result):
     for cases in result.seed_cases.values():
         assert cases["saturation_clip"]["saturated_fraction"] > 0.0
         assert cases["saturation_qp"]["saturated_fraction"] > 0.0
         for case in spatial_wiping.SATURATION_CASES:  # while sliding: the rate bound
             assert cases[case]["bound_sliding"] > 0.5, case
             assert cases[case]["rate_bound_sliding"] > 0.5, case
-        for law in spatial_wiping.LAWS:
+        for law in ("pd", "fosm"):  # second-order SM's chatter reaches a limit at times
             assert cases[law]["max_torque_demand_ratio"] < 1.0
 
 

@@ -338,7 +338,8 @@ def test_a_normal_turning_faster_than_v_max_is_a_direction_jump_in_closed_loop(b
             assert np.all(mode[(t > event.time) & (t < following[0].time)] == 2.0)
 
 
-def test_a_faulty_wrench_or_joint_reading_never_gives_a_nan_torque(panda):
+def _reset_in_free_space(panda):
+    """A controller reset on the Panda in free space, and its first observation."""
     sensor = SpatialForceTorqueSensor()
     sim = Simulator(
         panda,
@@ -354,6 +355,11 @@ def test_a_faulty_wrench_or_joint_reading_never_gives_a_nan_torque(panda):
     controller = _controller(panda, sim, sensor, path)
     observation = sim.observe()
     controller.reset(observation)
+    return controller, observation
+
+
+def test_a_faulty_wrench_or_joint_reading_never_gives_a_nan_torque(panda):
+    controller, observation = _reset_in_free_space(panda)
     bad = dict(observation.signals)
     bad["wrench6"] = np.full(6, np.nan)
     bad["q"] = np.full(7, np.nan)
@@ -366,21 +372,7 @@ def test_a_faulty_wrench_or_joint_reading_never_gives_a_nan_torque(panda):
 def test_a_running_away_joint_velocity_never_gives_a_nan_torque_or_an_exception(panda):
     # dq from +1e308 to -1e308 in one period: the filtered acceleration overflows, so the
     # wrench cannot be compensated (eq 6): the sample is discarded, a fault, no exception
-    sensor = SpatialForceTorqueSensor()
-    sim = Simulator(
-        panda,
-        SpatialEnvironment([]),
-        q0=Q0,
-        physics_dt=FAST_PHYSICS_DT,
-        contact_frame=TCP,
-        sensor_frame=FLANGE,
-        wrist_sensor=sensor,
-    )
-    start = panda.frame_position(Q0, TCP)
-    path = SpatialCubicPath.through([[s, *(start + [0.01 * s, 0.0, 0.0])] for s in range(4)])
-    controller = _controller(panda, sim, sensor, path)
-    observation = sim.observe()
-    controller.reset(observation)
+    controller, observation = _reset_in_free_space(panda)
     fresh = frozenset({"wrench6", "q", "dq"})
     for k, velocity in enumerate((1e308, -1e308, -1e308)):
         signals = dict(observation.signals)

@@ -90,11 +90,7 @@ class QPInverseDynamics:
             )
         self.robot = robot
         self.analytic = analytic if analytic is not None else TaskInverseDynamics(robot)
-        limits = robot.torque_limits if torque_limits is None else torque_limits
-        self.torque_limits = check_positive_vector("torque_limits", limits, robot.nv)
-        self.rate_limit = None
-        if rate_limit is not None:
-            self.rate_limit = check_positive_vector("rate_limit", rate_limit, robot.nv)
+        self.torque_limits, self.rate_limit = check_limits(robot, torque_limits, rate_limit)
         self.period = check_positive("period", period)
         self.horizon = check_positive("horizon", horizon)
         self.use_joint_limits = use_joint_limits
@@ -240,6 +236,25 @@ class QPInverseDynamics:
 
     def _settings(self) -> dict[str, Any]:
         return dict(_OSQP_SETTINGS) if self.solver == "osqp" else {}
+
+
+def check_limits(
+    robot: Robot,
+    torque_limits: Sequence[float] | np.ndarray | None,
+    rate_limit: Sequence[float] | np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Return a QP layer's ``|tau|`` limits (N m; default the robot's) and rate limit.
+
+    The rate limit (N m/s per joint) stays None when none is given.
+
+    Raises:
+        ConfigurationError: Either is not ``nv`` positive numbers.
+    """
+    limits = robot.torque_limits if torque_limits is None else torque_limits
+    checked = check_positive_vector("torque_limits", limits, robot.nv)
+    if rate_limit is None:
+        return checked, None
+    return checked, check_positive_vector("rate_limit", rate_limit, robot.nv)
 
 
 def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:

@@ -34,6 +34,7 @@ import pinocchio as pin
 from interact.control._osqp_workspace import OSQPWorkspace
 from interact.control.qp_inverse_dynamics import (
     acceleration_bounds,
+    check_limits,
     mass_matrix,
     torque_bounds,
     within_bounds,
@@ -43,7 +44,6 @@ from interact.errors import (
     ConfigurationError,
     check_nonnegative,
     check_positive,
-    check_positive_vector,
 )
 from interact.robot import Robot
 
@@ -87,11 +87,7 @@ class SpatialQPInverseDynamics:
         regularisation: float = 1e-6,
     ):
         self.robot = robot
-        limits = robot.torque_limits if torque_limits is None else torque_limits
-        self.torque_limits = check_positive_vector("torque_limits", limits, robot.nv)
-        self.rate_limit = None
-        if rate_limit is not None:
-            self.rate_limit = check_positive_vector("rate_limit", rate_limit, robot.nv)
+        self.torque_limits, self.rate_limit = check_limits(robot, torque_limits, rate_limit)
         self.period = check_positive("period", period)
         self.horizon = check_positive("horizon", horizon)
         self.use_joint_limits = use_joint_limits

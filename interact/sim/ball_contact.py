@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numba
 
-from interact.errors import check_nonnegative, check_positive
+from interact.sim.contact import penalty_law
 from interact.sim.obstacles3d import closest_point
 
 __all__ = ["CONTACT3_SIZE", "BallContact", "ball_contact", "force_at_in"]
@@ -49,20 +49,17 @@ class BallContact:
     slip_velocity: float = 1e-3
 
     def __post_init__(self) -> None:
-        check_positive("stiffness", self.stiffness)
-        check_nonnegative("damping", self.damping)
-        check_positive("radius", self.radius)
-        check_nonnegative("friction_coefficient", self.friction_coefficient)
-        check_positive("slip_velocity", self.slip_velocity)
+        self.law()
 
     def law(self) -> tuple[float, float, float, float, float]:
         """``(k, c_d, r, mu, v_eps)``: the kernel's law row (as the planar wheel's)."""
-        return (
+        return penalty_law(
             self.stiffness,
             self.damping,
             self.radius,
             self.friction_coefficient,
             self.slip_velocity,
+            "radius",
         )
 
 

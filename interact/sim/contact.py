@@ -18,7 +18,33 @@ import numpy as np
 from interact.errors import check_nonnegative, check_positive
 from interact.sim.obstacles import Environment
 
-__all__ = ["ContactForce", "PenaltyContact"]
+__all__ = ["ContactForce", "PenaltyContact", "penalty_law"]
+
+
+def penalty_law(
+    stiffness: float,
+    damping: float,
+    radius: float,
+    friction_coefficient: float,
+    slip_velocity: float,
+    radius_name: str,
+) -> tuple[float, float, float, float, float]:
+    """Check a penalty contact's parameters; return the arm kernel's law row.
+
+    ``(k, c, r, mu, v_eps)``: stiffness (N/m, > 0), damping (N s/m, >= 0), the radius
+    (m, > 0; named ``radius_name`` in errors), friction coefficient (>= 0) and slip
+    velocity (m/s, > 0), the wheel's and the ball tip's alike.
+
+    Raises:
+        ConfigurationError: A parameter out of its range, named.
+    """
+    return (
+        check_positive("stiffness", stiffness),
+        check_nonnegative("damping", damping),
+        check_positive(radius_name, radius),
+        check_nonnegative("friction_coefficient", friction_coefficient),
+        check_positive("slip_velocity", slip_velocity),
+    )
 
 
 @dataclass(frozen=True)
@@ -66,20 +92,17 @@ class PenaltyContact:
     slip_velocity: float = 1e-3
 
     def __post_init__(self) -> None:
-        check_positive("stiffness", self.stiffness)
-        check_nonnegative("damping", self.damping)
-        check_positive("wheel_radius", self.wheel_radius)
-        check_nonnegative("friction_coefficient", self.friction_coefficient)
-        check_positive("slip_velocity", self.slip_velocity)
+        self.law()
 
     def law(self) -> tuple[float, float, float, float, float]:
         """``(k, c, r, mu, v_eps)``: the arm kernel's law row."""
-        return (
+        return penalty_law(
             self.stiffness,
             self.damping,
             self.wheel_radius,
             self.friction_coefficient,
             self.slip_velocity,
+            "wheel_radius",
         )
 
     def evaluate(

@@ -15,13 +15,13 @@ import math
 import xml.etree.ElementTree as ElementTree
 from collections.abc import Sequence
 from dataclasses import dataclass
-from operator import mul
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
+from interact.chain_kernel import FrameKinematics
 from interact.errors import ModelError
 from interact.urdf_checks import check_urdf
 
@@ -35,6 +35,10 @@ __all__ = [
 ]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+# Where FrameKinematics.out holds the frame's translation, velocity, classical
+# acceleration and Jacobian.
+_PX, _VX = FrameKinematics.TRANSLATION, FrameKinematics.VELOCITY
+_AX, _JX = FrameKinematics.ACCELERATION, FrameKinematics.JACOBIAN
 
 # example-robot-data robots: name -> (description folder, urdf file, joints to lock).
 _EXAMPLE_ROBOTS: dict[str, tuple[str, str, tuple[str, ...]]] = {
@@ -509,6 +513,7 @@ class PlanarTaskMap:
         self.frame = frame
         self.frame_id = robot.frame_id(frame)
         self._zero = np.zeros(robot.nv)
+        self._kinematics = FrameKinematics(robot.model, self.frame_id)
         q = robot.neutral()
         pin.framesForwardKinematics(self.model, self.data, q)
         self.pitch_offset = _planar_pitch(self.data.oMf[self.frame_id].rotation) - float(np.sum(q))
@@ -522,26 +527,19 @@ class PlanarTaskMap:
     def values(self, q: np.ndarray, v: np.ndarray) -> TaskValues:
         """Pose, velocity, Jacobian rows and ``Jdot qdot`` at ``(q, v)``, as floats.
 
-        One forward pass with velocities (zero acceleration), the frame Jacobian and the
-        classical acceleration; ``Pdot = J qdot`` in floats.
+        One compiled pass (:class:`~interact.chain_kernel.FrameKinematics`, held to
+        Pinocchio's frame kinematics in the tests): the frame's world placement, its
+        velocity ``Pdot = J qdot``, its classical acceleration at zero joint
+        acceleration and its Jacobian.
         """
-        model, data, fid = self.model, self.data, self.frame_id
-        pin.forwardKinematics(model, data, q, v, self._zero)
-        x, _, z = pin.updateFramePlacement(model, data, fid).translation.tolist()
-        # Rows (vx, vz, wy) picked from the lists: cheaper than slicing the arrays first.
-        rows = pin.computeFrameJacobian(model, data, q, fid, _LWA).tolist()
-        jacobian = [rows[0], rows[2], rows[4]]
-        ax, _, az, _, wy, _ = pin.getFrameClassicalAcceleration(
-            model, data, fid, _LWA
-        ).vector.tolist()
-        bias = [ax, az, wy]
-        rates = v.tolist()
-        velocity = (
-            sum(map(mul, jacobian[0], rates)),
-            sum(map(mul, jacobian[1], rates)),
-            sum(map(mul, jacobian[2], rates)),
-        )
-        pose = (x, z, sum(q.tolist()) + self.pitch_offset)
+        n = len(self._zero)
+        values = self._kinematics.compute(q, v, self._zero, True).tolist()
+        # Rows (vx, vz, wy) of the world-axes velocity, classical acceleration and Jacobian.
+        velocity = (values[_VX], values[_VX + 2], values[_VX + 4])
+        bias = [values[_AX], values[_AX + 2], values[_AX + 4]]
+        jacobian = [values[_JX : _JX + n], values[_JX + 2 * n : _JX + 3 * n]]
+        jacobian.append(values[_JX + 4 * n : _JX + 5 * n])
+        pose = (values[_PX], values[_PX + 2], sum(q.tolist()) + self.pitch_offset)
         return TaskValues(pose, velocity, jacobian, bias)
 
     def state(self, q: np.ndarray, v: np.ndarray) -> TaskState:

@@ -1,47 +1,14 @@
-"""The compiled arm physics against Pinocchio: dynamics, frame kinematics, contact geometry."""
+"""The compiled arm physics: the wheel centre, contact geometry and a step under wrenches."""
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from interact import ConfigurationError, ModelError, load_robot
+from interact import ConfigurationError
 from interact.sim import Disk, Environment, HalfPlane, Polygon, Simulator
-from interact.sim.arm_kernel import ChainModel, chain_aba, chain_crba, chain_rnea
 from interact.sim.contact import PenaltyContact
 from interact.sim.sensors import ForceTorqueSensor
 from interact.types import Command
-
-ROBOTS = ("smart3s2", "panda", "ur5")
-
-
-def _random_state(model, rng):
-    q = rng.uniform(-3.0, 3.0, model.nq)
-    v = 2.0 * rng.normal(size=model.nv)
-    a = 5.0 * rng.normal(size=model.nv)
-    wrenches = rng.normal(size=(model.nv, 6))
-    fext = pin.StdVec_Force()
-    fext.append(pin.Force.Zero())
-    for wrench in wrenches:
-        fext.append(pin.Force(wrench))
-    return q, v, a, wrenches, fext
-
-
-@pytest.mark.parametrize("name", ROBOTS)
-def test_inverse_dynamics_mass_matrix_and_forward_dynamics_equal_pinocchio(name, rng):
-    model = load_robot(name).model
-    data = model.createData()
-    chain = ChainModel.from_pinocchio(model)
-    for _ in range(30):
-        q, v, a, wrenches, fext = _random_state(model, rng)
-        tau = pin.rnea(model, data, q, v, a, fext)
-        assert chain_rnea(chain, q, v, a, wrenches) == pytest.approx(tau, rel=1e-10, abs=1e-10)
-        mass = pin.crba(model, data, q)
-        mass = np.triu(mass) + np.triu(mass, 1).T
-        assert chain_crba(chain, q) == pytest.approx(mass, rel=1e-10, abs=1e-10)
-        ddq = pin.aba(model, data, q, v, 0.3 * tau, fext)
-        assert chain_aba(chain, q, v, 0.3 * tau, wrenches) == pytest.approx(
-            ddq, rel=1e-10, abs=1e-10
-        )
 
 
 def test_the_wheel_centre_is_pinocchios_frame_placement(smart, rng):
@@ -85,13 +52,6 @@ def test_the_contact_is_the_penalty_law_on_the_obstacles_exact_geometry(smart, r
             assert truth["penetration"] == pytest.approx(expected.penetration, abs=1e-12)
             touching += expected.active
         assert touching > 10  # the draws reach into every obstacle
-
-
-def test_joints_other_than_one_dof_revolute_or_prismatic_are_refused():
-    model = pin.Model()
-    model.addJoint(0, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
-    with pytest.raises(ModelError, match="one-DoF"):
-        ChainModel.from_pinocchio(model)
 
 
 def test_an_obstacle_the_kernel_does_not_know_is_refused(smart):

@@ -1,7 +1,8 @@
 """The spatial task of a tool frame and the hybrid projectors in space (seed 004 eq 1-3, 26).
 
 Task: the frame's position ``P`` (m, world) and orientation ``R`` (world), with the
-LOCAL_WORLD_ALIGNED frame Jacobian ``J`` (6 x nv, linear rows first) of Pinocchio, so that
+LOCAL_WORLD_ALIGNED frame Jacobian ``J`` (6 x nv, linear rows first) of Pinocchio (computed
+by :class:`~interact.chain_kernel.FrameKinematics`, held to Pinocchio's), so that
 ``[Pdot; omega] = J qdot`` (eq 2, omega in world axes) and ``[Pddot; omegadot] = J qddot +
 a_b`` with ``a_b`` the classical acceleration at ``qddot = 0`` (eq 3's ``Jdot qdot``).
 The orientation error is ``e_o = log3(R_d R^T)`` (rad, world axes).
@@ -18,14 +19,12 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-import pinocchio as pin
 
+from interact.chain_kernel import FrameKinematics
 from interact.errors import ConfigurationError
 from interact.robot import Robot
 
 __all__ = ["SpatialTaskMap", "SpatialTaskValues", "motion_selection", "tangent_projector"]
-
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 class SpatialTaskValues(NamedTuple):
@@ -56,21 +55,24 @@ class SpatialTaskMap:
     def __init__(self, robot: Robot, frame: str):
         self.robot = robot
         self.frame_id = robot.frame_id(frame)
-        self._data = robot.make_data()
+        self._kinematics = FrameKinematics(robot.model, self.frame_id)
         self._zero = np.zeros(robot.nv)
 
     def values(self, q: np.ndarray, dq: np.ndarray) -> SpatialTaskValues:
-        """Return ``P``, ``R``, ``J qdot``, ``J`` and ``a_b`` at ``(q, qdot)``."""
-        model, data, fid = self.robot.model, self._data, self.frame_id
-        pin.forwardKinematics(model, data, q, dq, self._zero)
-        placement = pin.updateFramePlacement(model, data, fid)
-        velocity = pin.getFrameVelocity(model, data, fid, _LWA).vector
+        """Return ``P``, ``R``, ``J qdot``, ``J`` and ``a_b`` at ``(q, qdot)``.
+
+        One compiled pass (:class:`~interact.chain_kernel.FrameKinematics`, held to
+        Pinocchio's frame kinematics in the tests); the arrays are the caller's.
+        """
         # seed 004 eq 3: Jdot qdot as the classical acceleration with qddot = 0
-        bias = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
-        pin.computeJointJacobians(model, data, q)
-        jacobian = pin.getFrameJacobian(model, data, fid, _LWA)
+        out = self._kinematics.compute(q, dq, self._zero, True).copy()
+        k = FrameKinematics
         return SpatialTaskValues(
-            placement.translation.copy(), placement.rotation.copy(), velocity, jacobian, bias
+            out[k.TRANSLATION : k.TRANSLATION + 3],
+            out[k.ROTATION : k.ROTATION + 9].reshape(3, 3),
+            out[k.VELOCITY : k.VELOCITY + 6],
+            out[k.JACOBIAN :].reshape(6, len(self._zero)),
+            out[k.ACCELERATION : k.ACCELERATION + 6],
         )
 
 

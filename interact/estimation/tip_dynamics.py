@@ -24,8 +24,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
+from interact.chain_kernel import FrameKinematics
 from interact.errors import ConfigurationError
 from interact.estimation._least_squares import channel_rms, fit_scaled
 from interact.robot import Robot
@@ -42,7 +42,8 @@ __all__ = [
 
 GRAVITY = 9.81
 THETA_NAMES = ("bias_x", "bias_y", "bias_tau", "m", "I", "m_lg")
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+# Where FrameKinematics.out holds the sensor frame's velocity and classical acceleration.
+_VX, _AX = FrameKinematics.VELOCITY, FrameKinematics.ACCELERATION
 
 
 @dataclass(frozen=True)
@@ -64,21 +65,20 @@ class TipMotion:
 
 
 class TipMotionMap:
-    """The motion quantities of eq 3-5 at the sensor frame, one sample at a time, by Pinocchio.
+    """The motion quantities of eq 3-5 at the sensor frame, one sample at a time, compiled.
 
-    Owns its ``pin.Data``; nothing is validated (a control loop calls it every force
-    sample with the arrays it was given).
+    One call of :class:`~interact.chain_kernel.FrameKinematics` (held to Pinocchio's
+    frame kinematics in the tests); nothing is validated (a control loop calls it every
+    force sample with the arrays it was given).
 
     Args:
         robot: The model (the controller's nominal one online).
         sensor_frame: The measuring frame.
-        data: A Pinocchio data to work in (a fresh one by default).
     """
 
-    def __init__(self, robot: Robot, sensor_frame: str = "sensor", data: pin.Data | None = None):
-        self.model = robot.model
-        self.data = data if data is not None else robot.make_data()
+    def __init__(self, robot: Robot, sensor_frame: str = "sensor"):
         self.frame_id = robot.frame_id(sensor_frame)
+        self._kinematics = FrameKinematics(robot.model, self.frame_id)
 
     def values(
         self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
@@ -88,16 +88,13 @@ class TipMotionMap:
         The sensor origin's classical acceleration (eq 3, so ``Jdot qdot`` is included)
         resolved in the sensor frame; ``phi = q1 + ... + qn``.
         """
-        model, data, fid = self.model, self.data, self.frame_id
-        pin.forwardKinematics(model, data, q, dq, ddq)
-        rotation = pin.updateFramePlacement(model, data, fid).rotation.tolist()
-        classical = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.tolist()
-        velocity = pin.getFrameVelocity(model, data, fid, _LWA).vector.tolist()
-        lx, ly, lz = classical[0], classical[1], classical[2]
+        motion = self._kinematics.compute(q, dq, ddq, False).tolist()
+        r00, r01, _, r10, r11, _, r20, r21, _ = motion[:9]
+        lx, ly, lz = motion[_AX], motion[_AX + 1], motion[_AX + 2]
         # R^T a: the acceleration in the sensor frame (its x and y).
-        a_x = rotation[0][0] * lx + rotation[1][0] * ly + rotation[2][0] * lz
-        a_y = rotation[0][1] * lx + rotation[1][1] * ly + rotation[2][1] * lz
-        return (a_x, a_y), sum(q.tolist()), velocity[4], classical[4]
+        a_x = r00 * lx + r10 * ly + r20 * lz
+        a_y = r01 * lx + r11 * ly + r21 * lz
+        return (a_x, a_y), sum(q.tolist()), motion[_VX + 4], motion[_AX + 4]
 
 
 def tip_motion(
@@ -106,9 +103,8 @@ def tip_motion(
     dq: np.ndarray,
     ddq: np.ndarray,
     sensor_frame: str = "sensor",
-    data: pin.Data | None = None,
 ) -> TipMotion:
-    """Sensor-frame acceleration and tip angle rates from joint motion, by Pinocchio.
+    """Sensor-frame acceleration and tip angle rates from joint motion (:class:`TipMotionMap`).
 
     Uses the classical acceleration of the sensor frame (eq 3), so ``Jdot qdot`` is
     included. Accepts one sample (vectors) or many (arrays of shape ``(N, nv)``).
@@ -119,10 +115,9 @@ def tip_motion(
         dq: Joint velocities (rad/s), same shape.
         ddq: Joint accelerations (rad/s^2), same shape.
         sensor_frame: The measuring frame.
-        data: A Pinocchio data to work in (the robot's private one by default).
     """
     q2, dq2, ddq2 = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, dq, ddq))
-    motion_map = TipMotionMap(robot, sensor_frame, data)
+    motion_map = TipMotionMap(robot, sensor_frame)
     count = len(q2)
     acceleration = np.empty((count, 2))
     phi, phid, phidd = np.empty(count), np.empty(count), np.empty(count)

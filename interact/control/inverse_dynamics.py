@@ -192,19 +192,22 @@ class TaskInverseDynamics:
             friction_velocity: The joint velocity the Coulomb term's sign follows
                 (``J^-1 Pdot_ref``); None: the measured ``dq``.
         """
-        bias = task.jdot_qdot
-        ddq = matvec3(inverse_jacobian, [y[0] - bias[0], y[1] - bias[1], y[2] - bias[2]])  # eq 24
-        torque = pin.rnea(self.robot.model, self.data, q, dq, np.array(ddq)).tolist()
-        rates = dq.tolist()
-        signs = rates if friction_velocity is None else friction_velocity
-        v_s = self.friction_velocity
-        for i, (coulomb, viscous) in enumerate(self._friction):
-            torque[i] += coulomb * math.tanh(signs[i] / v_s)
-            torque[i] += viscous * rates[i]
+        b0, b1, b2 = task.jdot_qdot
+        ddq = matvec3(inverse_jacobian, [y[0] - b0, y[1] - b1, y[2] - b2])  # eq 24
+        t0, t1, t2 = pin.rnea(self.robot.model, self.data, q, dq, np.array(ddq)).tolist()
+        r0, r1, r2 = rates = dq.tolist()
+        s0, s1, s2 = rates if friction_velocity is None else friction_velocity
+        v_s, tanh = self.friction_velocity, math.tanh
+        (c0, f0), (c1, f1), (c2, f2) = self._friction  # Coulomb Fs and viscous Fv
+        t0, t1, t2 = t0 + c0 * tanh(s0 / v_s), t1 + c1 * tanh(s1 / v_s), t2 + c2 * tanh(s2 / v_s)
+        t0, t1, t2 = t0 + f0 * r0, t1 + f1 * r1, t2 + f2 * r2
         if contact_force is not None:
             # p J^T f_cd: the feed-forward of the force the tip exerts on the obstacle.
             fx, fy = contact_force
-            jx, jy = task.jacobian[0], task.jacobian[1]
-            for i in range(len(torque)):
-                torque[i] += jx[i] * fx + jy[i] * fy
-        return torque, ddq
+            (jx0, jx1, jx2), (jy0, jy1, jy2) = task.jacobian[0], task.jacobian[1]
+            t0, t1, t2 = (
+                t0 + (jx0 * fx + jy0 * fy),
+                t1 + (jx1 * fx + jy1 * fy),
+                t2 + (jx2 * fx + jy2 * fy),
+            )
+        return [t0, t1, t2], ddq

@@ -13,8 +13,10 @@ sliding on the cylinder, sensors, logging, 1 ms control period), over its whole 
   and in the fast mode (1 ms physics; targets: <= 333 and <= 83 rnea), and the
   real-time factor of each;
 - one hybrid control step, averaged over the run (target <= 60 rnea), itemised into its
-  parts (sensing, contact estimation on fresh force samples, replanning, position and
-  force feedback, inverse dynamics, the rest: projectors and diagnostics);
+  parts (sensing: the compiled call of encoders, task kinematics, tip velocity and the
+  contact wrench of eq 5-9; contact estimation: the flag and the direction's rate on
+  fresh force samples; replanning, position and force feedback, inverse dynamics, the
+  rest: projectors and diagnostics);
 - the loop's other parts per control period: physics, observation, truth, log row;
 - one physics step as a multiple of ``pin.aba``.
 
@@ -52,7 +54,7 @@ POINTS = (
 TIP = np.array([0.9, -1.4, 0.03, 0.25, 6.52e-4, 9.25e-3])
 _clock = time.thread_time
 PARTS = {
-    "sensing": ("acceleration.update_values", "task_map.values", "_tip_velocity"),
+    "sensing": ("_sense",),
     "contact_estimation": ("_update_contact",),
     "replanning": ("_replan",),
     "position_feedback": ("_position_feedback",),

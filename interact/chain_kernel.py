@@ -629,6 +629,16 @@ def _frame_values(ints, int_meta, floats, float_meta, q, v, a, jacobian, out):
     zero = _segment1(floats, float_meta, 10)
     _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel)
     _accelerations(parent, kind, axis, li_rot, li_trans, v, a, vel, zero, acc)
+    _write_frame(parent, kind, axis, o_rot, o_trans, vel, acc, frame, jacobian, out)
+
+
+@_jit
+def _write_frame(parent, kind, axis, o_rot, o_trans, vel, acc, frame, jacobian, out):
+    """Write :func:`_frame_values`'s ``out`` from the joints' kinematics and accelerations.
+
+    ``frame`` rows: its joint's index (``[0, 0]``, -1 on the base), its placement's
+    rotation (rows 1-3) and translation (row 4) on that joint.
+    """
     joint = int(frame[0, 0])
     if joint < 0:  # a frame on the base: fixed
         _fixed_frame_values(frame, out)

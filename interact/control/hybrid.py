@@ -37,13 +37,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from interact.control._small import inverse3, matvec3
+from interact.control.hybrid_sensing import (
+    DIRECTION,
+    JOINTS_BAD,
+    MAGNITUDE,
+    POSE,
+    TIP_VELOCITY,
+    WRENCH_BAD,
+    HybridSensing,
+    task_values,
+)
 from interact.control.inverse_dynamics import TaskInverseDynamics
 from interact.control.laws import Law
 from interact.control.qp_inverse_dynamics import QPInverseDynamics
 from interact.errors import ConfigurationError, SignalError, check_nonnegative, check_positive
-from interact.estimation.contact import ContactDetector, DirectionRate, contact_values
-from interact.estimation.differentiation import FilteredDerivative, InputObserver
-from interact.estimation.tip_dynamics import TipDynamics, TipMotionMap
+from interact.estimation.contact import ContactDetector, DirectionRate
+from interact.estimation.tip_dynamics import TipDynamics
 from interact.planning.replanner import Mode, ReferenceValues, Replanner
 from interact.robot import Robot, TaskValues
 from interact.signals import SignalLayout, SignalRecord
@@ -165,26 +174,28 @@ class HybridForceMotionController:
             raise ConfigurationError(
                 "robot", robot.name, f"has {robot.nv} joints; the planar scheme needs 3"
             )
-        self.task_map = robot.planar_task_map(frame)
-        self.tip_motion = TipMotionMap(robot, sensor_frame)
+        s = self.settings
+        self.sensing = HybridSensing(
+            robot,
+            frame,
+            sensor_frame,
+            tip,
+            self.period,
+            s.acceleration_cutoff_hz,
+            None if s.rate_observer_hz is None else 2.0 * math.pi * s.rate_observer_hz,
+            s.tip_length,
+        )
         self.inverse_dynamics = (
             inverse_dynamics if inverse_dynamics is not None else TaskInverseDynamics(robot)
         )
-        s = self.settings
         self.detector = ContactDetector(s.r_low, s.r_high, s.samples)
         self.direction_rate = DirectionRate(s.force_period, s.direction_cutoff_hz)
-        self.acceleration = FilteredDerivative(period, s.acceleration_cutoff_hz, robot.nv)
-        self.tip_velocity = (
-            None
-            if s.rate_observer_hz is None
-            else InputObserver(period, 2.0 * math.pi * s.rate_observer_hz, 2)
-        )
         self.torque_limits = robot.torque_limits
         self._limits = self.torque_limits.tolist()
         self._position_step = _law_step(position_law)
         self._force_step = _law_step(force_law)
         self._project_diagonal = getattr(position_law, "project_diagonal", None)
-        self._last_joints: tuple[np.ndarray, np.ndarray, list[float]] | None = None
+        self._last_joints: tuple[np.ndarray, np.ndarray] | None = None
         self.diagnostics_layout = SignalLayout(
             [
                 ("torque_demand", robot.nv),
@@ -228,15 +239,16 @@ class HybridForceMotionController:
         laws, the inverse dynamics' state and the filters of the joint acceleration and
         the tip velocity restart from the present, as at a reset.
         """
-        q, dq, _ = self._finite_joints(observation)
+        q, dq = self._read_joints(observation)
+        if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)):
+            self._last_joints = (q, dq)
+        else:
+            q, dq = self._last_good_joints()
         if isinstance(self.inverse_dynamics, QPInverseDynamics):
             self.inverse_dynamics.reset()
         self.position_law.reset()
         self.force_law.reset()
-        self.acceleration.reset(dq)
-        if self.tip_velocity is not None:
-            task = self.task_map.values(q, dq)
-            self.tip_velocity.reset(np.array(task.pose[:2]), np.array(task.velocity[:2]))
+        self.sensing.reset(q, dq)
         self._commanded = [0.0, 0.0]
         self._bad_samples = 0
         self._feedback = [0.0, 0.0, 0.0]
@@ -244,20 +256,20 @@ class HybridForceMotionController:
 
     # ---------------------------------------------------------------- sensing
 
-    def _update_contact(
-        self, wrench: list[float], q: np.ndarray, dq: np.ndarray, ddq: list[float], tip_angle: float
-    ) -> None:
-        """Step 2 on a fresh force sample: eq 6, eq 8-9, the flag, the direction's rate."""
-        if not all(map(math.isfinite, wrench)):
+    def _update_contact(self, values: list[float]) -> None:
+        """Step 2 on a fresh force sample: the flag and the direction's rate, from eq 6-9.
+
+        ``values``: :meth:`HybridSensing.update`'s, with ``R`` and ``phi'`` of the sample
+        compensated by eq 6 (or its non-finite flag).
+        """
+        if values[WRENCH_BAD]:
             self.faults += 1
             self._bad_samples += 1
             if self._bad_samples >= self.settings.max_bad_samples:
                 self.detector.reset(in_contact=False)
             return
         self._bad_samples = 0
-        motion = self.tip_motion.values(q, dq, np.array(ddq))
-        f_x, f_y, torque = self.tip.compensate_values(wrench, *motion)  # eq 6
-        magnitude, direction = contact_values(f_x, f_y, torque, self.settings.tip_length)
+        magnitude, direction = values[MAGNITUDE], values[DIRECTION]
         self.magnitude = magnitude
         in_contact = self.detector.update(magnitude)
         # In contact but at or below R_TH the direction is held, not measured: its last
@@ -268,6 +280,7 @@ class HybridForceMotionController:
             # per-sample direction carries the sensor noise (7 mrad at 20 N) into
             # Sigma_p, which leaks the reference's large normal offset into the
             # tangential error (a few mm per 10 mrad at 5 cm).
+            tip_angle = values[POSE + 2]
             self.direction_rate.update(direction + tip_angle)  # world phi = phi' + phi_tip
             self.direction = float(self.direction_rate.direction or 0.0)
         elif not in_contact:
@@ -277,17 +290,12 @@ class HybridForceMotionController:
 
     def step(self, t: float, observation: Observation) -> Command:
         """Return the torques for one control period (the module docstring's steps 1-7)."""
-        q, dq, ddq = self._joints(observation)
-        task = self.task_map.values(q, dq)  # step 1
-        chi_rate_velocity = self._tip_velocity(task)  # step 5
+        q, dq, values = self._sense(observation)  # steps 1, 2 (eq 5-9) and 5
+        task = task_values(values)
+        chi_rate_velocity = values[TIP_VELOCITY : TIP_VELOCITY + 2]
         fresh = "wrench" in observation.fresh
         if fresh:  # step 2
-            wrench = observation.signals["wrench"]  # fresh, so present
-            if wrench.shape != (3,):
-                raise ConfigurationError(
-                    "wrench", wrench.shape, "must have shape (3,): [f_x, f_y, tau] (N, N, N m)"
-                )
-            self._update_contact(wrench.tolist(), q, dq, ddq, task.pose[2])
+            self._update_contact(values)
         reference, rate = self._replan(t, task)  # step 3
         mode_index, hybrid = _MODE_FACTS[reference.mode]
         switched = hybrid != self._was_hybrid
@@ -340,33 +348,41 @@ class HybridForceMotionController:
         record = SignalRecord(self.diagnostics_layout, np.array(diagnostics))
         return Command(np.array(torque), record)
 
-    def _joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray, list[float]]:
-        """Return the encoders' ``q``, ``qdot`` and the filtered ``qddot`` (for eq 6)."""
-        q, dq, rates = self._finite_joints(observation)
-        return q, dq, self.acceleration.update_values(rates)
+    def _sense(self, observation: Observation) -> tuple[np.ndarray, np.ndarray, list[float]]:
+        """Run steps 1, 2 (eq 5-9) and 5 in one compiled call; return ``q``, ``qdot``, the values.
 
-    def _finite_joints(
-        self, observation: Observation
-    ) -> tuple[np.ndarray, np.ndarray, list[float]]:
-        """Return ``q``, ``qdot`` and ``qdot`` as floats; a non-finite reading is replaced.
-
-        It is replaced by the last good one (the three together); a replaced reading counts
-        as a fault (``faults``), as a bad force sample does.
+        A non-finite joint reading is replaced by the last good one (the two together) and
+        counts as a fault (``faults``), as a bad force sample does.
 
         Raises:
             SignalError: ``q`` or ``dq`` missing.
-            ConfigurationError: A non-finite reading with no good one before it (the
-                run's first observation).
+            ConfigurationError: A wrench of another shape than ``(3,)``; a non-finite
+                joint reading with no good one before it (the run's first observation).
         """
-        signals = observation.signals
+        q, dq = self._read_joints(observation)
+        wrench = None
+        if "wrench" in observation.fresh:
+            wrench = observation.signals["wrench"]  # fresh, so present
+            if wrench.shape != (3,):
+                raise ConfigurationError(
+                    "wrench", wrench.shape, "must have shape (3,): [f_x, f_y, tau] (N, N, N m)"
+                )
+        values = self.sensing.update(q, dq, wrench, self._commanded)
+        if values[JOINTS_BAD]:
+            q, dq = self._last_good_joints()
+            values = self.sensing.update(q, dq, wrench, self._commanded)
+        else:
+            self._last_joints = (q, dq)
+        return q, dq, values
+
+    def _read_joints(self, observation: Observation) -> tuple[np.ndarray, np.ndarray]:
         try:
-            q, dq = signals["q"], signals["dq"]
+            return observation.signals["q"], observation.signals["dq"]
         except KeyError as missing:
-            raise SignalError(str(missing.args[0]), signals) from None
-        rates = dq.tolist()
-        if all(map(math.isfinite, q.tolist())) and all(map(math.isfinite, rates)):
-            self._last_joints = (q, dq, rates)
-            return q, dq, rates
+            raise SignalError(str(missing.args[0]), observation.signals) from None
+
+    def _last_good_joints(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return the last finite ``(q, qdot)`` for a non-finite reading (a fault)."""
         if self._last_joints is None:
             raise ConfigurationError(
                 "observation", "q, dq", "must be finite at the start of a run (NaN or inf read)"
@@ -432,12 +448,6 @@ class HybridForceMotionController:
         (d1, d2, d3), (l1, l2, l3) = demand, self._limits
         torque = [min(max(d1, -l1), l1), min(max(d2, -l2), l2), min(max(d3, -l3), l3)]
         return demand, joint_acceleration, torque
-
-    def _tip_velocity(self, task: TaskValues) -> list[float]:
-        """Step 5: ``Pdot`` for chi_2, from last period's commanded acceleration and P now."""
-        if self.tip_velocity is None:
-            return [task.velocity[0], task.velocity[1]]
-        return self.tip_velocity.update_values([task.pose[0], task.pose[1]], self._commanded)
 
     def _replan(self, t: float, task: TaskValues) -> tuple[ReferenceValues, float]:
         """Step 3: the reference and the direction rate the replanner was given."""

@@ -32,10 +32,18 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
-from interact.errors import ConfigurationError, ModelError, check_positive, check_whole_steps
+from interact.errors import (
+    ConfigurationError,
+    ControllerError,
+    ModelError,
+    check_positive,
+    check_whole_steps,
+)
 from interact.robot import Robot
 from interact.signals import SignalLayout, SignalRecord
 from interact.sim.arm_kernel import ArmKernel
@@ -61,6 +69,15 @@ REFERENCE_PHYSICS_DT = 1e-4
 FAST_PHYSICS_DT = 1e-3
 """The fast mode's physics step (s): one step per 1 ms control period."""
 
+_jit = numba.njit(cache=True, fastmath=False, nogil=True)
+_FLOAT = np.dtype(np.float64)
+_ENCODERS, _WRENCH, _WRENCH6 = 1, 2, 4  # the sensors' bits of a fresh mask
+_SIGNALS = ((_ENCODERS, ("q", "dq")), (_WRENCH, ("wrench",)), (_WRENCH6, ("wrench6",)))
+_FRESH = tuple(
+    frozenset(name for bit, names in _SIGNALS if mask & bit for name in names) for mask in range(8)
+)
+"""The observation's fresh names by mask (the sensors sampled since the last one)."""
+_NEVER = 1 << 62  # the steps between samples of a sensor the plant does not have
 _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # Joints whose configuration is a plain vector: q (+) dv = q + dv.
@@ -194,6 +211,7 @@ class Simulator:
         self.saturate = saturate
         # A joint whose URDF declares no limit gets no saturation and no end stops.
         self.torque_limits = robot.declared_torque_limits
+        self._shape = (robot.nv,)  # of a command's effort
         self.joint_stops = joint_stops
         self.stop_stiffness = check_positive("stop_stiffness", stop_stiffness)
         self.stop_damping = check_positive("stop_damping", stop_damping)
@@ -222,6 +240,9 @@ class Simulator:
         self._observation_layout = SignalLayout(
             signals + ([("wrench6", 6)] if wrist_sensor is not None else [])
         )
+        # The held readings, written by the sensors as they sample (observation order).
+        self._readings = np.zeros(self._observation_layout.size)
+        self._wrench_at = 2 * nv
         d, w = (3, 6) if self.spatial else (2, 3)
         self._truth_layout = SignalLayout(
             [
@@ -238,7 +259,6 @@ class Simulator:
                 ("contact_wrench", w),
             ]
         )
-        self._wrench6_meas: list[float] = []
         self._advance_steps: tuple[float, int] = (math.nan, 0)
         self.reset(robot.neutral() if q0 is None else q0, v0)
 
@@ -248,6 +268,20 @@ class Simulator:
     def time(self) -> float:
         """Plant time (s)."""
         return self._time
+
+    @property
+    def torque_limits(self) -> np.ndarray:
+        """The effort limits (N m) :meth:`apply` saturates at, ``inf`` for none; settable."""
+        return self._torque_limits
+
+    @torque_limits.setter
+    def torque_limits(self, limits: ArrayLike) -> None:
+        array = np.array(limits, dtype=float)
+        if array.shape != (self.robot.nv,) or not np.all(array >= 0.0):
+            raise ConfigurationError(
+                "torque_limits", limits, f"needs {self.robot.nv} limits >= 0 (inf for none)"
+            )
+        self._torque_limits = array
 
     @property
     def q(self) -> np.ndarray:
@@ -290,22 +324,20 @@ class Simulator:
         self._applied_torque[:] = 0.0
         self._kernel.reset(q, v)
         q_meas, dq_meas = self.encoders.reset(self._q, self._v)
-        self._q_meas, self._dq_meas = q_meas.tolist(), dq_meas.tolist()
-        self._steps_per_encoder = self._steps_per(self.encoders.period, "encoders.period")
-        self._steps_per_force = self._steps_per(self.force_sensor.period, "force_sensor.period")
+        nv = self.robot.nv
+        self._readings[:nv], self._readings[nv : 2 * nv] = q_meas, dq_meas
         wrist = self.wrist_sensor
-        self._steps_per_wrist = (
-            0 if wrist is None else self._steps_per(wrist.period, "wrist_sensor.period")
+        self._sample_steps = (
+            self._steps_per(self.encoders.period, "encoders.period"),
+            self._steps_per(self.force_sensor.period, "force_sensor.period"),
+            _NEVER if wrist is None else self._steps_per(wrist.period, "wrist_sensor.period"),
         )
         # The first force sample sees the arm as held at t = 0 (brakes on): zero
         # joint acceleration, whatever torque will be applied afterwards.
-        self._kernel.sample_wrenches(np.zeros(self.robot.nv))
-        self._true_wrenches = self._kernel.wrenches.tolist()
+        self._kernel.sample_wrenches(np.zeros(nv))
+        self._fresh = _ENCODERS
         self._sample_wrench()
-        self._fresh = {"q", "dq", "wrench"}
-        if wrist is not None:
-            self._sample_wrench6()
-            self._fresh.add("wrench6")
+        self._sample_wrench6()
         return self.observe()
 
     def _steps_per(self, period: float, name: str) -> int:
@@ -315,12 +347,9 @@ class Simulator:
 
     def observe(self) -> Observation:
         """Return the held sensor readings; ``fresh`` names those sampled since the last call."""
-        values = np.array(self._q_meas + self._dq_meas + self._wrench_meas + self._wrench6_meas)
-        observation = Observation(
-            self._time, SignalRecord(self._observation_layout, values), frozenset(self._fresh)
-        )
-        self._fresh = set()
-        return observation
+        fresh, self._fresh = self._fresh, 0
+        record = SignalRecord(self._observation_layout, self._readings.copy())
+        return Observation(self._time, record, _FRESH[fresh])
 
     def apply(self, command: Command) -> None:
         """Hold the joint torques of ``command`` (N m), saturated at the effort limits.
@@ -328,13 +357,13 @@ class Simulator:
         Raises:
             ControllerError: Wrong size or non-finite torques.
         """
-        effort = checked_effort(command, self.robot.nv, "the arm")
-        held = self._applied_torque
-        if self.saturate:  # checked_effort's clip, written into the held torque in place
-            limits = self.torque_limits
-            np.minimum(np.maximum(effort, -limits, out=held), limits, out=held)
-        else:
-            held[:] = effort
+        effort = command.effort
+        if not (
+            type(effort) is np.ndarray and effort.dtype is _FLOAT and effort.shape == self._shape
+        ):
+            effort = checked_effort(command, self.robot.nv, "the arm")
+        if not _hold(effort, self._torque_limits, self.saturate, self._applied_torque):
+            raise ControllerError(f"command effort is not finite: {effort}", effort)
 
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` s (the control period: a whole number of physics steps).
@@ -360,33 +389,14 @@ class Simulator:
         a spatial scene: ``tip_position`` (the ball's centre, world, m) for
         ``tip_pose``, the contact signals in 3-D (world) and the wrenches 6-axis.
         """
+        values = np.empty(self._truth_layout.size)
+        q, v, torque = self._q, self._v, self._applied_torque
         if self.spatial:
-            return self._spatial_truth()
-        fx, fz, px, pz, nx, nz, depth, x, z = self._kernel.contact.tolist()
-        q = self._q.tolist()
-        values = (
-            q
-            + self._v.tolist()
-            + [x, z, sum(q) + self._pitch_offset]
-            + self._applied_torque.tolist()
-            + [fx, fz, px, pz, nx, nz, depth, float(depth > 0.0)]
-            + self._true_wrenches
-        )
-        return SignalRecord(self._truth_layout, np.array(values))
-
-    def _spatial_truth(self) -> SignalRecord:
-        contact = self._kernel.contact3.tolist()
-        depth = contact[9]
-        values = (
-            self._q.tolist()
-            + self._v.tolist()
-            + contact[10:13]
-            + self._applied_torque.tolist()
-            + contact[0:9]
-            + [depth, float(depth > 0.0)]
-            + self._true_wrenches6
-        )
-        return SignalRecord(self._truth_layout, np.array(values))
+            _spatial_truth(q, v, torque, self._kernel.contact3, self._true_wrenches6, values)
+        else:
+            contact, wrenches = self._kernel.contact, self._true_wrenches
+            _planar_truth(q, v, torque, contact, wrenches, self._pitch_offset, values)
+        return SignalRecord(self._truth_layout, values)
 
     def energy(self) -> float:
         """Kinetic + gravitational potential + contact and end-stop spring energy (J)."""
@@ -403,48 +413,108 @@ class Simulator:
 
     def _run_steps(self, steps: int) -> None:
         """Advance ``steps`` physics steps, stopping at each sensor sample to take it."""
-        per_encoder, per_force = self._steps_per_encoder, self._steps_per_force
-        per_wrist = self._steps_per_wrist
+        per_encoder, per_force, per_wrist = self._sample_steps
         while steps > 0:
             index = self._step_index
-            to_encoder = per_encoder - index % per_encoder
-            to_force = per_force - index % per_force
-            to_wrist = per_wrist - index % per_wrist if per_wrist else steps
-            chunk = min(steps, to_encoder, to_force, to_wrist)
-            sample_force = chunk == to_force
-            sample_wrist = per_wrist > 0 and chunk == to_wrist
-            self._kernel.advance(chunk, sample_force or sample_wrist)
+            chunk = min(
+                steps,
+                per_encoder - index % per_encoder,
+                per_force - index % per_force,
+                per_wrist - index % per_wrist,
+            )
             self._step_index = index = index + chunk
+            sample_force, sample_wrist = index % per_force == 0, index % per_wrist == 0
+            self._kernel.advance(chunk, sample_force or sample_wrist)
             self._time = index * self.physics_dt
             steps -= chunk
-            if chunk == to_encoder:
-                self._q_meas, self._dq_meas = self.encoders.sample_values(self._q.tolist())
-                self._fresh.update(("q", "dq"))
+            if index % per_encoder == 0:
+                self.encoders.sample_into(self._q, self._readings)
+                self._fresh |= _ENCODERS
             if sample_force:
-                self._true_wrenches = self._kernel.wrenches.tolist()
                 self._sample_wrench()
-                self._fresh.add("wrench")
             if sample_wrist:
                 self._sample_wrench6()
-                self._fresh.add("wrench6")
 
     def _physics_step(self) -> None:
         """One physics step (with the sensor samples due at its end)."""
         self._run_steps(1)
 
     def _sample_wrench(self) -> None:
-        w = self._true_wrenches
-        true_wrench = [w[0] + w[3], w[1] + w[4], w[2] + w[5]]
-        self._wrench_meas = self.force_sensor.sample_values(self._time, true_wrench)
+        """Sample the planar sensor: the tool's load plus the contact, sensor frame."""
+        wrenches = self._kernel.wrenches
+        self._true_wrenches = wrenches.copy()  # for truth() until the next force sample
+        start = self._wrench_at
+        out = self._readings[start : start + 3]
+        self.force_sensor.sample_into(self._time, wrenches, out)
+        self._fresh |= _WRENCH
 
     def _sample_wrench6(self) -> None:
         """Sample the 6-axis sensor: the tool's load plus the contact, sensor frame."""
         wrist = self.wrist_sensor
         if wrist is None:
             return
-        w = self._true_wrenches6 = self._kernel.wrenches6.tolist()
-        true_wrench = [a + b for a, b in zip(w[0:6], w[6:12], strict=True)]
-        self._wrench6_meas = wrist.sample_values(self._time, true_wrench)
+        wrenches = self._kernel.wrenches6
+        self._true_wrenches6 = wrenches.copy()  # for truth() until the next wrist sample
+        start = self._wrench_at + 3
+        wrist.sample_into(self._time, wrenches, self._readings[start : start + 6])
+        self._fresh |= _WRENCH6
+
+
+@_jit
+def _hold(effort, limits, saturate, held):
+    """Write ``effort`` into ``held``, clipped to ``[-limits, limits]`` if ``saturate``.
+
+    Returns False, writing nothing, if an entry is not finite. The clip picks as
+    ``np.minimum(np.maximum(effort, -limits), limits)``.
+    """
+    for value in effort:
+        if not math.isfinite(value):
+            return False
+    for i in range(len(effort)):
+        value = effort[i]
+        if saturate:
+            low, high = -limits[i], limits[i]
+            value = value if value >= low else low
+            value = value if value <= high else high
+        held[i] = value
+    return True
+
+
+@_jit
+def _put(out, start, values):
+    """Copy ``values`` into ``out`` from index ``start``; return the index after them."""
+    for k in range(len(values)):
+        out[start + k] = values[k]
+    return start + len(values)
+
+
+@_jit
+def _planar_truth(q, v, torque, contact, wrenches, pitch_offset, out):
+    """:meth:`Simulator.truth` of a planar scene into ``out``, in its layout's order.
+
+    ``contact`` is the kernel's ``(fx, fz, px, pz, nx, nz, depth, x, z)``; the tip
+    pose ``[x, z, phi]`` with ``phi = q1 + ... + qn + pitch_offset`` (rad).
+    """
+    i = _put(out, _put(out, 0, q), v)
+    pitch = 0.0
+    for angle in q:
+        pitch += angle
+    out[i], out[i + 1], out[i + 2] = contact[7], contact[8], pitch + pitch_offset
+    i = _put(out, _put(out, i + 3, torque), contact[0:7])
+    out[i] = 1.0 if contact[6] > 0.0 else 0.0
+    _put(out, i + 1, wrenches)
+
+
+@_jit
+def _spatial_truth(q, v, torque, contact3, wrenches6, out):
+    """:meth:`Simulator.truth` of a spatial scene into ``out``, in its layout's order.
+
+    ``contact3`` is the kernel's ``(f, p, n, depth, centre)`` (13 floats, world).
+    """
+    i = _put(out, _put(out, _put(out, 0, q), v), contact3[10:13])
+    i = _put(out, _put(out, i, torque), contact3[0:10])
+    out[i] = 1.0 if contact3[9] > 0.0 else 0.0
+    _put(out, i + 1, wrenches6)
 
 
 def _contact_law(

@@ -2,9 +2,9 @@
 
 The planar sensor reads ``[f_x, f_y, tau_z]``, the 6-axis one ``[f_x, f_y, f_z, tau_x,
 tau_y, tau_z]`` (N, N m), both in the sensor frame. Each sensor samples at its own
-period and holds its last reading (zero-order hold); the simulator calls ``sample`` when
-a sample is due. Noise draws come from a ``numpy.random.Generator`` the caller injects,
-so runs are reproducible.
+period and holds its last reading (zero-order hold); the simulator calls ``sample_into``
+when a sample is due (compiled, writing into its observation vector). Noise draws come
+from a ``numpy.random.Generator`` the caller injects, so runs are reproducible.
 :func:`quantise` is the scalar rounding the other plants' sensor models share.
 """
 
@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+import numba
 import numpy as np
 
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
@@ -30,6 +31,8 @@ __all__ = [
 # paper gives no gear ratios; we assume 1:160 on axes 2 and 3 and 1:80 on axis 5, so
 # one resolver count is 2 pi / (4096 N) at the joint. Our choice, documented here.
 SMART3S2_ENCODER_RESOLUTION = 2.0 * np.pi / (4096.0 * np.array([160.0, 160.0, 80.0]))
+
+_jit = numba.njit(cache=True, fastmath=False, nogil=True)
 
 
 def quantise(value: float, step: float) -> float:
@@ -59,9 +62,8 @@ class Encoders:
     resolution: np.ndarray
     period: float = 1e-3
     velocity_cutoff_hz: float = 100.0
-    _previous: list[float] = field(init=False, repr=False)
-    _velocity: list[float] = field(init=False, repr=False)
-    _steps: list[float] = field(init=False, repr=False)
+    _counts: np.ndarray = field(init=False, repr=False)
+    _held: np.ndarray = field(init=False, repr=False)
     _alpha: float = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -78,26 +80,45 @@ class Encoders:
 
     def reset(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Start from a known state; returns the first (position, velocity) reading."""
-        self._steps = self.resolution.tolist()
-        self._previous = self.quantise(q).tolist()
-        self._velocity = np.asarray(v, dtype=float).tolist()
-        return np.array(self._previous), np.array(self._velocity)
+        self._counts = self.resolution.copy()
+        self._held = np.array([self.quantise(q), np.asarray(v, dtype=float)])
+        return self._held[0].copy(), self._held[1].copy()
 
     def sample(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One sample: quantised position (rad) and filtered velocity (rad/s)."""
-        position, velocity = self.sample_values(np.asarray(q, dtype=float).tolist())
-        return np.array(position), np.array(velocity)
+        n = len(self._counts)
+        reading = np.empty(2 * n)
+        self.sample_into(np.asarray(q, dtype=float), reading)
+        return reading[:n], reading[n:]
 
     def sample_values(self, q: list[float]) -> tuple[list[float], list[float]]:
-        """:meth:`sample` on a list of floats, returning lists (the simulator's path)."""
-        period, alpha = self.period, self._alpha
-        position = [round(angle / step) * step for angle, step in zip(q, self._steps, strict=True)]
-        velocity = [
-            v + alpha * ((new - old) / period - v)
-            for v, new, old in zip(self._velocity, position, self._previous, strict=True)
-        ]
-        self._previous, self._velocity = position, velocity
-        return position, velocity
+        """:meth:`sample` on a list of floats, returning lists."""
+        position, velocity = self.sample(np.array(q, dtype=float))
+        return position.tolist(), velocity.tolist()
+
+    def sample_into(self, q: np.ndarray, out: np.ndarray) -> None:
+        """One sample of ``q`` (rad, a float64 vector of ``n``), written into ``out``.
+
+        ``out[:n]`` receives the quantised positions (rad), ``out[n:2n]`` the filtered
+        velocities (rad/s): the simulator's path (its observation vector), compiled.
+        """
+        _sample_encoders(q, self._counts, self.period, self._alpha, self._held, out)
+
+
+@_jit
+def _sample_encoders(q, counts, period, alpha, held, out):
+    """:meth:`Encoders.sample_into`: ``held`` is the last reading ``(position, velocity)``.
+
+    The position is ``round(q / count) * count`` with ties to even, as Python's
+    :func:`round` (``+ 0.0`` turns a rounded -0 into its 0); the velocity the low-pass
+    filtered backward difference ``v + alpha ((new - old) / period - v)``.
+    """
+    n = len(q)
+    for i in range(n):
+        position = (np.rint(q[i] / counts[i]) + 0.0) * counts[i]
+        velocity = held[1, i] + alpha * ((position - held[0, i]) / period - held[1, i])
+        held[0, i], held[1, i] = position, velocity
+        out[i], out[n + i] = position, velocity
 
 
 @dataclass
@@ -141,9 +162,8 @@ class ForceTorqueSensor:
             check_nonnegative("noise_std", value)
         for value in self.measuring_range:
             check_positive("measuring_range", value)
-        self._bias = self.bias.tolist()
-        self._std = self.noise_std.tolist()
-        self._range = self.measuring_range.tolist()
+        # The values checked here are the ones sampled with (rows: bias, std, range).
+        self._model = np.array([self.bias, self.noise_std, self.measuring_range])
 
     def _channels(self, name: str, value: np.ndarray) -> np.ndarray:
         array = np.asarray(value, dtype=float)
@@ -153,16 +173,42 @@ class ForceTorqueSensor:
 
     def sample(self, t: float, true_wrench: np.ndarray) -> np.ndarray:
         """Return the reading for the true planar wrench ``[f_x, f_y, tau_z]`` at time ``t``."""
-        return np.array(self.sample_values(t, np.asarray(true_wrench, dtype=float).tolist()))
+        reading = np.empty(self.channels)
+        self.sample_into(t, np.array(true_wrench, dtype=float).reshape(self.channels), reading)
+        return reading
 
     def sample_values(self, t: float, true_wrench: list[float]) -> list[float]:
-        """:meth:`sample` on a list of floats, returning a list (the simulator's path)."""
-        noise = self.rng.standard_normal(self.channels).tolist()
-        channels = zip(true_wrench, self._bias, self._std, noise, self._range, strict=True)
-        reading = [min(max(w + b + s * n, -r), r) for w, b, s, n, r in channels]
+        """:meth:`sample` on a list of floats, returning a list."""
+        return self.sample(t, np.array(true_wrench, dtype=float)).tolist()
+
+    def sample_into(self, t: float, true_parts: np.ndarray, out: np.ndarray) -> None:
+        """Sample at time ``t`` (s), writing the reading into ``out`` (``channels`` floats).
+
+        ``true_parts`` is the true wrench as ``k * channels`` floats, ``k`` parts summed
+        in order (the simulator's: the tool's load, then the contact; sensor frame, N
+        and N m). The noise is drawn first, then ``corrupt`` (if any) sees the reading.
+        """
+        noise = self.rng.standard_normal(self.channels)
+        _read_wrench(true_parts, self._model, noise, out)
         if self.corrupt is not None:
-            reading = np.asarray(self.corrupt(t, np.array(reading)), dtype=float).tolist()
-        return reading
+            out[:] = np.asarray(self.corrupt(t, out.copy()), dtype=float)
+
+
+@_jit
+def _read_wrench(true_parts, model, noise, out):
+    """``clip(w + bias + std * noise, -range, range)`` per channel, ``w`` the parts' sum."""
+    channels = len(out)
+    for i in range(channels):
+        w = true_parts[i]
+        for k in range(channels + i, len(true_parts), channels):
+            w += true_parts[k]
+        value = w + model[0, i] + model[1, i] * noise[i]
+        limit = model[2, i]
+        if value < -limit:  # NaN passes, as through Python's min(max(...))
+            value = -limit
+        if value > limit:
+            value = limit
+        out[i] = value
 
 
 @dataclass

@@ -81,7 +81,8 @@ class Log:
         self._capacity = _FIRST_CAPACITY
         self._time = np.full(self._capacity, np.nan)
         self._columns: dict[str, np.ndarray] = {}  # name -> (capacity, *shape)
-        self._blocks: dict[tuple[str, int], _Block | None] = {}  # None: write per name
+        # (prefix, layout) -> its block, or None: write per name
+        self._blocks: dict[tuple[str, SignalLayout], _Block | None] = {}
         self._in_block: dict[str, _Block] = {}  # name -> its block
 
     # --------------------------------------------------------------- writing
@@ -110,10 +111,9 @@ class Log:
         blocks = self._blocks
         for prefix, values in groups:
             if isinstance(values, SignalRecord):
-                layout = values.layout
-                block = blocks.get((prefix, id(layout)), _UNSEEN)
+                block = blocks.get((prefix, values.layout), _UNSEEN)
                 if block is _UNSEEN:
-                    block = self._block(prefix, layout)
+                    block = self._block(prefix, values.layout)
                 if block is not None:
                     block.array[row] = values.vector
                     continue
@@ -131,7 +131,7 @@ class Log:
         self._used = row + 1
 
     def _block(self, prefix: str, layout: SignalLayout) -> _Block | None:
-        key = (prefix, id(layout))
+        key = (prefix, layout)
         if key in self._blocks:
             return self._blocks[key]
         block = _Block(prefix, layout, self._capacity)

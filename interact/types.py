@@ -19,7 +19,7 @@ from interact.errors import SignalError
 __all__ = ["Command", "Controller", "Observation", "Plant"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Observation:
     """What the sensors reported at ``time``, sample-and-held at their own rates.
 
@@ -33,6 +33,15 @@ class Observation:
     time: float
     signals: Mapping[str, np.ndarray]
     fresh: frozenset[str] = frozenset()
+
+    def __init__(
+        self, time: float, signals: Mapping[str, np.ndarray], fresh: frozenset[str] = frozenset()
+    ):
+        # The fields are set once, here, straight into the instance's dict: the frozen
+        # dataclass's own __init__ calls object.__setattr__ per field, twice the cost
+        # (a plant makes one observation per control period).
+        fields = self.__dict__
+        fields["time"], fields["signals"], fields["fresh"] = time, signals, fresh
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:

@@ -441,8 +441,9 @@ class Simulator:
 
     def _sample_wrench(self) -> None:
         """Sample the planar sensor: the tool's load plus the contact, sensor frame."""
-        wrenches = self._kernel.wrenches
-        self._true_wrenches = wrenches.copy()  # for truth() until the next force sample
+        wrenches = self._true_wrenches = self._kernel.wrenches  # for truth(), as sampled
+        if self.wrist_sensor is not None:  # whose samples rewrite them: a copy
+            self._true_wrenches = wrenches.copy()
         start = self._wrench_at
         out = self._readings[start : start + 3]
         self.force_sensor.sample_into(self._time, wrenches, out)

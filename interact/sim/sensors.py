@@ -62,8 +62,7 @@ class Encoders:
     resolution: np.ndarray
     period: float = 1e-3
     velocity_cutoff_hz: float = 100.0
-    _counts: np.ndarray = field(init=False, repr=False)
-    _held: np.ndarray = field(init=False, repr=False)
+    _state: np.ndarray = field(init=False, repr=False)
     _alpha: float = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -80,13 +79,13 @@ class Encoders:
 
     def reset(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Start from a known state; returns the first (position, velocity) reading."""
-        self._counts = self.resolution.copy()
-        self._held = np.array([self.quantise(q), np.asarray(v, dtype=float)])
-        return self._held[0].copy(), self._held[1].copy()
+        # The compiled sample's state: the counts, the last position and velocity.
+        self._state = np.array([self.resolution, self.quantise(q), np.asarray(v, dtype=float)])
+        return self._state[1].copy(), self._state[2].copy()
 
     def sample(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One sample: quantised position (rad) and filtered velocity (rad/s)."""
-        n = len(self._counts)
+        n = self._state.shape[1]
         reading = np.empty(2 * n)
         self.sample_into(np.asarray(q, dtype=float), reading)
         return reading[:n], reading[n:]
@@ -102,12 +101,12 @@ class Encoders:
         ``out[:n]`` receives the quantised positions (rad), ``out[n:2n]`` the filtered
         velocities (rad/s): the simulator's path (its observation vector), compiled.
         """
-        _sample_encoders(q, self._counts, self.period, self._alpha, self._held, out)
+        _sample_encoders(q, self.period, self._alpha, self._state, out)
 
 
 @_jit
-def _sample_encoders(q, counts, period, alpha, held, out):
-    """:meth:`Encoders.sample_into`: ``held`` is the last reading ``(position, velocity)``.
+def _sample_encoders(q, period, alpha, state, out):
+    """:meth:`Encoders.sample_into`; ``state`` rows: the counts, the last position, velocity.
 
     The position is ``round(q / count) * count`` with ties to even, as Python's
     :func:`round` (``+ 0.0`` turns a rounded -0 into its 0); the velocity the low-pass
@@ -115,9 +114,10 @@ def _sample_encoders(q, counts, period, alpha, held, out):
     """
     n = len(q)
     for i in range(n):
-        position = (np.rint(q[i] / counts[i]) + 0.0) * counts[i]
-        velocity = held[1, i] + alpha * ((position - held[0, i]) / period - held[1, i])
-        held[0, i], held[1, i] = position, velocity
+        count, old, v = state[0, i], state[1, i], state[2, i]
+        position = (np.rint(q[i] / count) + 0.0) * count
+        velocity = v + alpha * ((position - old) / period - v)
+        state[1, i], state[2, i] = position, velocity
         out[i], out[n + i] = position, velocity
 
 
@@ -162,8 +162,10 @@ class ForceTorqueSensor:
             check_nonnegative("noise_std", value)
         for value in self.measuring_range:
             check_positive("measuring_range", value)
-        # The values checked here are the ones sampled with (rows: bias, std, range).
-        self._model = np.array([self.bias, self.noise_std, self.measuring_range])
+        # The values checked here are the ones sampled with (rows: bias, std, range),
+        # and a row for each sample's noise draws.
+        zeros = np.zeros(self.channels)
+        self._model = np.array([self.bias, self.noise_std, self.measuring_range, zeros])
 
     def _channels(self, name: str, value: np.ndarray) -> np.ndarray:
         array = np.asarray(value, dtype=float)
@@ -188,21 +190,24 @@ class ForceTorqueSensor:
         in order (the simulator's: the tool's load, then the contact; sensor frame, N
         and N m). The noise is drawn first, then ``corrupt`` (if any) sees the reading.
         """
-        noise = self.rng.standard_normal(self.channels)
-        _read_wrench(true_parts, self._model, noise, out)
+        self.rng.standard_normal(out=self._model[3])
+        _read_wrench(true_parts, self._model, out)
         if self.corrupt is not None:
             out[:] = np.asarray(self.corrupt(t, out.copy()), dtype=float)
 
 
 @_jit
-def _read_wrench(true_parts, model, noise, out):
-    """``clip(w + bias + std * noise, -range, range)`` per channel, ``w`` the parts' sum."""
+def _read_wrench(true_parts, model, out):
+    """``clip(w + bias + std * noise, -range, range)`` per channel, ``w`` the parts' sum.
+
+    ``model`` rows: bias, std, range, noise.
+    """
     channels = len(out)
     for i in range(channels):
         w = true_parts[i]
         for k in range(channels + i, len(true_parts), channels):
             w += true_parts[k]
-        value = w + model[0, i] + model[1, i] * noise[i]
+        value = w + model[0, i] + model[1, i] * model[3, i]
         limit = model[2, i]
         if value < -limit:  # NaN passes, as through Python's min(max(...))
             value = -limit

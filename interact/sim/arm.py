@@ -414,19 +414,22 @@ class Simulator:
     def _run_steps(self, steps: int) -> None:
         """Advance ``steps`` physics steps, stopping at each sensor sample to take it."""
         per_encoder, per_force, per_wrist = self._sample_steps
+        index = self._step_index
         while steps > 0:
-            index = self._step_index
-            chunk = min(
-                steps,
-                per_encoder - index % per_encoder,
-                per_force - index % per_force,
-                per_wrist - index % per_wrist,
-            )
-            self._step_index = index = index + chunk
+            chunk = 1  # one step needs no search (the fast mode's period)
+            if steps > 1:  # up to the next sample of any sensor
+                chunk = min(
+                    steps,
+                    per_encoder - index % per_encoder,
+                    per_force - index % per_force,
+                    per_wrist - index % per_wrist,
+                )
+            index += chunk
+            steps -= chunk
+            self._step_index = index
             sample_force, sample_wrist = index % per_force == 0, index % per_wrist == 0
             self._kernel.advance(chunk, sample_force or sample_wrist)
             self._time = index * self.physics_dt
-            steps -= chunk
             if index % per_encoder == 0:
                 self.encoders.sample_into(self._q, self._readings)
                 self._fresh |= _ENCODERS

@@ -448,8 +448,7 @@ class Simulator:
         if self.wrist_sensor is not None:  # whose samples rewrite them: a copy
             self._true_wrenches = wrenches.copy()
         start = self._wrench_at
-        out = self._readings[start : start + 3]
-        self.force_sensor.sample_into(self._time, wrenches, out)
+        self.force_sensor.sample_into(self._time, wrenches, self._readings[start : start + 3])
         self._fresh |= _WRENCH
 
     def _sample_wrench6(self) -> None:

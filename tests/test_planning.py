@@ -104,3 +104,58 @@ def test_straight_segment_goes_from_start_to_end_at_its_own_speed():
 def test_speed_profile_rejects_a_path_shorter_than_its_ramps():
     with pytest.raises(ConfigurationError, match="length"):
         TrapezoidalSpeed(length=0.01, cruise=0.1, ramp_time=0.5)
+
+
+class _PlainCubic:
+    """A :class:`CubicPath` behind the Path protocol only: its time law stays in Python."""
+
+    def __init__(self, cubic: CubicPath):
+        self.s_start, self.s_end = cubic.s_start, cubic.s_end
+        self.pose, self.tangent, self.values = cubic.pose, cubic.tangent, cubic.values
+        self.second_derivative, self.planar_speed = cubic.second_derivative, cubic.planar_speed
+
+
+def _random_law_pair(rng: np.random.Generator) -> tuple[TimeLaw, TimeLaw]:
+    s = np.sort(rng.uniform(0.0, 2.0, 4)) + np.arange(4) * 0.1
+    start = np.array([1.2, -0.6, 2.8])
+    points = [(si, *(start + rng.normal(0.0, 0.1, 3))) for si in s]
+    path = CubicPath.through(points)
+    cruise, initial = rng.uniform(0.02, 0.08), 0.0
+    if rng.random() < 0.5:
+        initial = rng.uniform(0.0, cruise)
+    ramp = min(rng.uniform(0.05, 0.6), 0.8 * path.length() / (0.5 * (initial + 2.0 * cruise)))
+    speed = TrapezoidalSpeed(path.length(), cruise, ramp, initial)
+    return TimeLaw(path, speed), TimeLaw(_PlainCubic(path), speed)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_compiled_time_law_is_the_python_law(seed):
+    # The planar cubic at a trapezoidal speed runs compiled (time_law_kernel); the same
+    # path behind the bare protocol runs the Python law. The replanner's calls, at random:
+    # step, sample then step, advance alone, pause and resume, jump ahead, peek.
+    rng = np.random.default_rng(seed)
+    compiled, python = _random_law_pair(rng)
+    assert compiled._kernel is not None and python._kernel is None
+    steps = int(compiled.speed.duration / 1e-3) + 500
+    for _ in range(steps):
+        u = rng.random()
+        if u < 0.005:
+            ramp = rng.uniform(0.02, 0.3)
+            compiled.resume(ramp), python.resume(ramp)
+        elif u < 0.007:
+            ahead = rng.uniform(0.0, 0.05)
+            compiled.jump_to(compiled.s + ahead, compiled.clock + 0.1)
+            python.jump_to(python.s + ahead, python.clock + 0.1)
+        elif u < 0.01:
+            assert compiled.peek(0.5) == pytest.approx(python.peek(0.5), rel=1e-12)
+        dt = 1e-3 if rng.random() < 0.9 else rng.uniform(1e-4, 2e-3)
+        if u < 0.4:
+            got, expected = compiled.sample_values(), python.sample_values()
+            np.testing.assert_allclose(np.hstack(got), np.hstack(expected), rtol=1e-12, atol=1e-15)
+        if u < 0.9:
+            got, expected = compiled.step_values(dt), python.step_values(dt)
+            np.testing.assert_allclose(np.hstack(got), np.hstack(expected), rtol=1e-12, atol=1e-15)
+        else:
+            compiled.advance(dt), python.advance(dt)
+        assert compiled.s == pytest.approx(python.s, rel=1e-12) and compiled.clock == python.clock
+    assert compiled.finished and python.finished

@@ -11,8 +11,9 @@ one tuple of floats (``values``).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Protocol
 
 import numpy as np
@@ -52,11 +53,13 @@ class Path(Protocol):
         ...
 
 
-def path_values(path: Path, s: float) -> PathValues:
-    """``(P, dP/ds, d^2P/ds^2)`` at ``s`` as floats: ``path.values`` if it has one."""
+def values_function(path: Path) -> Callable[[float], PathValues]:
+    """``s -> (P, dP/ds, d^2P/ds^2)`` as floats: ``path.values`` if it has one."""
     values = getattr(path, "values", None)
-    if values is not None:
-        return values(s)
+    return values if values is not None else partial(_values_from_arrays, path)
+
+
+def _values_from_arrays(path: Path, s: float) -> PathValues:
     pose, tangent, second = path.pose(s), path.tangent(s), path.second_derivative(s)
     return (
         (float(pose[0]), float(pose[1]), float(pose[2])),
@@ -118,21 +121,25 @@ class CubicPath:
 
     def values(self, s: float) -> PathValues:
         """Eq 10 and its two derivatives in ``s``, as floats (Horner's rule per row)."""
-        pose, tangent, second = [], [], []
-        for a0, a1, a2, a3 in self._rows:
-            pose.append(a0 + s * (a1 + s * (a2 + s * a3)))
-            tangent.append(a1 + s * (2.0 * a2 + s * 3.0 * a3))
-            second.append(2.0 * a2 + 6.0 * a3 * s)
+        (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = self._rows
         return (
-            (pose[0], pose[1], pose[2]),
-            (tangent[0], tangent[1], tangent[2]),
-            (second[0], second[1], second[2]),
+            (
+                a0 + s * (a1 + s * (a2 + s * a3)),
+                b0 + s * (b1 + s * (b2 + s * b3)),
+                c0 + s * (c1 + s * (c2 + s * c3)),
+            ),
+            (
+                a1 + s * (2.0 * a2 + s * 3.0 * a3),
+                b1 + s * (2.0 * b2 + s * 3.0 * b3),
+                c1 + s * (2.0 * c2 + s * 3.0 * c3),
+            ),
+            (2.0 * a2 + 6.0 * a3 * s, 2.0 * b2 + 6.0 * b3 * s, 2.0 * c2 + 6.0 * c3 * s),
         )
 
     def planar_speed(self, s: float) -> float:
         """``v(dPd/ds)`` of eq 14 (the x-y norm of the tangent), per unit ``s``."""
-        (_, b1, b2, b3), (_, c1, c2, c3) = self._rows[0], self._rows[1]
-        return math.hypot(b1 + s * (2.0 * b2 + s * 3.0 * b3), c1 + s * (2.0 * c2 + s * 3.0 * c3))
+        (_, a1, a2, a3), (_, b1, b2, b3), _ = self._rows
+        return math.hypot(a1 + s * (2.0 * a2 + s * 3.0 * a3), b1 + s * (2.0 * b2 + s * 3.0 * b3))
 
     def length(self, samples: int = 2001) -> float:
         """Length of the x-y part (m), by the trapezoid rule on ``samples`` points."""

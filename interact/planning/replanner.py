@@ -42,7 +42,7 @@ import numpy as np
 from interact.errors import check_nonnegative, check_positive
 from interact.planning.path import Path, StraightSegment, Triple
 from interact.planning.path3d import SpatialStraightSegment
-from interact.planning.time_law import SampleValues, TimeLaw, TrapezoidalSpeed
+from interact.planning.time_law import TimeLaw, TrapezoidalSpeed
 
 __all__ = ["Mode", "ReplanEvent", "Reference", "ReferenceValues", "Replanner"]
 
@@ -61,6 +61,11 @@ class Mode(Enum):
     def hybrid(self) -> bool:
         """True when the force loop is on (``p = 1``, ``Sigma_p = r r^T``)."""
         return self in (Mode.CONTACT, Mode.DETOUR)
+
+
+# The modes as module constants: the replanner compares its mode several times a period,
+# and reading an Enum member off its class costs about as much as a function call.
+_FREE, _CONTACT, _RETURN, _DETOUR = Mode.FREE, Mode.CONTACT, Mode.RETURN, Mode.DETOUR
 
 
 @dataclass(frozen=True)
@@ -165,7 +170,7 @@ class Replanner:
     def reset(self) -> None:
         """Back to the start of the a-priori path, in FREE mode, with no events."""
         self.law = TimeLaw(self.path, self.speed)
-        self.mode = Mode.FREE
+        self.mode = _FREE
         self.events: list[ReplanEvent] = []
         self._segment_law: TimeLaw | None = None
         self._target: Triple | None = None
@@ -263,41 +268,43 @@ class Replanner:
         if type(pose) is not tuple:
             pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         mode = self.mode
-        hybrid = mode is Mode.CONTACT or mode is Mode.DETOUR
+        hybrid = mode is _CONTACT or mode is _DETOUR
         if not in_contact:
             self._released = True
-        if mode is Mode.FREE and in_contact and self._released:
-            self._enter(t, "contact_detected", Mode.CONTACT, pose)
+        if mode is _FREE and in_contact and self._released:
+            self._enter(t, "contact_detected", _CONTACT, pose)
         elif hybrid and not in_contact:
             self._return(t, "contact_lost", pose)
         elif hybrid and settled and abs(direction_rate) > self.max_direction_rate:
             self._return(t, "direction_jump", pose)
             self._dwell_until = t + self.jump_dwell
-        elif mode is Mode.RETURN:
+        elif mode is _RETURN:
             if (
                 in_contact
                 and self._released
                 and t >= self._dwell_until
                 and abs(direction_rate) <= self.max_direction_rate
             ):
-                self._hand_back(t, "contact_regained", Mode.CONTACT, pose)
+                self._hand_back(t, "contact_regained", _CONTACT, pose)
             elif self._arrived(pose):
-                self._hand_back(t, "path_rejoined", Mode.FREE, pose)
+                self._hand_back(t, "path_rejoined", _FREE, pose)
             elif self._segment_done_since(t) > self.rejoin_timeout:
-                self._hand_back(t, "rejoin_timeout", Mode.FREE, pose)
-        elif mode is Mode.CONTACT and settled and self._crossed(pose, push):
-            # Hand back through a short straight segment from P(T) to Pd(s(T)), so the
-            # reference starts where the tip is (no jump of the position error). The
-            # flag is still up while the tip lifts off: wait for it to drop before a
-            # new contact may switch the force loop back on.
-            self._return(t, "path_crossed", pose)
-            self._released = False
-        elif mode is Mode.CONTACT and settled and self._aligned(push):
-            self._detour(t, pose)
-        elif mode is Mode.DETOUR and (self._segment_law is None or self._segment_law.finished):
+                self._hand_back(t, "rejoin_timeout", _FREE, pose)
+        elif mode is _CONTACT and settled:
+            _, target, velocity, _ = self.law.sample_values()
+            if self._crossed(pose, push, target):
+                # Hand back through a short straight segment from P(T) to Pd(s(T)), so
+                # the reference starts where the tip is (no jump of the position error).
+                # The flag is still up while the tip lifts off: wait for it to drop
+                # before a new contact may switch the force loop back on.
+                self._return(t, "path_crossed", pose)
+                self._released = False
+            elif self._aligned(push, velocity):
+                self._detour(t, pose)
+        elif mode is _DETOUR and (self._segment_law is None or self._segment_law.finished):
             s_ahead, clock_ahead = self._detour_hand_back or (self.law.s, self.law.clock)
             self.law.jump_to(s_ahead, clock_ahead)
-            self._hand_back(t, "detour_done", Mode.CONTACT, pose)
+            self._hand_back(t, "detour_done", _CONTACT, pose)
         return self._reference()
 
     def _hand_back(self, t: float, kind: str, mode: Mode, pose: Triple) -> None:
@@ -317,7 +324,7 @@ class Replanner:
         return t - self._segment_end_time
 
     def _arrived(self, pose: Triple) -> bool:
-        target = self._target if self._target is not None else self._path_sample()[1]
+        target = self._target if self._target is not None else self.law.sample_values()[1]
         if self.axes == 3:
             offset = math.hypot(pose[0] - target[0], pose[1] - target[1], pose[2] - target[2])
         else:
@@ -325,29 +332,25 @@ class Replanner:
         near = offset < self.arrival_tolerance
         return near and (self._segment_law is None or self._segment_law.finished)
 
-    def _path_sample(self) -> SampleValues:
-        return self.law.sample_values()
-
     def _return(self, t: float, kind: str, pose: Triple) -> None:
         # Events 1 and 3: a straight line from P(T) to Pd(s(T)); the a-priori law pauses.
-        target = self._path_sample()[1]
+        target = self.law.sample_values()[1]
         self._start_segment(pose, target, initial_speed=0.0)
         self._detour_hand_back = None
-        self._enter(t, kind, Mode.RETURN, pose)
+        self._enter(t, kind, _RETURN, pose)
 
     def _along(self, push: Sequence[float] | np.ndarray, vector: Sequence[float]) -> float:
         along = push[0] * vector[0] + push[1] * vector[1]
         return along + push[2] * vector[2] if self.axes == 3 else along
 
-    def _crossed(self, pose: Triple, push: Sequence[float] | np.ndarray) -> bool:
-        target = self._path_sample()[1]
+    def _crossed(self, pose: Triple, push: Sequence[float] | np.ndarray, target: Triple) -> bool:
+        """Event 4: the a-priori reference ``target`` lies on the free side of the surface."""
         offset = (target[0] - pose[0], target[1] - pose[1], target[2] - pose[2])
         return self._along(push, offset) < -self.crossing_margin
 
-    def _aligned(self, push: Sequence[float] | np.ndarray) -> bool:
-        # Event 2: the reference moves (nearly) along the force direction, into the
-        # surface: Sigma_p = r r^T would leave it no tangential component.
-        velocity = self._path_sample()[2]
+    def _aligned(self, push: Sequence[float] | np.ndarray, velocity: Triple) -> bool:
+        # Event 2: the reference velocity moves (nearly) along the force direction, into
+        # the surface: Sigma_p = r r^T would leave it no tangential component.
         if self.axes == 3:
             speed = math.hypot(velocity[0], velocity[1], velocity[2])
         else:
@@ -362,17 +365,16 @@ class Replanner:
         target = self.path.pose(s_ahead)
         self._start_segment(pose, (float(target[0]), float(target[1]), float(target[2])), 0.0)
         self._detour_hand_back = (s_ahead, self.law.clock + self.lookahead)
-        self._enter(t, "alignment", Mode.DETOUR, pose)
+        self._enter(t, "alignment", _DETOUR, pose)
 
     def _reference(self) -> ReferenceValues:
-        if self.mode in (Mode.RETURN, Mode.DETOUR):
-            if self._segment_law is None:
-                target = self._target if self._target is not None else self._path_sample()[1]
-                pose, velocity, acceleration = target, _ZERO, _ZERO
-            else:
-                _, pose, velocity, acceleration = self._segment_law.sample_values()
-                self._segment_law.advance(self.period)
-        else:
-            _, pose, velocity, acceleration = self._path_sample()
-            self.law.advance(self.period)
-        return ReferenceValues(pose, velocity, acceleration, self.mode, self.law.s)
+        """Return the reference of the period (a-priori or temporary law) and step its law."""
+        mode, law = self.mode, self.law
+        if mode is _RETURN or mode is _DETOUR:
+            segment_law = self._segment_law
+            if segment_law is None:
+                target = self._target if self._target is not None else law.sample_values()[1]
+                return ReferenceValues(target, _ZERO, _ZERO, mode, law.s)
+            law = segment_law
+        _, pose, velocity, acceleration = law.step_values(self.period)
+        return ReferenceValues(pose, velocity, acceleration, mode, self.law.s)

@@ -12,14 +12,19 @@ eq 17 online with a classical Runge-Kutta step per control period (the right-han
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
-from interact.planning.path import Path, Triple, path_values
+from interact.planning import time_law_kernel
+from interact.planning.path import CubicPath, Path, Triple, values_function
 
 __all__ = ["PathSample", "TimeLaw", "TrapezoidalSpeed"]
+
+_ZERO: Triple = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -91,7 +96,8 @@ class TrapezoidalSpeed:
 
     def derivative(self, t: float) -> float:
         """``dv_d/dt`` (m/s^2)."""
-        ramp, cruise_end = self.ramp_time, self.ramp_time + self.cruise_time
+        ramp = self.ramp_time
+        cruise_end = ramp + self._cruise_time  # type: ignore[attr-defined]
         if 0.0 < t < ramp:
             return (self.cruise - self.initial) / ramp
         if cruise_end < t < cruise_end + ramp:
@@ -139,17 +145,41 @@ class TimeLaw:
         self.creep_speed = check_positive("creep_speed", creep_speed)
         self.clock = 0.0
         self.s = path.s_start
-        self._ramp_start = -math.inf
-        self._ramp_length = 1.0
         self._s_end = path.s_end
         self._duration = speed.duration
+        self._values = values_function(path)
+        self._spatial = getattr(path, "speed_axes", 2) == 3
         planar_speed = getattr(path, "planar_speed", None)
         self._planar_speed = planar_speed if planar_speed is not None else self._tangent_norm
-        self._sampled: tuple[float, float, SampleValues] | None = None
-        self._spatial = getattr(path, "speed_axes", 2) == 3
+        # The last sample, its (s, clock) and eq 17's sdot there: see sample_values, advance
+        self._sampled_at: tuple[float, float] | None = None
+        self._sampled: tuple[SampleValues, float] = ((0.0, _ZERO, _ZERO, _ZERO), 0.0)
+        self._kernel = self._compiled_parameters()
+        self._sample: Callable[[float, float], _Moving] = self._moving_sample
+        self._rk4: Callable[[float, float, float, float], float] = self._python_rk4
+        if self._kernel is not None:
+            self._sample = partial(time_law_kernel.sample, self._kernel)
+            self._rk4 = partial(time_law_kernel.rk4_step, self._kernel)
+        self._set_ramp(-math.inf, 1.0)  # none yet
+
+    def _compiled_parameters(self) -> np.ndarray | None:
+        """Return the compiled law's parameters for a planar cubic at a trapezoidal speed.
+
+        None for any other path or speed law: the law stays in Python.
+        """
+        path, speed = self.path, self.speed
+        if type(path) is not CubicPath or type(speed) is not TrapezoidalSpeed:
+            return None
+        profile = (speed.initial, speed.cruise, speed.ramp_time, speed.cruise_time)
+        return time_law_kernel.parameters(
+            path, profile, self._duration, self.creep_speed, self.min_path_speed
+        )
 
     def _tangent_norm(self, s: float) -> float:
+        """``v(dP/ds)`` of eq 14 from ``path.tangent`` (a path without ``planar_speed``)."""
         tangent = self.path.tangent(s)
+        if self._spatial:
+            return math.hypot(float(tangent[0]), float(tangent[1]), float(tangent[2]))
         return math.hypot(float(tangent[0]), float(tangent[1]))
 
     @property
@@ -163,10 +193,17 @@ class TimeLaw:
         The clock steps back by half the ramp, which gives back the distance a linear
         ramp loses at constant speed, so the path still ends when the profile does.
         """
-        self._ramp_length = check_positive("ramp_time", ramp_time)
+        check_positive("ramp_time", ramp_time)
         self.clock -= 0.5 * ramp_time
-        self._ramp_start = self.clock
-        self._sampled = None
+        self._set_ramp(self.clock, ramp_time)
+        self._sampled_at = None
+
+    def _set_ramp(self, start: float, length: float) -> None:
+        """Start the resume ramp at ``start`` (the law's clock, s), ``length`` s long."""
+        self._ramp_start, self._ramp_length = start, length
+        if self._kernel is not None:
+            self._kernel[time_law_kernel.RAMP_START] = start
+            self._kernel[time_law_kernel.RAMP_LENGTH] = length
 
     def _scale(self, clock: float) -> tuple[float, float]:
         """Return the resume factor ``k`` and its rate ``dk/dt``."""
@@ -185,27 +222,29 @@ class TimeLaw:
             return self.creep_speed
         return speed
 
-    def _creep(self, clock: float) -> float:
-        # Past the profile's end with s short of s_end (integration error, or distance
-        # lost to a pause), finish at a creep speed instead of jumping to the end.
-        return self.creep_speed if clock >= self.speed.duration else 0.0
-
     def peek(self, duration: float) -> float:
         """``s`` after another ``duration`` seconds, without moving the law."""
         clock, s = self.clock, self.s
         steps = max(1, int(math.ceil(duration / 1e-3)))
         h = duration / steps
         for _ in range(steps):
-            s = self._rk4(clock, s, h)
+            s = self._rk4(clock, s, h, self._rate(clock, s))
             clock += h
         return min(s, self._s_end)
 
-    def _rk4(self, clock: float, s: float, h: float) -> float:
+    def _rate(self, clock: float, s: float) -> float:
+        """Eq 17: ``sdot = v_d(t) / v(dPd/ds)`` (per s), with ``v`` of eq 14 floored."""
+        end = self._s_end
+        return self._speed(clock) / max(
+            self._planar_speed(s if s < end else end), self.min_path_speed
+        )
+
+    def _python_rk4(self, clock: float, s: float, h: float, k1: float) -> float:
         # One classical Runge-Kutta step of eq 17, sdot = v_d(t) / v(dPd/ds) with v of
-        # eq 14 (the desired speed at the step's three instants computed once each).
+        # eq 14, from its first stage k1 = sdot(clock, s) (the desired speed at the
+        # step's two later instants computed once each).
         speed, norm, floor, end = self._speed, self._planar_speed, self.min_path_speed, self._s_end
-        start, middle, finish = speed(clock), speed(clock + 0.5 * h), speed(clock + h)
-        k1 = start / max(norm(s if s < end else end), floor)
+        middle, finish = speed(clock + 0.5 * h), speed(clock + h)
         s2 = s + 0.5 * h * k1
         k2 = middle / max(norm(s2 if s2 < end else end), floor)
         s3 = s + 0.5 * h * k2
@@ -215,20 +254,46 @@ class TimeLaw:
         return s + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
 
     def advance(self, dt: float) -> None:
-        """Move the law's clock by ``dt`` (s) and ``s`` along eq 17."""
-        if self.finished:
-            self.clock += dt
+        """Move the law's clock by ``dt`` (s) and ``s`` along eq 17.
+
+        Eq 17's ``sdot`` at the current state, RK4's first stage, is the sample's when
+        :meth:`sample_values` has been asked at this state (the replanner always has).
+        """
+        s, clock, end = self.s, self.clock, self._s_end
+        self.clock = clock + dt
+        if s >= end:
             return
-        self.s = min(self._rk4(self.clock, self.s, dt), self._s_end)
-        self.clock += dt
-        if self.s >= self._s_end - 1e-12:
-            self.s = self._s_end
+        rate = self._sampled[1] if self._sampled_at == (s, clock) else self._rate(clock, s)
+        self._move_to(self._rk4(clock, s, dt, rate))
+
+    def step_values(self, dt: float) -> SampleValues:
+        """:meth:`sample_values`, then :meth:`advance` by ``dt`` (s): one control period.
+
+        A compiled law does both in one call when the sample is not cached yet.
+        """
+        s, clock = self.s, self.clock
+        if self._kernel is not None and s < self._s_end and self._sampled_at != (s, clock):
+            pose, velocity, acceleration, s_next = time_law_kernel.sample_and_step(
+                self._kernel, s, clock, dt
+            )
+            self.clock = clock + dt
+            self._move_to(s_next)
+            return s, pose, velocity, acceleration
+        values = self.sample_values()
+        self.advance(dt)
+        return values
+
+    def _move_to(self, s: float) -> None:
+        """Set ``s`` from a step's result: not past the end, and onto it within 1e-12."""
+        end = self._s_end
+        s = min(s, end)
+        self.s = end if s >= end - 1e-12 else s
 
     def jump_to(self, s: float, clock: float) -> None:
         """Set ``s`` and the clock (used when a detour hands back further along)."""
         self.s = min(max(s, self.path.s_start), self._s_end)
         self.clock = clock
-        self._sampled = None
+        self._sampled_at = None
 
     def sample(self) -> PathSample:
         """Pose, ``Pdot = P' sdot`` and ``Pddot = P'' sdot^2 + P' sddot`` at the current s."""
@@ -241,39 +306,51 @@ class TimeLaw:
         Computed once per state of the law (the replanner asks several times a period).
         """
         s, clock = self.s, self.clock
-        cached = self._sampled
-        if cached is not None and cached[0] == s and cached[1] == clock:
-            return cached[2]
-        pose, tangent, second = path_values(self.path, s)
-        if self.finished:
-            values: SampleValues = (s, pose, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        if self._sampled_at == (s, clock):
+            return self._sampled[0]
+        if s >= self._s_end:
+            values: SampleValues = (s, self._values(s)[0], _ZERO, _ZERO)
+            sdot = 0.0
         else:
-            along = tangent[0] * second[0] + tangent[1] * second[1]  # P' . P'' (seed 004 eq 17)
-            if self._spatial:
-                norm = max(math.hypot(*tangent), self.min_path_speed)
-                along += tangent[2] * second[2]
-            else:
-                norm = max(math.hypot(tangent[0], tangent[1]), self.min_path_speed)
-            scale, scale_rate = self._scale(clock)
-            speed = self.speed(clock) * scale
-            speed_rate = self.speed.derivative(clock) * scale + self.speed(clock) * scale_rate
-            creep = self._creep(clock)
-            if creep > speed:
-                speed, speed_rate = creep, 0.0
-            sdot = speed / norm
-            # d/dt of eq 17: sddot = vdot_d / |P'| - v_d (P' . P'') sdot / |P'|^3.
-            sddot = speed_rate / norm - speed * along * sdot / norm**3
-            sdot2 = sdot * sdot
-            velocity = (tangent[0] * sdot, tangent[1] * sdot, tangent[2] * sdot)
-            acceleration = (
-                second[0] * sdot2 + tangent[0] * sddot,
-                second[1] * sdot2 + tangent[1] * sddot,
-                second[2] * sdot2 + tangent[2] * sddot,
-            )
+            pose, velocity, acceleration, sdot = self._sample(s, clock)
             values = (s, pose, velocity, acceleration)
-        self._sampled = (s, clock, values)
+        self._sampled_at, self._sampled = (s, clock), (values, sdot)
         return values
+
+    def _moving_sample(self, s: float, clock: float) -> _Moving:
+        """Pose, velocity, acceleration and eq 17's ``sdot`` at ``s < s_end``."""
+        pose, tangent, second = self._values(s)
+        along = tangent[0] * second[0] + tangent[1] * second[1]  # P' . P'' (seed 004 eq 17)
+        if self._spatial:
+            norm = max(math.hypot(*tangent), self.min_path_speed)
+            along += tangent[2] * second[2]
+        else:
+            norm = max(math.hypot(tangent[0], tangent[1]), self.min_path_speed)
+        speed, speed_rate = self._speed_and_rate(clock)
+        sdot = speed / norm  # eq 17
+        # d/dt of eq 17: sddot = vdot_d / |P'| - v_d (P' . P'') sdot / |P'|^3.
+        sddot = speed_rate / norm - speed * along * sdot / norm**3
+        sdot2 = sdot * sdot
+        velocity = (tangent[0] * sdot, tangent[1] * sdot, tangent[2] * sdot)
+        acceleration = (
+            second[0] * sdot2 + tangent[0] * sddot,
+            second[1] * sdot2 + tangent[1] * sddot,
+            second[2] * sdot2 + tangent[2] * sddot,
+        )
+        return pose, velocity, acceleration, sdot
+
+    def _speed_and_rate(self, clock: float) -> tuple[float, float]:
+        """``v_d k`` (m/s) and its time derivative (m/s^2), or the creep speed and 0."""
+        scale, scale_rate = self._scale(clock)
+        desired = self.speed(clock)
+        speed = desired * scale
+        if speed < self.creep_speed and clock >= self._duration:
+            # Past the profile's end with s short of s_end (integration error, or
+            # distance lost to a pause), finish at a creep speed instead of jumping.
+            return self.creep_speed, 0.0
+        return speed, self.speed.derivative(clock) * scale + desired * scale_rate
 
 
 SampleValues = tuple[float, Triple, Triple, Triple]
 """``(s, pose, velocity, acceleration)`` of :meth:`TimeLaw.sample_values`, as floats."""
+_Moving = tuple[Triple, Triple, Triple, float]

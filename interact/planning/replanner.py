@@ -97,6 +97,11 @@ class ReferenceValues(NamedTuple):
     s: float
 
 
+# ReferenceValues built with tuple.__new__ directly, once a period: the NamedTuple's
+# own __new__ is a Python function that does the same.
+_new_tuple = tuple.__new__
+
+
 @dataclass(frozen=True)
 class Reference:
     """The reference for one control period.
@@ -377,4 +382,4 @@ class Replanner:
                 return ReferenceValues(target, _ZERO, _ZERO, mode, law.s)
             law = segment_law
         _, pose, velocity, acceleration = law.step_values(self.period)
-        return ReferenceValues(pose, velocity, acceleration, mode, self.law.s)
+        return _new_tuple(ReferenceValues, (pose, velocity, acceleration, mode, self.law.s))

@@ -273,11 +273,10 @@ class TimeLaw:
         """
         s, clock = self.s, self.clock
         if self._kernel is not None and s < self._s_end and self._sampled_at != (s, clock):
-            pose, velocity, acceleration, s_next = time_law_kernel.sample_and_step(
+            pose, velocity, acceleration, self.s = time_law_kernel.sample_and_step(
                 self._kernel, s, clock, dt
             )
             self.clock = clock + dt
-            self._move_to(s_next)
             return s, pose, velocity, acceleration
         values = self.sample_values()
         self.advance(dt)

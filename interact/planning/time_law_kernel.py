@@ -166,6 +166,11 @@ def rk4_step(p: np.ndarray, clock: float, s: float, h: float, k1: float) -> floa
 def sample_and_step(
     p: np.ndarray, s: float, clock: float, h: float
 ) -> tuple[Triple, Triple, Triple, float]:
-    """:func:`sample` at ``(s, clock)``, and ``s`` after :func:`rk4_step` from there."""
+    """:func:`sample` at ``(s, clock)``, and ``s`` after :func:`rk4_step` from there.
+
+    The new ``s`` as ``TimeLaw._move_to`` sets it: not past the end, onto it within 1e-12.
+    """
     pose, velocity, acceleration, sdot = sample(p, s, clock)
-    return pose, velocity, acceleration, rk4_step(p, clock, s, h, sdot)
+    end = p[_END]
+    s = min(rk4_step(p, clock, s, h, sdot), end)
+    return pose, velocity, acceleration, end if s >= end - 1e-12 else s

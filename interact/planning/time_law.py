@@ -6,7 +6,9 @@ obtained with ``sdot = v_d(t) / v(dPd/ds)`` (eq 17). A path in space (``speed_ax
 3``, :class:`~interact.planning.path3d.SpatialCubicPath`) measures ``v`` on all three
 coordinates, ``sqrt(xdot^2 + ydot^2 + zdot^2)``, also of degree one. The law integrates
 eq 17 online with a classical Runge-Kutta step per control period (the right-hand side is smooth in
-``s`` and ``t``), and stops exactly at the path's end.
+``s`` and ``t``), and stops exactly at the path's end. The a-priori case, a planar
+:class:`~interact.planning.path.CubicPath` at a :class:`TrapezoidalSpeed`, samples and
+steps in compiled code (:mod:`interact.planning.time_law_kernel`, the same arithmetic).
 """
 
 from __future__ import annotations
@@ -118,10 +120,12 @@ class PathSample:
 class TimeLaw:
     """Eq 17 integrated online: ``s(t)`` such that the path speed is ``v_d(t)``.
 
-    The law keeps its own clock, advanced only by :meth:`advance`, so the replanner can
-    pause the a-priori path while a temporary trajectory is followed; :meth:`resume`
-    then ramps the speed back in (``v_d(t) k(t)``, ``k`` rising linearly from 0 to 1)
-    instead of stepping it.
+    The law keeps its own clock, advanced only by :meth:`advance` (:meth:`step_values`
+    samples, then advances), so the replanner can pause the a-priori path while a
+    temporary trajectory is followed; :meth:`resume` then ramps the speed back in
+    (``v_d(t) k(t)``, ``k`` rising linearly from 0 to 1) instead of stepping it. A planar
+    :class:`~interact.planning.path.CubicPath` (not a subclass) at a
+    :class:`TrapezoidalSpeed` runs compiled; any other path or speed law in Python.
 
     Args:
         path: The path.
@@ -353,3 +357,4 @@ class TimeLaw:
 SampleValues = tuple[float, Triple, Triple, Triple]
 """``(s, pose, velocity, acceleration)`` of :meth:`TimeLaw.sample_values`, as floats."""
 _Moving = tuple[Triple, Triple, Triple, float]
+"""Pose, velocity, acceleration and eq 17's ``sdot``: a sample short of the path's end."""

@@ -5,10 +5,11 @@ Runge-Kutta step of eq 17 every control period; in Python that is some twenty ca
 (the cubic, the speed profile, the resume ramp, eq 14's norm at each stage). Here the
 same arithmetic runs in one compiled call (numba; two when the replanner has sampled
 the law already that period), in the same order, on one array of parameters
-(:func:`parameters`). The Python law stays the general one (other paths,
-other speed laws) and the reference: ``tests/test_planning.py`` holds this kernel to it
-on random paths, profiles and pauses, to 1e-12. They differ only in ``hypot``: numba's
-is the C library's, Python's its own, which round differently in the last bit at times.
+(:func:`parameters`). The Python law stays the general one (other paths, other speed
+laws) and the reference: ``tests/test_planning.py`` holds this kernel to it on random
+paths, profiles, pauses, jumps and peeks, to 1e-12. They differ only in ``hypot``:
+numba's is the C library's, Python's its own, and the two round differently in the last
+bit at times (some 0.6 % of arguments; outputs of the README run within 7e-16).
 """
 
 from __future__ import annotations

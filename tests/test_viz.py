@@ -872,7 +872,8 @@ def test_a_live_view_of_a_mounted_plant_poses_the_rig_at_its_last_placement():
         q0=np.radians([120.0, -60.0, 120.0]),
     )
     recorder = viz.SceneRecorder()
-    view = viz.LiveView.for_plant(plant, visualizer=viz.meshcat.Visualizer(window=recorder))
+    window = viz.meshcat.Visualizer(window=recorder)
+    view = viz.LiveView.for_plant(plant, visualizer=window, max_cost=None)  # every frame
     log = run(plant, _Limp(), 0.1, viewer=view)
     assert view.frames == 4  # 0, 0.04, 0.08 s and the last instant
     transforms = _last_transforms(recorder.commands)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from interact.control import hybrid_sensing as hs
+from interact.control._small import inverse_and_det3, singular_value_floor3
 from interact.control.hybrid_sensing import HybridSensing
 from interact.estimation import TipDynamics
 from interact.estimation.contact import contact_values
@@ -70,6 +71,11 @@ def test_the_compiled_sensing_is_the_estimators_bit_for_bit(smart, rng, observe)
         assert values[hs.DDQ : hs.DDQ + 3] == ddq
         assert hs.task_values(values) == task
         assert values[hs.TIP_VELOCITY : hs.TIP_VELOCITY + 2] == velocity
+        inverse, det = inverse_and_det3(task.jacobian)
+        assert hs.closed_form_inverse(values) == (
+            inverse,
+            singular_value_floor3(task.jacobian, det),
+        )
         if contact is not None:
             assert values[hs.WRENCH_BAD] == 0.0
             assert (values[hs.MAGNITUDE], values[hs.DIRECTION]) == contact
@@ -95,3 +101,11 @@ def test_non_finite_readings_are_flagged_and_leave_the_filters_as_they_were(smar
         assert hs.task_values(values) == task
         assert values[hs.TIP_VELOCITY : hs.TIP_VELOCITY + 2] == velocity
         assert values[hs.WRENCH_BAD] == (1.0 if contact is None else 0.0)
+
+
+def test_at_the_stretched_elbow_the_floor_sends_the_inverse_to_the_damped_one(smart):
+    sensing = _sensing(smart, True)
+    q = np.array([1.0, 0.0, 0.5])  # det J = l1 l2 sin q2 = 0
+    sensing.reset(q, np.zeros(3))
+    _, floor = hs.closed_form_inverse(sensing.update(q, np.zeros(3), None, [0.0, 0.0]))
+    assert floor < 1e-12

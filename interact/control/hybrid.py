@@ -45,6 +45,7 @@ from interact.control.hybrid_sensing import (
     TIP_VELOCITY,
     WRENCH_BAD,
     HybridSensing,
+    closed_form_inverse,
     task_values,
 )
 from interact.control.inverse_dynamics import TaskInverseDynamics
@@ -303,7 +304,9 @@ class HybridForceMotionController:
         push = (math.sin(self.direction), math.cos(self.direction))
         tangent = (push[1], -push[0])  # eq 26: r = [cos phi, -sin phi]
         project = _projector(tangent) if hybrid else _identity  # step 4
-        inverse, damping = self.inverse_dynamics.inverse_values(task.jacobian)
+        inverse, damping = self.inverse_dynamics.inverse_values(
+            task.jacobian, closed_form_inverse(values)
+        )
         if switched and hybrid:
             # Bumpless transfer: the force loop starts from the normal part of the
             # feedback the position loop was giving, so y and the torque stay continuous.

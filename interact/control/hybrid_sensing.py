@@ -9,7 +9,8 @@ oracle (``tests/test_hybrid_sensing.py`` holds the kernel to them, bit for bit):
 
 - the joint acceleration for eq 6: :class:`~interact.estimation.differentiation.FilteredDerivative`;
 - the task ``P``, ``Pdot``, ``J``, ``Jdot qdot`` (eq 1-3): :class:`~interact.robot.PlanarTaskMap`
-  (the frame kinematics of :mod:`interact.chain_kernel`, held to Pinocchio);
+  (the frame kinematics of :mod:`interact.chain_kernel`, held to Pinocchio), and the
+  closed-form ``J^-1`` of eq 24 with its singular-value floor (``interact.control._small``);
 - the tip velocity of chi_2 (step 5):
   :class:`~interact.estimation.differentiation.InputObserver`;
 - on a fresh force sample, the contact wrench ``fc = f - Phi theta_LS`` (eq 5-6):
@@ -56,7 +57,9 @@ BIAS = 19  # Jdot qdot (3)
 TIP_VELOCITY = 22  # the observer's [xdot, ydot] (or the measured one) (2)
 WRENCH_BAD = 24  # 1: a non-finite force sample (its contact values not written)
 MAGNITUDE, DIRECTION = 25, 26  # R (N) and phi' (rad, in the sensor frame), eq 8-9
-SIZE = 27
+INVERSE = 27  # J^-1 by its adjugate (3 x 3; zeros where det J = 0)
+FLOOR = 36  # the floor 2 |det J| / ||J||_F^2 of its smallest singular value
+SIZE = 37
 
 # Constants: period, alpha, observer on, its w, w^3, the tip's theta (6), g, d, phi_0
 # (the frame kinematics take no gravity: Pinocchio's forwardKinematics accelerations).
@@ -97,6 +100,7 @@ def _sense(ints, int_meta, floats, float_meta, q, dq, wrench, fresh, command_x, 
         out[BIAS + r] = frame[18 + 2 * r]
         for k in range(3):
             out[JACOBIAN + 3 * r + k] = frame[24 + 6 * r + k]
+    _closed_form_inverse(out)
     # step 5: the tip velocity, from last period's commanded acceleration (InputObserver)
     if constants[_OBSERVE] > 0.0:
         _observe(constants, state, out[POSE], command_x, 0, out)
@@ -120,6 +124,29 @@ def _sense(ints, int_meta, floats, float_meta, q, dq, wrench, fresh, command_x, 
     a_y = frame[1] * lx + frame[4] * ly + frame[7] * lz
     f_x, f_y, torque = _compensate(constants, wrench, a_x, a_y, angle, frame[16], frame[22])
     _contact_values(f_x, f_y, torque, constants[_D], out)
+
+
+@_jit
+def _closed_form_inverse(out):
+    """inverse_and_det3 and singular_value_floor3 on J's rows in ``out``."""
+    j = JACOBIAN
+    a, b, c, d, e, f = out[j], out[j + 1], out[j + 2], out[j + 3], out[j + 4], out[j + 5]
+    g, h, i = out[j + 6], out[j + 7], out[j + 8]
+    co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * co_a + b * co_b + c * co_c
+    frobenius = a * a + b * b + c * c + d * d + e * e + f * f + g * g + h * h + i * i
+    if det == 0.0:
+        out[INVERSE : INVERSE + 9] = 0.0
+        out[FLOOR] = 0.0
+        return
+    scale = 1.0 / det
+    row = (co_a * scale, (c * h - b * i) * scale, (b * f - c * e) * scale)
+    out[INVERSE], out[INVERSE + 1], out[INVERSE + 2] = row
+    row = (co_b * scale, (a * i - c * g) * scale, (c * d - a * f) * scale)
+    out[INVERSE + 3], out[INVERSE + 4], out[INVERSE + 5] = row
+    row = (co_c * scale, (b * g - a * h) * scale, (a * e - b * d) * scale)
+    out[INVERSE + 6], out[INVERSE + 7], out[INVERSE + 8] = row
+    out[FLOOR] = 2.0 * abs(det) / frobenius if frobenius > 0.0 else 0.0
 
 
 @_jit
@@ -280,11 +307,18 @@ class HybridSensing:
         return out.tolist()
 
 
+def closed_form_inverse(values: list[float]) -> tuple[list[list[float]], float]:
+    """Return ``J^-1`` (rows) and its singular-value floor in the sensing's list."""
+    i = INVERSE
+    return [values[i : i + 3], values[i + 3 : i + 6], values[i + 6 : i + 9]], values[FLOOR]
+
+
 def task_values(values: list[float]) -> TaskValues:
-    """Return the :class:`~interact.robot.TaskValues` in :meth:`HybridSensing.update`'s list."""
+    """Return the :class:`~interact.robot.TaskValues` in the sensing's list."""
+    j = JACOBIAN
     return TaskValues(
         (values[POSE], values[POSE + 1], values[POSE + 2]),
         (values[VELOCITY], values[VELOCITY + 1], values[VELOCITY + 2]),
-        [values[JACOBIAN : JACOBIAN + 3], values[JACOBIAN + 3 : JACOBIAN + 6], values[16:19]],
+        [values[j : j + 3], values[j + 3 : j + 6], values[j + 6 : j + 9]],
         values[BIAS : BIAS + 3],
     )

@@ -93,19 +93,31 @@ class TaskInverseDynamics:
         return np.array(inverse), damping
 
     def inverse_values(
-        self, jacobian: Sequence[Sequence[float]]
+        self,
+        jacobian: Sequence[Sequence[float]],
+        closed_form: tuple[list[list[float]], float] | None = None,
     ) -> tuple[list[list[float]], float]:
         """:meth:`inverse_map` of the 3x3 ``J`` given as rows of floats (closed forms).
 
         The smallest singular value is computed only when the cheap floor
         ``2 |det J| / ||J||_F^2`` (a lower bound of it) is below the threshold.
+
+        Args:
+            jacobian: ``J``'s rows.
+            closed_form: ``J^-1`` by its adjugate and that floor, if the caller has them
+                already (:class:`~interact.control.hybrid_sensing.HybridSensing` computes
+                them with ``J``, in the same operations); None computes them here.
         """
         threshold = self.singular_threshold
-        try:
-            inverse, det = inverse_and_det3(jacobian)
-        except ZeroDivisionError:
-            inverse, det = [], 0.0
-        if singular_value_floor3(jacobian, det) >= threshold:
+        if closed_form is not None:
+            inverse, floor = closed_form
+        else:
+            try:
+                inverse, det = inverse_and_det3(jacobian)
+            except ZeroDivisionError:
+                inverse, det = [], 0.0
+            floor = singular_value_floor3(jacobian, det)
+        if floor >= threshold:
             return inverse, 0.0
         sigma_min = smallest_singular_value3(jacobian)
         if sigma_min >= threshold:

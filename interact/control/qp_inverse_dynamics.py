@@ -126,10 +126,12 @@ class QPInverseDynamics:
         self.last_status = "not run"
 
     def inverse_values(
-        self, jacobian: Sequence[Sequence[float]]
+        self,
+        jacobian: Sequence[Sequence[float]],
+        closed_form: tuple[list[list[float]], float] | None = None,
     ) -> tuple[list[list[float]], float]:
         """Return ``J^-1`` (damped near singularities), as the analytic layer gives it."""
-        return self.analytic.inverse_values(jacobian)
+        return self.analytic.inverse_values(jacobian, closed_form)
 
     def torque_values(
         self,

@@ -19,6 +19,7 @@ and prismatic about any axis (one configuration and one velocity each), in a tre
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -612,6 +613,69 @@ def _segment3(buffer, meta, k):
 _ROTATION, _TRANSLATION, _VELOCITY, _ACCELERATION, _JACOBIAN = 0, 9, 12, 18, 24
 
 
+def frame_rows(model: pin.Model, frame_ids: Sequence[int]) -> np.ndarray:
+    """Return the frames as the kernels read them: ``(F, 5, 3)``, a block of rows each.
+
+    Row 0 holds its joint's index (``[0, 0]``, 0-based, -1 on the base), rows 1-3 its
+    placement's rotation on that joint, row 4 the placement's translation (m).
+    """
+    rows = np.zeros((len(frame_ids), 5, 3))
+    for block, index in zip(rows, frame_ids, strict=True):
+        frame = model.frames[index]
+        block[0, 0] = frame.parentJoint - 1
+        block[1:4] = frame.placement.rotation
+        block[4] = frame.placement.translation
+    return rows
+
+
+def kinematics_buffers(
+    model: pin.Model, frame_ids: Sequence[int], extra: dict[str, np.ndarray]
+) -> tuple[_Buffer, _Buffer]:
+    """Pack the chain, the frames and the kinematics workspace, then ``extra``.
+
+    Returns the int buffer (parent, kind) and the float one; a compiled caller carves the
+    common segments with :func:`_carve` and ``extra``'s from index 11 on, in its order.
+    """
+    chain = ChainModel.from_pinocchio(model)
+    li_rot, li_trans, o_rot, o_trans, vel, acc = _work(chain.nv)
+    ints = {"parent": chain.parent, "kind": chain.kind}
+    floats = {
+        "axis": chain.axis,
+        "rot0": chain.placement_rotation,
+        "trans0": chain.placement_translation,
+        "frames": frame_rows(model, frame_ids),
+        "li_rot": li_rot,
+        "li_trans": li_trans,
+        "o_rot": o_rot,
+        "o_trans": o_trans,
+        "vel": vel,
+        "acc": acc,
+        "zero": np.zeros(3),
+        **extra,
+    }
+    return _Buffer(tuple(ints), ints, np.int64), _Buffer(tuple(floats), floats, float)
+
+
+@numba.njit(cache=True, inline="always")  # inlined: no tuple of views built at run time
+def _carve(ints, int_meta, floats, float_meta):
+    """Return the views of :func:`kinematics_buffers`'s common segments (no copies)."""
+    return (
+        _segment1(ints, int_meta, 0),
+        _segment1(ints, int_meta, 1),
+        _segment2(floats, float_meta, 0),
+        _segment3(floats, float_meta, 1),
+        _segment2(floats, float_meta, 2),
+        _segment3(floats, float_meta, 3),
+        _segment3(floats, float_meta, 4),
+        _segment2(floats, float_meta, 5),
+        _segment3(floats, float_meta, 6),
+        _segment2(floats, float_meta, 7),
+        _segment2(floats, float_meta, 8),
+        _segment2(floats, float_meta, 9),
+        _segment1(floats, float_meta, 10),
+    )
+
+
 @_jit
 def _frame_values(ints, int_meta, floats, float_meta, q, v, a, jacobian, out):
     """Write one frame's placement, velocity, acceleration and Jacobian (world axes).
@@ -620,24 +684,20 @@ def _frame_values(ints, int_meta, floats, float_meta, q, v, a, jacobian, out):
     classical acceleration ``[a + w x v; wdot]`` (6) of the frame's origin in world
     axes, then, when ``jacobian``, the ``6 x n`` Jacobian (row-major) of that velocity.
     """
-    parent, kind = _segment1(ints, int_meta, 0), _segment1(ints, int_meta, 1)
-    axis, rot0 = _segment2(floats, float_meta, 0), _segment3(floats, float_meta, 1)
-    trans0, frame = _segment2(floats, float_meta, 2), _segment2(floats, float_meta, 3)
-    li_rot, li_trans = _segment3(floats, float_meta, 4), _segment2(floats, float_meta, 5)
-    o_rot, o_trans = _segment3(floats, float_meta, 6), _segment2(floats, float_meta, 7)
-    vel, acc = _segment2(floats, float_meta, 8), _segment2(floats, float_meta, 9)
-    zero = _segment1(floats, float_meta, 10)
+    carved = _carve(ints, int_meta, floats, float_meta)
+    parent, kind, axis, rot0, trans0, frames, li_rot, li_trans, o_rot, o_trans, vel, acc, zero = (
+        carved
+    )
     _kinematics(parent, kind, axis, rot0, trans0, q, v, li_rot, li_trans, o_rot, o_trans, vel)
     _accelerations(parent, kind, axis, li_rot, li_trans, v, a, vel, zero, acc)
-    _write_frame(parent, kind, axis, o_rot, o_trans, vel, acc, frame, jacobian, out)
+    _write_frame(parent, kind, axis, o_rot, o_trans, vel, acc, frames[0], jacobian, out)
 
 
 @_jit
 def _write_frame(parent, kind, axis, o_rot, o_trans, vel, acc, frame, jacobian, out):
     """Write :func:`_frame_values`'s ``out`` from the joints' kinematics and accelerations.
 
-    ``frame`` rows: its joint's index (``[0, 0]``, -1 on the base), its placement's
-    rotation (rows 1-3) and translation (row 4) on that joint.
+    ``frame``: one block of :func:`frame_rows`.
     """
     joint = int(frame[0, 0])
     if joint < 0:  # a frame on the base: fixed
@@ -735,32 +795,9 @@ class FrameKinematics:
     )
 
     def __init__(self, model: pin.Model, frame_id: int):
-        chain = ChainModel.from_pinocchio(model)
-        n = self.nv = chain.nv
-        placement = model.frames[frame_id].placement
-        frame = np.zeros((5, 3))
-        frame[0, 0] = model.frames[frame_id].parentJoint - 1
-        frame[1:4] = placement.rotation
-        frame[4] = placement.translation
-        li_rot, li_trans, o_rot, o_trans, vel, acc = _work(n)
-        self._ints = _Buffer(
-            ("parent", "kind"), {"parent": chain.parent, "kind": chain.kind}, np.int64
-        )
-        floats = {
-            "axis": chain.axis,
-            "rot0": chain.placement_rotation,
-            "trans0": chain.placement_translation,
-            "frame": frame,
-            "li_rot": li_rot,
-            "li_trans": li_trans,
-            "o_rot": o_rot,
-            "o_trans": o_trans,
-            "vel": vel,
-            "acc": acc,
-            "zero": np.zeros(3),
-        }
-        self._floats = _Buffer(tuple(floats), floats, float)
-        self.out = np.zeros(_JACOBIAN + 6 * n)
+        self._ints, self._floats = kinematics_buffers(model, (frame_id,), {})
+        self.nv = model.nv
+        self.out = np.zeros(_JACOBIAN + 6 * self.nv)
         self._arguments = (self._ints.array, self._ints.meta, self._floats.array, self._floats.meta)
 
     def compute(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, jacobian: bool) -> np.ndarray:

@@ -30,15 +30,13 @@ import numba
 import numpy as np
 
 from interact.chain_kernel import (
-    ChainModel,
+    FrameKinematics,
     _accelerations,
-    _Buffer,
+    _carve,
     _kinematics,
     _segment1,
-    _segment2,
-    _segment3,
-    _work,
     _write_frame,
+    kinematics_buffers,
 )
 from interact.errors import ConfigurationError, check_positive
 from interact.estimation.tip_dynamics import GRAVITY, TipDynamics
@@ -61,6 +59,9 @@ INVERSE = 27  # J^-1 by its adjugate (3 x 3; zeros where det J = 0)
 FLOOR = 36  # the floor 2 |det J| / ||J||_F^2 of its smallest singular value
 SIZE = 37
 
+# Where the frame scratch holds translation, velocity, classical acceleration, Jacobian.
+_P, _V = FrameKinematics.TRANSLATION, FrameKinematics.VELOCITY
+_A, _J = FrameKinematics.ACCELERATION, FrameKinematics.JACOBIAN
 # Constants: period, alpha, observer on, its w, w^3, the tip's theta (6), g, d, phi_0
 # (the frame kinematics take no gravity: Pinocchio's forwardKinematics accelerations).
 _PERIOD, _ALPHA, _OBSERVE, _W, _W3, _THETA, _G, _D, _PITCH = 0, 1, 2, 3, 4, 5, 11, 12, 13
@@ -77,14 +78,12 @@ def _sense(ints, int_meta, floats, float_meta, q, dq, wrench, fresh, command_x, 
             out[JOINTS_BAD] = 1.0
             return
     out[JOINTS_BAD] = 0.0
-    parent, kind = _segment1(ints, int_meta, 0), _segment1(ints, int_meta, 1)
-    axis, rot0 = _segment2(floats, float_meta, 0), _segment3(floats, float_meta, 1)
-    trans0, frames = _segment2(floats, float_meta, 2), _segment3(floats, float_meta, 3)
-    li_rot, li_trans = _segment3(floats, float_meta, 4), _segment2(floats, float_meta, 5)
-    o_rot, o_trans = _segment3(floats, float_meta, 6), _segment2(floats, float_meta, 7)
-    vel, acc = _segment2(floats, float_meta, 8), _segment2(floats, float_meta, 9)
-    zero, frame = _segment1(floats, float_meta, 10), _segment1(floats, float_meta, 11)
-    constants, state = _segment1(floats, float_meta, 12), _segment1(floats, float_meta, 13)
+    carved = _carve(ints, int_meta, floats, float_meta)
+    parent, kind, axis, rot0, trans0, frames, li_rot, li_trans, o_rot, o_trans, vel, acc, zero = (
+        carved
+    )
+    frame, constants = _segment1(floats, float_meta, 11), _segment1(floats, float_meta, 12)
+    state = _segment1(floats, float_meta, 13)
     ddq = _segment1(floats, float_meta, 14)
     _filter_rates(constants, state, dq, out)
     _kinematics(parent, kind, axis, rot0, trans0, q, dq, li_rot, li_trans, o_rot, o_trans, vel)
@@ -94,12 +93,12 @@ def _sense(ints, int_meta, floats, float_meta, q, dq, wrench, fresh, command_x, 
     angle = 0.0
     for i in range(3):
         angle += q[i]
-    out[POSE], out[POSE + 1], out[POSE + 2] = frame[9], frame[11], angle + constants[_PITCH]
+    out[POSE], out[POSE + 1], out[POSE + 2] = frame[_P], frame[_P + 2], angle + constants[_PITCH]
     for r in range(3):  # world rows x, z and the pitch about y
-        out[VELOCITY + r] = frame[12 + 2 * r]
-        out[BIAS + r] = frame[18 + 2 * r]
+        out[VELOCITY + r] = frame[_V + 2 * r]
+        out[BIAS + r] = frame[_A + 2 * r]
         for k in range(3):
-            out[JACOBIAN + 3 * r + k] = frame[24 + 6 * r + k]
+            out[JACOBIAN + 3 * r + k] = frame[_J + 6 * r + k]
     _closed_form_inverse(out)
     # step 5: the tip velocity, from last period's commanded acceleration (InputObserver)
     if constants[_OBSERVE] > 0.0:
@@ -119,10 +118,10 @@ def _sense(ints, int_meta, floats, float_meta, q, dq, wrench, fresh, command_x, 
         ddq[i] = out[DDQ + i]
     _accelerations(parent, kind, axis, li_rot, li_trans, dq, ddq, vel, zero, acc)
     _write_frame(parent, kind, axis, o_rot, o_trans, vel, acc, frames[1], False, frame)
-    lx, ly, lz = frame[18], frame[19], frame[20]
+    lx, ly, lz = frame[_A], frame[_A + 1], frame[_A + 2]
     a_x = frame[0] * lx + frame[3] * ly + frame[6] * lz  # R^T a, its x and y
     a_y = frame[1] * lx + frame[4] * ly + frame[7] * lz
-    f_x, f_y, torque = _compensate(constants, wrench, a_x, a_y, angle, frame[16], frame[22])
+    f_x, f_y, torque = _compensate(constants, wrench, a_x, a_y, angle, frame[_V + 4], frame[_A + 4])
     _contact_values(f_x, f_y, torque, constants[_D], out)
 
 
@@ -237,39 +236,18 @@ class HybridSensing:
                 f"w T must be < 2 (T = {period} s) for the observer's Euler step",
             )
         self.task_map = robot.planar_task_map(frame)  # the reference, and reset's task
-        model = robot.model
-        chain = ChainModel.from_pinocchio(model)
-        frames = np.zeros((2, 5, 3))
-        for row, name in enumerate((frame, sensor_frame)):
-            placed = model.frames[robot.frame_id(name)]
-            frames[row, 0, 0] = placed.parentJoint - 1
-            frames[row, 1:4] = placed.placement.rotation
-            frames[row, 4] = placed.placement.translation
         w = 0.0 if observer_bandwidth is None else float(observer_bandwidth)
         alpha = 1.0 - math.exp(-2.0 * math.pi * acceleration_cutoff_hz * period)
         constants = [period, alpha, float(observer_bandwidth is not None), w, w**3]
         constants += [*tip.theta.tolist(), GRAVITY, float(tip_length), self.task_map.pitch_offset]
-        li_rot, li_trans, o_rot, o_trans, vel, acc = _work(3)
-        ints = {"parent": chain.parent, "kind": chain.kind}
-        floats = {
-            "axis": chain.axis,
-            "rot0": chain.placement_rotation,
-            "trans0": chain.placement_translation,
-            "frames": frames,
-            "li_rot": li_rot,
-            "li_trans": li_trans,
-            "o_rot": o_rot,
-            "o_trans": o_trans,
-            "vel": vel,
-            "acc": acc,
-            "zero": np.zeros(3),
-            "frame": np.zeros(24 + 6 * 3),
+        extra = {  # carved from index 11 on by _sense
+            "frame": np.zeros(_J + 6 * 3),
             "constants": np.array(constants),
             "state": np.zeros(13),
             "ddq": np.zeros(3),
         }
-        self._ints = _Buffer(tuple(ints), ints, np.int64)
-        self._floats = _Buffer(tuple(floats), floats, float)
+        frames = (robot.frame_id(frame), robot.frame_id(sensor_frame))
+        self._ints, self._floats = kinematics_buffers(robot.model, frames, extra)
         self._state = self._floats.views["state"]
         self._out = np.zeros(SIZE)
         self._no_wrench = np.zeros(3)

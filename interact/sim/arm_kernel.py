@@ -41,6 +41,7 @@ from interact.chain_kernel import (
     _segment1,
     _segment2,
     _segment3,
+    frame_rows,
 )
 from interact.errors import ConfigurationError
 from interact.sim.ball_contact import CONTACT3_SIZE, ball_contact, force_at_in
@@ -854,12 +855,7 @@ class ArmKernel:
             obstacles = ObstacleArrays.from_environment(environment)
             spatial_kind, spatial_parameters = np.zeros(0, np.int64), np.zeros((0, PARAMETERS))
         n = self.chain.nv
-        frames = np.zeros((10, 3))
-        for row, index in ((0, contact_frame), (5, sensor_frame)):
-            frame = model.frames[index]
-            frames[row, 0] = frame.parentJoint - 1
-            frames[row + 1 : row + 4] = frame.placement.rotation
-            frames[row + 4] = frame.placement.translation
+        frames = frame_rows(model, (contact_frame, sensor_frame)).reshape(10, 3)
         tool = np.zeros((5, 3))
         tool[0, 0] = tool_inertia.mass
         tool[1] = tool_inertia.lever

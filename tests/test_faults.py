@@ -8,6 +8,7 @@ import pytest
 from interact import ControllerError, load_robot, run
 from interact.control import JointPDGravity, SafetyLayer
 from interact.errors import ConfigurationError
+from interact.signals import SignalLayout, SignalRecord
 from interact.sim import FAULT_KINDS, Fault, FaultyPlant, Simulator
 from interact.types import Command, Observation
 
@@ -214,3 +215,28 @@ def test_wrapping_a_plant_keeps_its_first_observations_fresh_flags():
     assert bare.fresh == {"finger_angle", "finger_rate", "slip", "slip_rate"}
     assert wrapped.observe().fresh == bare.fresh
     assert wrapped.observe().fresh == frozenset()  # given back once, not twice
+
+
+class RecordRamp(Ramp):
+    """The same sensor, observed as a :class:`SignalRecord` with a second, unfaulted signal."""
+
+    LAYOUT = SignalLayout([("x", 3), ("scale", ())])
+
+    def observe(self):
+        plain = super().observe()
+        record = self.LAYOUT.record([*plain["x"], 7.0])
+        return Observation(plain.time, record, plain.fresh)
+
+
+@pytest.mark.parametrize("kind", ["nan", "dropout", "spike", "stuck", "delay", "jitter"])
+def test_a_record_observation_stays_a_record_with_the_same_faulty_values(kind):
+    faults = [Fault(kind, "x", rate=0.2, size=3e-3, start=0.05, duration=0.2)]
+    plain = FaultyPlant(Ramp(), faults, seed=3)
+    packed = FaultyPlant(RecordRamp(), faults, seed=3)
+    for _ in range(300):
+        a, b = plain.observe(), packed.observe()
+        assert isinstance(b.signals, SignalRecord) and b.signals.layout is RecordRamp.LAYOUT
+        np.testing.assert_array_equal(b["x"], a["x"])
+        assert b["scale"] == 7.0 and b.fresh == a.fresh
+        plain.advance(PERIOD), packed.advance(PERIOD)
+    assert packed.hits == plain.hits and sum(plain.hits) > 0

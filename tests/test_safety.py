@@ -8,6 +8,7 @@ import pytest
 from interact import load_robot, run
 from interact.control import JointPDGravity, SafetyLayer
 from interact.errors import ConfigurationError
+from interact.signals import SignalLayout, SignalRecord
 from interact.sim.arm import Simulator
 from interact.types import Command, Observation
 
@@ -226,3 +227,28 @@ def test_the_hybrid_scheme_holds_the_last_good_joint_reading_over_a_non_finite_o
     assert np.all(np.abs(command.effort - reference.effort) < 50.0)  # the same state, a period on
     with pytest.raises(ConfigurationError, match="finite at the start"):
         controller.reset(Observation(0.0, bad, good.fresh))
+
+
+class Recorded(Scripted):
+    """The scripted controller, reporting its diagnostics as one :class:`SignalRecord`."""
+
+    LAYOUT = SignalLayout([("inner", ()), ("pair", 2)])
+
+    def step(self, t, observation):
+        command = super().step(t, observation)
+        values = [command.diagnostics["inner"], t, -t]
+        return Command(command.effort, self.LAYOUT.record(values))
+
+
+def test_record_diagnostics_come_back_one_record_with_the_same_values_as_a_mapping():
+    efforts = [[1.0, -2.0], [np.nan, 0.0], [30.0, 4.0], [3.0, 4.0]]
+    times = [0.0, 0.001, 0.002, 0.003]
+    plain = drive(SafetyLayer(Scripted(efforts), [10.0, 10.0], [1e3, 1e3]), times)
+    packed = drive(SafetyLayer(Recorded(efforts), [10.0, 10.0], [1e3, 1e3]), times)
+    for a, b, t in zip(plain, packed, times, strict=True):
+        assert isinstance(b.diagnostics, SignalRecord)
+        assert np.array_equal(a.effort, b.effort)
+        assert {k: v for k, v in b.diagnostics.items() if k != "pair"} == dict(a.diagnostics)
+        assert b.diagnostics["pair"].tolist() == [t, -t]
+    assert [c.diagnostics["safety.clipped"] for c in packed] == [0.0, 0.0, 1.0, 0.0]
+    assert [c.diagnostics["safety.rate_limited"] for c in packed] == [0.0, 0.0, 2.0, 1.0]

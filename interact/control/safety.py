@@ -29,6 +29,7 @@ every replaced command. More: docs/design/faults-and-safety.md.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -36,9 +37,18 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from interact.errors import check_positive, check_positive_vector
+from interact.signals import SignalLayout, SignalRecord
 from interact.types import Command, Controller, Observation
 
 __all__ = ["SafetyLayer"]
+
+_SAFETY_NAMES = (
+    "safety.mode",
+    "safety.replaced",
+    "safety.clipped",
+    "safety.rate_limited",
+    "safety.interventions",
+)
 
 
 class SafetyLayer:
@@ -84,6 +94,7 @@ class SafetyLayer:
         }
         self.fallback = fallback
         self.catch_errors = catch_errors
+        self._layouts: dict[SignalLayout, SignalLayout | None] = {}
         self.events: list[tuple[float, str]] = []
         self._last = np.zeros(len(self.torque_limits))
         self._last_time: float | None = None
@@ -125,19 +136,10 @@ class SafetyLayer:
                 self.events.append((t, f"safe mode: {', '.join(stale) or 'controller error'}"))
             command = self._fallback_command(t, observation)
         effort, flags = self._limited(t, command.effort)
-        changed = self._safe_mode or any(flags.values())
+        changed = self._safe_mode or any(flags)
         self.interventions += int(changed)
-        diagnostics: dict[str, Any] = dict(command.diagnostics)
-        diagnostics.update(
-            {
-                "safety.mode": float(self._safe_mode),
-                "safety.replaced": float(flags["replaced"]),
-                "safety.clipped": float(flags["clipped"]),
-                "safety.rate_limited": float(flags["rate_limited"]),
-                "safety.interventions": float(self.interventions),
-            }
-        )
-        return Command(effort, diagnostics)
+        values = (float(self._safe_mode), *map(float, flags), float(self.interventions))
+        return Command(effort, self._diagnostics(command.diagnostics, values))
 
     # ------------------------------------------------------------------ parts
 
@@ -166,24 +168,58 @@ class SafetyLayer:
             self.events.append((t, f"fallback raised {type(error).__name__}: {error}"))
             return Command(self._last.copy())
 
-    def _limited(self, t: float, effort: Any) -> tuple[np.ndarray, dict[str, int]]:
-        """Apply steps 2-4 to ``effort``; return it and what each step changed."""
+    def _diagnostics(self, inner: Mapping[str, Any], values: tuple[float, ...]) -> Any:
+        """Return the inner command's diagnostics with the layer's (:data:`_SAFETY_NAMES`).
+
+        A :class:`~interact.signals.SignalRecord` stays one record (the inner layout
+        extended by the layer's five scalars), which the log stores as one block.
+        """
+        if isinstance(inner, SignalRecord):
+            layout = self._layouts.get(inner.layout)
+            if layout is None and not inner.layout.name_set & set(_SAFETY_NAMES):
+                layout = self._layouts[inner.layout] = SignalLayout(
+                    [
+                        *((name, inner.layout.entry(name).shape) for name in inner),
+                        *((n, ()) for n in _SAFETY_NAMES),
+                    ]
+                )
+            if layout is not None:
+                return SignalRecord(layout, np.concatenate((inner.vector, values)))
+        diagnostics: dict[str, Any] = dict(inner)
+        diagnostics.update(zip(_SAFETY_NAMES, values, strict=True))
+        return diagnostics
+
+    def _limited(self, t: float, effort: Any) -> tuple[np.ndarray, tuple[int, int, int]]:
+        """Apply steps 2-4 to ``effort``; return it and how many components each changed.
+
+        The counts are ``(replaced, clipped, rate_limited)``, ``replaced`` 1 if step 2
+        replaced the whole command. Plain float arithmetic: the commands are a few
+        components, for which NumPy's per-call cost would dominate.
+        """
         try:
-            values = np.asarray(effort, dtype=float).reshape(-1)
+            array = np.asarray(effort, dtype=float).reshape(-1)
         except (TypeError, ValueError):
-            values = np.full(1, np.nan)
-        flags = {"replaced": 0, "clipped": 0, "rate_limited": 0}
-        if values.shape != self._last.shape or not np.all(np.isfinite(values)):
-            self.events.append((t, f"replaced a command {np.array2string(values)}"))
-            values = self._last.copy()
-            flags["replaced"] = 1
-        clipped = np.clip(values, -self.torque_limits, self.torque_limits)
-        flags["clipped"] = int(np.count_nonzero(clipped != values))
+            array = np.full(1, np.nan)
+        values = array.tolist()
+        replaced = 0
+        if len(values) != len(self._last) or not all(map(math.isfinite, values)):
+            self.events.append((t, f"replaced a command {np.array2string(array)}"))
+            values, replaced = self._last.tolist(), 1
+        clipped = [
+            min(max(v, -limit), limit)
+            for v, limit in zip(values, self.torque_limits.tolist(), strict=True)
+        ]
+        changed = sum(c != v for c, v in zip(clipped, values, strict=True))
+        rate_limited = 0
         if self.rate_limits is not None and self._last_time is not None:
-            step = self.rate_limits * max(t - self._last_time, 0.0)
-            limited = np.clip(clipped, self._last - step, self._last + step)
-            flags["rate_limited"] = int(np.count_nonzero(limited != clipped))
+            dt = max(t - self._last_time, 0.0)
+            last = self._last.tolist()
+            limited = [
+                min(max(c, p - r * dt), p + r * dt)
+                for c, p, r in zip(clipped, last, self.rate_limits.tolist(), strict=True)
+            ]
+            rate_limited = sum(a != b for a, b in zip(limited, clipped, strict=True))
             clipped = limited
-        self._last = clipped
+        self._last = np.array(clipped)
         self._last_time = t
-        return clipped.copy(), flags
+        return self._last.copy(), (replaced, changed, rate_limited)

@@ -31,12 +31,14 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
 import numpy as np
 
 from interact.errors import ConfigurationError, check_nonnegative
+from interact.signals import SignalRecord
 from interact.types import Command, Observation, Plant
 
 __all__ = ["FAULT_KINDS", "Fault", "FaultyPlant"]
@@ -185,17 +187,18 @@ class FaultyPlant:
         if self._last_time is not None and t > self._last_time:
             self._period = t - self._last_time  # the caller's observation period
         self._last_time = t
-        signals = dict(observation.signals)
+        signals = observation.signals
+        corrupted: dict[str, np.ndarray] = {}
         fresh = set(observation.fresh)
         for index, (fault, state) in enumerate(zip(self.faults, self._states, strict=True)):
-            value = np.array(signals[fault.signal], dtype=float)
-            is_fresh = fault.signal in fresh
-            changed, value, keep_fresh = self._corrupt(fault, state, t, value, is_fresh)
+            name = fault.signal
+            value = np.array(corrupted.get(name, signals[name]), dtype=float)
+            changed, value, keep_fresh = self._corrupt(fault, state, t, value, name in fresh)
             self.hits[index] += int(changed)
-            signals[fault.signal] = value
+            corrupted[name] = value
             if not keep_fresh:
-                fresh.discard(fault.signal)
-        return Observation(t, signals, frozenset(fresh))
+                fresh.discard(name)
+        return Observation(t, _with_values(signals, corrupted), frozenset(fresh))
 
     # ------------------------------------------------------------------ faults
 
@@ -305,3 +308,22 @@ class FaultyPlant:
             return bool(np.any(arrived != value)), arrived, True
         held = state.held if state.held is not None else value
         return bool(np.any(held != value)), held, False
+
+
+def _with_values(signals: Mapping[str, Any], values: dict[str, np.ndarray]) -> Mapping[str, Any]:
+    """Return ``signals`` with ``values`` in place of theirs, in the same kind of mapping.
+
+    A :class:`~interact.signals.SignalRecord` gives a record of the same layout (a new
+    vector), so that controllers and the log keep their one-vector paths.
+    """
+    if isinstance(signals, SignalRecord):
+        layout = signals.layout
+        if all(
+            np.size(v) == layout.entry(n).stop - layout.entry(n).start for n, v in values.items()
+        ):
+            vector = signals.vector.copy()
+            for name, value in values.items():
+                entry = layout.entry(name)
+                vector[entry.start : entry.stop] = np.reshape(value, -1)
+            return type(signals)(layout, vector)
+    return {**signals, **values}

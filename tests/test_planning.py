@@ -137,6 +137,7 @@ def test_the_compiled_time_law_is_the_python_law(seed):
     compiled, python = _random_law_pair(rng)
     assert compiled._kernel is not None and python._kernel is None
     steps = int(compiled.speed.duration / 1e-3) + 500
+    got, expected = [], []  # every value each law returned, compared at the end
     for _ in range(steps):
         u = rng.random()
         if u < 0.005:
@@ -147,15 +148,18 @@ def test_the_compiled_time_law_is_the_python_law(seed):
             compiled.jump_to(compiled.s + ahead, compiled.clock + 0.1)
             python.jump_to(python.s + ahead, python.clock + 0.1)
         elif u < 0.01:
-            assert compiled.peek(0.5) == pytest.approx(python.peek(0.5), rel=1e-12)
+            got.append(np.array([compiled.peek(0.5)]))
+            expected.append(np.array([python.peek(0.5)]))
         dt = 1e-3 if rng.random() < 0.9 else rng.uniform(1e-4, 2e-3)
         if u < 0.4:
-            got, expected = compiled.sample_values(), python.sample_values()
-            np.testing.assert_allclose(np.hstack(got), np.hstack(expected), rtol=1e-12, atol=1e-15)
+            got.append(np.hstack(compiled.sample_values()))
+            expected.append(np.hstack(python.sample_values()))
         if u < 0.9:
-            got, expected = compiled.step_values(dt), python.step_values(dt)
-            np.testing.assert_allclose(np.hstack(got), np.hstack(expected), rtol=1e-12, atol=1e-15)
+            got.append(np.hstack(compiled.step_values(dt)))
+            expected.append(np.hstack(python.step_values(dt)))
         else:
             compiled.advance(dt), python.advance(dt)
-        assert compiled.s == pytest.approx(python.s, rel=1e-12) and compiled.clock == python.clock
+        got.append(np.array([compiled.s])), expected.append(np.array([python.s]))
+        assert compiled.clock == python.clock
+    np.testing.assert_allclose(np.hstack(got), np.hstack(expected), rtol=1e-12, atol=1e-15)
     assert compiled.finished and python.finished

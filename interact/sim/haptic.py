@@ -19,6 +19,12 @@ Physics (one step of ``physics_dt``, 0.2 ms by default), semi-implicit Euler:
 3. ``a = ABA(q, v, f_motor + J^T f_wire - F_friction + F_cogging)`` (gravity is in
    Pinocchio's model), ``v+ = v + dt a``, ``q+ = q + dt v+``.
 
+These steps run compiled (:mod:`~interact.sim.haptic_kernel`, equal to the last bit),
+all of them between two sensor samples in one call, for the shipped hand, cogging and
+friction models (:data:`~interact.sim.haptic_kernel.FRICTION_COEFFICIENTS`); with any
+other (a subclass, a model without a float step) the rig takes the float path, one
+Python step at a time.
+
 Sensors, both sampled every 1 ms (seed 003 sec 2) and held: the encoder (4 um counts,
 :class:`~interact.sim.sensors.Encoders`) and the load cell (:class:`LoadCell`: tension
 plus noise, clipped to its range, optional fault injector). Observation:
@@ -41,6 +47,13 @@ from interact.errors import ConfigurationError, check_nonnegative, check_positiv
 from interact.friction import FrictionModel, LuGre
 from interact.robot import Robot
 from interact.sim.effort import checked_effort
+from interact.sim.haptic_kernel import (
+    FRICTION_COEFFICIENTS,
+    STATE_FIELDS,
+    aba_terms,
+    haptic_steps,
+    pack_constants,
+)
 from interact.sim.sensors import Encoders
 from interact.types import Command, Observation
 
@@ -346,6 +359,9 @@ class HapticRig:
         self._lower, self._upper = (float(v[0]) for v in robot.position_limits)
         self._steps_per_encoder = self._steps_per(self.encoder.period, "encoder.period")
         self._steps_per_load_cell = self._steps_per(self.load_cell.period, "load_cell.period")
+        self._last_duration, self._last_steps = math.nan, 0
+        self._constants = self._kernel_constants()
+        self._state = np.zeros(len(STATE_FIELDS))  # the kernel's buffer
         check_nonnegative("initial_tension", initial_tension)
         if q0 is None:
             q0 = hand.trajectory.sample(0.0)[0] - initial_tension / hand.stiffness
@@ -353,6 +369,32 @@ class HapticRig:
 
     def _steps_per(self, period: float, name: str) -> int:
         return check_whole_steps(name, period, self.physics_dt, "physics_dt")
+
+    def _kernel_constants(self) -> np.ndarray | None:
+        """Return the kernel's coefficients, or None if the rig must take the float path.
+
+        The kernel knows the shipped hand, trajectory and cogging and the friction models
+        of :data:`~interact.sim.haptic_kernel.FRICTION_COEFFICIENTS`, of exactly those
+        types (a subclass may change what a step does).
+        """
+        hand, cogging = self.hand, self.cogging
+        if (
+            type(hand) is not SimulatedHand
+            or type(hand.trajectory) is not HandTrajectory
+            or not (cogging is None or type(cogging) is Cogging)
+            or type(self.friction) not in FRICTION_COEFFICIENTS
+        ):
+            return None
+        return pack_constants(
+            self.physics_dt,
+            aba_terms(self.model, self.data),
+            self._gravity,
+            (self._lower, self._upper, self.stop_stiffness, self.stop_damping),
+            (self._anchor_floats, self._axis_floats, self._pulley_floats),
+            hand,
+            cogging,
+            self.friction,
+        )
 
     # ---------------------------------------------------------------- state
 
@@ -425,11 +467,22 @@ class HapticRig:
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` s (a whole number of physics steps).
 
+        The steps up to each sensor sample go in one go (:meth:`_physics_steps`).
+
         Raises:
             ConfigurationError: ``duration`` is not a whole multiple (>= 1) of ``physics_dt``.
         """
-        for _ in range(self._steps_per(duration, "duration")):
-            self._physics_step()
+        if duration != self._last_duration:
+            self._last_steps = self._steps_per(duration, "duration")
+            self._last_duration = duration
+        encoder, load_cell = self._steps_per_encoder, self._steps_per_load_cell
+        remaining = self._last_steps
+        while remaining:
+            k = self._step_index
+            steps = min(remaining, encoder - k % encoder, load_cell - k % load_cell)
+            self._physics_steps(steps)
+            remaining -= steps
+            self._sample()
 
     def truth(self) -> dict[str, float | np.ndarray]:
         """Return the true signals for logs and metrics (SI, forces along +z unless stated).
@@ -477,7 +530,8 @@ class HapticRig:
         direction = [d / length for d in towards]
         self._anchor_world, self._wire_direction = anchor, direction
         self._tension = self.hand.tension(self._time, q, self._v)
-        along = sum(e * d for e, d in zip(self._axis_floats, direction, strict=True))
+        axis = self._axis_floats
+        along = axis[0] * direction[0] + axis[1] * direction[1] + axis[2] * direction[2]
         self._wire_force = self._tension * along
         self._cogging_force = self._cogging_at(q)
 
@@ -495,6 +549,7 @@ class HapticRig:
         return tuple(np.asarray(new, dtype=float).ravel().tolist()), float(force)
 
     def _physics_step(self) -> None:
+        """One step of the float path: the kernel's reference (tests/test_haptic_kernel.py)."""
         dt = self.physics_dt
         stop = self._stop_force()
         applied = self._applied + self._wire_force + self._cogging_force + stop
@@ -510,6 +565,45 @@ class HapticRig:
         self._step_index += 1
         self._time = self._step_index * dt
         self._update_state()
+
+    def _physics_steps(self, steps: int) -> None:
+        """Take ``steps`` physics steps: one compiled call, or the float path's steps."""
+        constants = self._constants
+        if constants is None:
+            for _ in range(steps):
+                self._physics_step()
+            return
+        state, friction_state = self._state, self._friction_state
+        state[:6] = (
+            self._q,
+            self._v,
+            self._applied,
+            friction_state[0] if friction_state else 0.0,
+            self._wire_force,
+            self._cogging_force,
+        )
+        haptic_steps(constants, state, steps, self._step_index)
+        (
+            self._q,
+            self._v,
+            _,
+            bristles,
+            self._wire_force,
+            self._cogging_force,
+            self._friction_force,
+            self._applied_cogging,
+            self._disturbance,
+            self._tension,
+            *wire,
+        ) = state.tolist()
+        self._anchor_world, self._wire_direction = wire[:3], wire[3:]
+        if friction_state:
+            self._friction_state = (bristles,)
+        self._step_index += steps
+        self._time = self._step_index * self.physics_dt
+
+    def _sample(self) -> None:
+        """Sample the sensors that are due at this step (every one at its own period)."""
         if self._step_index % self._steps_per_encoder == 0:
             position, _ = self.encoder.sample(np.array([self._q]))
             self._position_meas = float(position[0])

@@ -209,3 +209,17 @@ def test_a_run_into_the_virtual_wall_and_the_end_stops_logs_what_the_float_path_
     assert_identical(fast, slow)
     assert np.max(fast["true.position"]) > 0.1  # into the upper stop
     assert np.min(fast["true.position"]) < 0.0  # and the lower one
+
+
+def test_the_kernels_wire_anchor_is_pinocchios_frame_to_the_last_bit(rig_robot):
+    rig = make_rig(rig_robot, rig_friction())
+    model, data = rig_robot.model, rig_robot.make_data()
+    anchor = model.getFrameId("wire_anchor")
+    rng = np.random.default_rng(8)
+    for q in [0.0, 0.1, *rng.uniform(-0.01, 0.11, 500)]:
+        rig._q = float(q)
+        rig._physics_steps(1)  # the kernel's anchor, after one step from q
+        pin.framesForwardKinematics(model, data, np.array([rig.position]))
+        assert (
+            rig.truth()["contact_point"].tolist() == data.oMf[anchor].translation[[0, 2]].tolist()
+        )

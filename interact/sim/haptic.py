@@ -50,6 +50,7 @@ from interact.sim.effort import checked_effort
 from interact.sim.haptic_kernel import (
     FRICTION_COEFFICIENTS,
     STATE_FIELDS,
+    STATE_INPUTS,
     aba_terms,
     haptic_steps,
     pack_constants,
@@ -362,6 +363,7 @@ class HapticRig:
         self._last_duration, self._last_steps = math.nan, 0
         self._constants = self._kernel_constants()
         self._state = np.zeros(len(STATE_FIELDS))  # the kernel's buffer
+        self._encoder_io = np.zeros(1), np.zeros(2)  # the encoder's q and reading
         check_nonnegative("initial_tension", initial_tension)
         if q0 is None:
             q0 = hand.trajectory.sample(0.0)[0] - initial_tension / hand.stiffness
@@ -574,7 +576,7 @@ class HapticRig:
                 self._physics_step()
             return
         state, friction_state = self._state, self._friction_state
-        state[:6] = (
+        state[:STATE_INPUTS] = (
             self._q,
             self._v,
             self._applied,
@@ -587,7 +589,7 @@ class HapticRig:
             self._q,
             self._v,
             _,
-            bristles,
+            new_friction_state,
             self._wire_force,
             self._cogging_force,
             self._friction_force,
@@ -598,15 +600,17 @@ class HapticRig:
         ) = state.tolist()
         self._anchor_world, self._wire_direction = wire[:3], wire[3:]
         if friction_state:
-            self._friction_state = (bristles,)
+            self._friction_state = (new_friction_state,)
         self._step_index += steps
         self._time = self._step_index * self.physics_dt
 
     def _sample(self) -> None:
         """Sample the sensors that are due at this step (every one at its own period)."""
         if self._step_index % self._steps_per_encoder == 0:
-            position, _ = self.encoder.sample(np.array([self._q]))
-            self._position_meas = float(position[0])
+            q, reading = self._encoder_io
+            q[0] = self._q
+            self.encoder.sample_into(q, reading)  # the quantised position, then the velocity
+            self._position_meas = float(reading[0])
             self._fresh.add("position")
         if self._step_index % self._steps_per_load_cell == 0:
             self._load_cell_meas = self.load_cell.sample(self._time, self._tension)

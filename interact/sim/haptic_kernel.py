@@ -38,9 +38,16 @@ import pinocchio as pin
 from interact.friction import CoulombViscous, Dahl, Karnopp, LuGre
 from interact.sim.gripper_kernel import _SIGMA0, _lugre_step, _max, _min
 
-__all__ = ["FRICTION_COEFFICIENTS", "STATE_FIELDS", "aba_terms", "haptic_steps", "pack_constants"]
+__all__ = [
+    "FRICTION_COEFFICIENTS",
+    "STATE_FIELDS",
+    "STATE_INPUTS",
+    "aba_terms",
+    "haptic_steps",
+    "pack_constants",
+]
 
-#: The state buffer: what a step reads (to ``cogging_force``) and writes (all of it).
+#: The state buffer: what a step reads (the first :data:`STATE_INPUTS`) and writes.
 STATE_FIELDS = (
     "q",
     "v",
@@ -77,6 +84,8 @@ STATE_FIELDS = (
     _,
     _,
 ) = range(len(STATE_FIELDS))
+#: How many of :data:`STATE_FIELDS` a step reads: up to ``cogging_force``.
+STATE_INPUTS = _COGGING_FORCE + 1
 
 #: The friction models the kernel steps, by code, with their coefficients in order.
 FRICTION_COEFFICIENTS: dict[type, tuple[str, ...]] = {
@@ -203,7 +212,7 @@ def _friction_step(c, state, v, dt, applied):
         if abs(v) < k[2]:
             return 0.0, _min(_max(applied, -k[1]), k[1])  # seed 003 eq 1, stick
         return 0.0, k[0] * _sign(v)  # eq 1, slip
-    return 0.0, k[0] * _sign(v) + k[1] * v  # Coulomb + viscous
+    return 0.0, k[0] * _sign(v) + k[1] * v  # _COULOMB_VISCOUS: fc sgn(v) + fv v
 
 
 @_jit
@@ -237,13 +246,15 @@ def _hand_sample(c, t):
 def _update_state(c, s, t):
     """``HapticRig._update_state``: the wire, its tension and force, the cogging, at ``t``."""
     q, v = s[_Q], s[_V]
-    towards = np.empty(3)
+    anchor, direction = s[_ANCHOR : _ANCHOR + 3], s[_DIRECTION : _DIRECTION + 3]
     for j in range(3):
-        s[_ANCHOR + j] = c[_ANCHOR_AT_ZERO + j] + q * c[_AXIS + j]
-        towards[j] = c[_PULLEY + j] - s[_ANCHOR + j]
-    length = math.sqrt(towards[0] * towards[0] + towards[1] * towards[1] + towards[2] * towards[2])
+        anchor[j] = c[_ANCHOR_AT_ZERO + j] + q * c[_AXIS + j]
+        direction[j] = c[_PULLEY + j] - anchor[j]  # towards the pulley, normalised below
+    length = math.sqrt(
+        direction[0] * direction[0] + direction[1] * direction[1] + direction[2] * direction[2]
+    )
     for j in range(3):
-        s[_DIRECTION + j] = towards[j] / length
+        direction[j] = direction[j] / length
     # SimulatedHand.tension: the wire only pulls.
     hand_position, hand_velocity = _hand_sample(c, t)
     stretch = hand_position - q
@@ -252,8 +263,8 @@ def _update_state(c, s, t):
         pull = c[_HAND_STIFFNESS] * stretch + c[_HAND_DAMPING] * (hand_velocity - v)
         tension = _max(0.0, pull)
     s[_TENSION] = tension
-    a, d = _AXIS, _DIRECTION
-    along = c[a] * s[d] + c[a + 1] * s[d + 1] + c[a + 2] * s[d + 2]
+    a = _AXIS
+    along = c[a] * direction[0] + c[a + 1] * direction[1] + c[a + 2] * direction[2]
     s[_WIRE_FORCE] = tension * along
     s[_COGGING_FORCE] = 0.0
     if c[_COGGING] != 0.0:

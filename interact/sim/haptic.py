@@ -17,13 +17,9 @@ Physics (one step of ``physics_dt``, 0.2 ms by default), semi-implicit Euler:
    held (default :class:`~interact.friction.LuGre`: break-away 2 N, Coulomb 1.7 N, seed
    003 sec 2), the optional cogging force (:class:`Cogging`) and the end stops;
 3. ``a = ABA(q, v, f_motor + J^T f_wire - F_friction + F_cogging)`` (gravity is in
-   Pinocchio's model), ``v+ = v + dt a``, ``q+ = q + dt v+``.
-
-These steps run compiled (:mod:`~interact.sim.haptic_kernel`, equal to the last bit),
-all of them between two sensor samples in one call, for the shipped hand, cogging and
-friction models (:data:`~interact.sim.haptic_kernel.FRICTION_COEFFICIENTS`); with any
-other (a subclass, a model without a float step) the rig takes the float path, one
-Python step at a time.
+   Pinocchio's model), ``v+ = v + dt a``, ``q+ = q + dt v+``. The steps run compiled
+   (:mod:`~interact.sim.haptic_kernel`, equal to the last bit) with the shipped hand,
+   cogging and friction models, in Python with any other.
 
 Sensors, both sampled every 1 ms (seed 003 sec 2) and held: the encoder (4 um counts,
 :class:`~interact.sim.sensors.Encoders`) and the load cell (:class:`LoadCell`: tension

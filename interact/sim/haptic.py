@@ -283,6 +283,9 @@ class LoadCell:
 class HapticRig:
     """The true plant of the one-finger wire haptic interface (seed 003, Fig. 1).
 
+    Its hand, friction, cogging, stops and step are taken at construction (the compiled
+    steps hold a copy of their coefficients): build a new rig to change them.
+
     Args:
         robot: The rig's model (``load_robot("linmot_haptic")``); the plant owns its own
             ``pin.Data``. Its one joint must be prismatic.

@@ -33,6 +33,7 @@ samples, oldest first), ``"pes_sample_count"``. Command: the motor torque ``[tau
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -45,6 +46,7 @@ from interact.errors import ConfigurationError, check_count, check_nonnegative, 
 from interact.friction import FLOAT_MATH, Karnopp, NormalLoadLuGre, normal_load_lugre_step
 from interact.robot import Robot, load_robot
 from interact.sim.base_motion import BaseAcceleration
+from interact.sim.dubey_kernel import STATE_FIELDS, dubey_steps, pack_constants, rig_geometry
 from interact.sim.rig import (
     HeldObject,
     RigPlant,
@@ -462,6 +464,13 @@ class DubeyRig(RigPlant):
         self._upper = float(self._model.upperPositionLimit[self._iq_f])
         self._quantum = self.sensors.pes_range_n / 2**self.sensors.pes_bits
         self._q = np.zeros(self._model.nq)
+        geometry = rig_geometry(self._model, finger.id, slip.id, self._tip_id)
+        self._packed_constants = (
+            None
+            if geometry is None
+            else pack_constants(self, (self._lower, self._upper), self._quantum, geometry)
+        )
+        self._inputs: dict[int, np.ndarray] = {}
         self.set_base_motion(base_acceleration, base_rotation)
         self.reset()
 
@@ -549,10 +558,14 @@ class DubeyRig(RigPlant):
     # ------------------------------------------------------------------ the rig
 
     def _reset_state(self) -> None:
-        """Finger open at rest, object held by the hand, sensors relaxed."""
+        """Finger open at rest, object held by the hand, sensors relaxed.
+
+        The PES samples live in the kernel's buffer (after :data:`STATE_FIELDS`).
+        """
+        self._buffer = np.zeros(len(STATE_FIELDS) + self.sensors.pes_window)
         self._state = _State(
             finger_angle=self.parameters.open_angle_rad,
-            pes_buffer=np.zeros(self.sensors.pes_window),
+            pes_buffer=self._buffer[len(STATE_FIELDS) :],
         )
         self._fsr_reading = 0.0
 
@@ -592,6 +605,12 @@ class DubeyRig(RigPlant):
         return 0.0 if u >= 1.0 else 0.5 * (1.0 + math.cos(math.pi * max(u, 0.0)))
 
     def _physics_step(self, t: float, h: float) -> None:
+        """One physics step of ``h`` s from ``t`` on Python floats, through Pinocchio.
+
+        The reference of the compiled steps (:meth:`_physics_steps`, which take every
+        step of :meth:`advance` for the shipped model); ``tests/test_dubey_kernel.py``
+        compares the two.
+        """
         s, p = self._state, self.parameters
         noise = self.sensors.pes_noise_n * float(self._rng.standard_normal())
         self._gravity.refresh(t)
@@ -682,3 +701,43 @@ class DubeyRig(RigPlant):
         s.pes_count += 1
         s.fsr_fast += (pad - s.fsr_fast) * -math.expm1(-h / sensors.fsr_fast_s)
         s.fsr_creep += (pad - s.fsr_creep) * -math.expm1(-h / sensors.fsr_creep_s)
+
+    def _physics_steps(self, steps: int) -> None:
+        """Take ``steps`` physics steps in one compiled call (:mod:`~interact.sim.dubey_kernel`).
+
+        The PES noise draws (one standard normal a step, in the float path's order) and
+        the base's effective gravity of each step (one value for a constant base motion)
+        are worked out here, the steps there. A model of another structure than the
+        shipped one (:func:`~interact.sim.dubey_kernel.rig_geometry`) steps through
+        :meth:`_physics_step`.
+        """
+        constants = self._packed_constants
+        if constants is None:
+            super()._physics_steps(steps)
+            return
+        first, h = self._step_index, self._h
+        inputs = self._inputs.get(steps)
+        if inputs is None:
+            inputs = self._inputs[steps] = np.empty((4, steps))
+        self._rng.standard_normal(out=inputs[0])
+        gravity = self._gravity
+        if gravity.is_constant:
+            inputs[1:] = gravity.effective[:, None]
+        else:
+            for i in range(steps):
+                gravity.refresh((first + i) * h)
+                inputs[1:, i] = gravity.effective
+        s, buffer = self._state, self._buffer
+        buffer[: len(STATE_FIELDS)] = (*_read_state(s), self._torque)
+        dubey_steps(constants, buffer, inputs, first, h)
+        *floats, dropped, count = buffer[: len(STATE_FIELDS) - 1].tolist()
+        vars(s).update(zip(_STATE_FLOATS, floats, strict=True))
+        s.dropped, s.pes_count = dropped != 0.0, int(count)
+        self._step_index = first + steps
+        self._time = self._step_index * h
+
+
+# The float fields of _State, first in the kernel's buffer (then dropped, pes_count, torque),
+# and all of its fields there.
+_STATE_FLOATS = STATE_FIELDS[:-3]
+_read_state = operator.attrgetter(*STATE_FIELDS[:-1])

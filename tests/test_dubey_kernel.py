@@ -67,7 +67,7 @@ def test_the_kernels_rigid_body_quantities_are_pinocchios_to_the_last_bit(graspe
         tip_x = data.oMf[rig._tip_id].translation[0]
         g = pin.computeGeneralizedGravity(model, data, q)
         reference = [tip_x, jacobian[0], jacobian[2], g[rig._iv_f], g[rig._iv_s]]
-        kernel = rigid_body(rig._packed_constants, q[0], q[1], gravity)
+        kernel = rigid_body(rig._packed_constants, q[0], gravity)
         assert list(kernel) == [float(x) for x in reference], trial
 
 

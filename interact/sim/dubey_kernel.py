@@ -6,14 +6,14 @@ those of :meth:`DubeyRig._physics_step <interact.sim.dubey_rig.DubeyRig._physics
 :class:`~interact.friction.NormalLoadLuGre`, the gearhead's
 :class:`~interact.friction.Karnopp`, the hand's release, the pulls, the PES and FSR),
 the same operations in the same order on IEEE doubles, compiled by numba: a step of the
-float path costs ~25 us of Python and Pinocchio calls, one call here takes the 20 steps
-of a 10 ms control period in a few us.
+float path costs 10-20 us of Python and Pinocchio calls, here the 20 steps of a 10 ms
+control period take ~12 us, the Python around the one call included.
 
 Pinocchio stays the reference for the rigid-body quantities the step needs: the
 fingertip's x, the x and z entries of its ``LOCAL_WORLD_ALIGNED`` Jacobian column of
 the finger joint (``pin.computeFrameJacobian``) and the generalized gravity of both
 joints (``pin.computeGeneralizedGravity``). :func:`rig_geometry` reads the model's
-numbers; :func:`_rigid_body` spells out Pinocchio's operations for the shipped
+numbers; :func:`rigid_body` spells out Pinocchio's operations for the shipped
 structure (a revolute and a prismatic joint about unit axes, both on the root, the
 fingertip frame on the finger), each Eigen product summed in Eigen's order.
 
@@ -135,12 +135,12 @@ _PAD_LUGRE, _SUPPORT_LUGRE = 18, 24
 ) = range(30, 41)
 # the rigid-body numbers (rig_geometry), then the pulls: their count and, for each,
 # (start, duration, ramp, tangential, normal).
-_GEOMETRY, _PULLS = 41, 82
+_GEOMETRY, _PULLS = 41, 76
 # Within rig_geometry: the finger's axis, placement rotation (row-major) and translation,
 # the fingertip frame's translation, the finger body's mass and centre of mass; the
-# slip's axis, placement rotation and translation, its body's mass and centre of mass.
+# slip's axis, placement rotation and its body's mass.
 _F_AXIS, _F_ROTATION, _F_TRANSLATION, _TIP, _F_MASS, _F_COM = 0, 3, 12, 15, 18, 19
-_S_AXIS, _S_ROTATION, _S_TRANSLATION, _S_MASS, _S_COM = 22, 25, 34, 37, 38
+_S_AXIS, _S_ROTATION, _S_MASS = 22, 25, 34
 
 
 def rig_geometry(model: Any, finger: int, slip: int, tip: int) -> np.ndarray | None:
@@ -162,18 +162,20 @@ def rig_geometry(model: Any, finger: int, slip: int, tip: int) -> np.ndarray | N
     )
     if not structure:
         return None
-    parts = []
-    for joint in (finger, slip):
-        placement, inertia = model.jointPlacements[joint], model.inertias[joint]
-        parts += [
-            np.asarray(model.joints[joint].extract().axis, dtype=float),
-            np.asarray(placement.rotation, dtype=float).reshape(-1),
-            np.asarray(placement.translation, dtype=float),
+    finger_placement, finger_inertia = model.jointPlacements[finger], model.inertias[finger]
+    return np.concatenate(
+        [
+            np.asarray(model.joints[finger].extract().axis, dtype=float),
+            np.asarray(finger_placement.rotation, dtype=float).reshape(-1),
+            np.asarray(finger_placement.translation, dtype=float),
+            np.asarray(model.frames[tip].placement.translation, dtype=float),
+            [finger_inertia.mass],
+            np.asarray(finger_inertia.lever, dtype=float),
+            np.asarray(model.joints[slip].extract().axis, dtype=float),
+            np.asarray(model.jointPlacements[slip].rotation, dtype=float).reshape(-1),
+            [model.inertias[slip].mass],
         ]
-        if joint == finger:
-            parts.append(np.asarray(model.frames[tip].placement.translation, dtype=float))
-        parts += [np.array([inertia.mass]), np.asarray(inertia.lever, dtype=float)]
-    return np.concatenate(parts)
+    )
 
 
 def pack_constants(
@@ -320,8 +322,8 @@ def _axis_rotation(a, angle):
 
 
 @_jit
-def rigid_body(constants, angle, slip, gravity):
-    """Pinocchio's quantities of the rig's step at finger ``angle`` (rad) and ``slip`` (m).
+def rigid_body(constants, angle, gravity):
+    """Return Pinocchio's quantities of the rig's step at finger ``angle`` (rad).
 
     Returns ``(tip_x, J_x, J_z, g_finger, g_slip)``: the fingertip's x (m,
     ``data.oMf[tip]`` after ``pin.computeFrameJacobian``), the x and z entries of the
@@ -331,7 +333,9 @@ def rigid_body(constants, angle, slip, gravity):
     jointPlacement * M_joint(q)`` (``oMi``: both joints are on the root), ``oMf = oMi *
     framePlacement``, the Jacobian column ``(oMi.R, oMi.t - oMf.t).act(S)`` =
     ``[t x (R a); R a]``; gravity's ``f = I (liMi.actInv(-g))`` and ``S^T f``, whose
-    terms in the (zero) angular part of gravity vanish and are left out.
+    terms in the (zero) angular part of gravity vanish and are left out: so the slip's
+    gravity depends on neither the slip nor its body's centre, the finger's on its
+    angle only.
     """
     g = constants[_GEOMETRY:_PULLS]
     origin = (0.0, 0.0, 0.0)
@@ -351,8 +355,8 @@ def rigid_body(constants, angle, slip, gravity):
     force = _transpose_times(rotation, minus_gravity)
     force = (mass * force[0], mass * force[1], mass * force[2])
     g_finger = _dot(axis, _cross(g[_F_COM : _F_COM + 3], force))
-    # The slip: a prismatic joint along its unit axis (rotation I; its translation meets
-    # only the zero angular part of gravity).
+    # The slip: a prismatic joint along its unit axis (rotation I; its translation and
+    # its body's centre meet only the zero angular part of gravity).
     identity = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
     rotation = _product(g[_S_ROTATION : _S_ROTATION + 9], identity)
     force = _transpose_times(rotation, minus_gravity)
@@ -422,9 +426,7 @@ def _hand_share(c, t):
 def _step(c, s, noise_draw, gravity, t, h):
     """One physics step of ``h`` s from ``t`` (``DubeyRig._physics_step``), in place."""
     noise = c[_PES_NOISE] * noise_draw
-    tip_x, jacobian_x, jacobian_z, g_finger, g_slip = rigid_body(
-        c, s[_FINGER_ANGLE], s[_SLIP], gravity
-    )
+    tip_x, jacobian_x, jacobian_z, g_finger, g_slip = rigid_body(c, s[_FINGER_ANGLE], gravity)
     tip_rate_x = jacobian_x * s[_FINGER_RATE]
     tip_rate_z = jacobian_z * s[_FINGER_RATE]
     # Pad contact: Hunt-Crossley foam, unilateral.

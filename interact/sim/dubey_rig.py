@@ -27,7 +27,9 @@ min(f_0 + |v| / lambda, f_max)``, through ``R tanh(x / R)`` (``R = 1.7 N``), noi
 quantisation; the FSR, ``(1 - c) LP(N_f, tau_fast) + c LP(N_f, tau_creep)`` plus noise,
 clipped. Observation: ``"fsr_force"`` (N), ``"pes_samples"`` (N, the last ``pes_window``
 samples, oldest first), ``"pes_sample_count"``. Command: the motor torque ``[tau]`` (N m);
-:meth:`DubeyRig.held_object` for a carrier. The model in full: docs/design/dubey-rig.md.
+:meth:`DubeyRig.held_object` for a carrier. The steps run compiled
+(:mod:`interact.sim.dubey_kernel`, equal to :meth:`DubeyRig._physics_step` to the last
+bit). The model in full: docs/design/dubey-rig.md.
 """
 
 from __future__ import annotations

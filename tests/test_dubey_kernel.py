@@ -14,6 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from interact.robot import Robot, load_robot
 from interact.sim.dubey_kernel import rigid_body
 from interact.sim.dubey_rig import (
     DubeyRig,
@@ -158,3 +159,23 @@ def test_runs_without_an_object_and_on_a_moving_base_equal_the_float_path():
     for rig in (fast, slow):  # then a carrier's constant motion, set between periods
         rig.carry(np.array([1.0, 0.0, 2.0]), np.eye(3), np.array([0.0, 0.5, 0.0]), np.zeros(3))
     run_both(fast, slow, np.full(20, 0.15), 0.005)
+
+
+def test_a_model_of_another_structure_steps_through_pinocchio_and_agrees():
+    robot = load_robot("dubey_finger")
+    model = robot.model.copy()  # one more joint on the root, away from the finger and bar
+    extra = model.addJoint(0, pin.JointModelRX(), pin.SE3.Identity(), "extra_joint")
+    model.appendBodyToJoint(extra, pin.Inertia.FromSphere(0.01, 0.01), pin.SE3.Identity())
+    options = {"grasped": brass_bar(), "parameters": RigParameters(release_time_s=0.1)}
+    other = DubeyRig(Robot(model, robot.urdf_path, "extended"), **options)
+    shipped = DubeyRig(**options)
+    assert other._packed_constants is None and shipped._packed_constants is not None
+    for torque in np.linspace(0.2, 0.1, 50):
+        for rig in (other, shipped):
+            rig.apply(Command(np.array([torque])))
+            rig.advance(0.01)
+        truth, reference = other.truth(), shipped.truth()
+        assert truth["q"].size == reference["q"].size + 1
+        for name in reference.keys() - {"q"}:
+            np.testing.assert_array_equal(truth[name], reference[name], strict=True)
+    assert shipped.truth()["finger_force"] > 0.5  # the finger closed on the bar

@@ -7,6 +7,7 @@ kernel compiles: the same operations in the same order, the same C library ``exp
 rigid-body quantities agree with Pinocchio's to the last bit too.
 """
 
+import copy
 import dataclasses
 import math
 
@@ -42,7 +43,8 @@ def rigs(**options) -> tuple[DubeyRig, DubeyRig]:
 
 def state_of(rig: DubeyRig) -> dict:
     state = dataclasses.asdict(rig._state)
-    state["pes_buffer"] = state["pes_buffer"].tolist()
+    del state["kernel_buffer"]  # the float path leaves its state part unused
+    state["pes_buffer"] = rig._state.pes_buffer.tolist()
     return state
 
 
@@ -102,8 +104,9 @@ def test_kernel_steps_equal_the_float_steps_bit_for_bit_on_random_states(options
     rng = np.random.default_rng(7)
     for trial in range(1500):
         random_state(fast, rng)
-        slow._state = dataclasses.replace(fast._state, pes_buffer=slow._state.pes_buffer)
-        slow._state.pes_buffer[:] = fast._state.pes_buffer
+        slow._state = dataclasses.replace(
+            fast._state, kernel_buffer=fast._state.kernel_buffer.copy()
+        )
         slow._torque = fast._torque
         first = int(rng.integers(150, 250))  # before and after the release at step 200
         for rig in (fast, slow):
@@ -179,3 +182,19 @@ def test_a_model_of_another_structure_steps_through_pinocchio_and_agrees():
         for name in reference.keys() - {"q"}:
             np.testing.assert_array_equal(truth[name], reference[name], strict=True)
     assert shipped.truth()["finger_force"] > 0.5  # the finger closed on the bar
+
+
+def test_a_deep_copied_rig_steps_on_as_the_original():
+    rig = DubeyRig(grasped=brass_bar(), parameters=RigParameters(release_time_s=0.05))
+    rig.apply(Command(np.array([0.15])))
+    rig.advance(0.2)
+    twin = copy.deepcopy(rig)  # its PES samples stay in its own kernel buffer
+    for torque in np.linspace(0.15, 0.08, 30):
+        for plant in (rig, twin):
+            plant.apply(Command(np.array([torque])))
+            plant.advance(0.01)
+        a, b = rig.observe(), twin.observe()
+        for name in a.signals:
+            np.testing.assert_array_equal(a.signals[name], b.signals[name], strict=True)
+        assert state_of(rig) == state_of(twin)
+    assert rig.truth()["slip_rate"] != 0.0

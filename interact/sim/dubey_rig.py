@@ -347,7 +347,11 @@ class RigSensors:
 
 @dataclass
 class _State:
-    """The rig's true state and the forces of the last step (SI units)."""
+    """The rig's true state and the forces of the last step (SI units).
+
+    ``kernel_buffer`` is the compiled steps' buffer (:data:`STATE_FIELDS`, then the PES
+    samples, :mod:`~interact.sim.dubey_kernel`); the samples live there for both paths.
+    """
 
     finger_angle: float
     finger_rate: float = 0.0
@@ -371,7 +375,12 @@ class _State:
     fsr_creep: float = 0.0
     dropped: bool = False
     pes_count: int = 0
-    pes_buffer: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    kernel_buffer: np.ndarray = field(default_factory=lambda: np.zeros(len(STATE_FIELDS) + 1))
+
+    @property
+    def pes_buffer(self) -> np.ndarray:
+        """The last ``pes_window`` PES samples, a ring (a view of the kernel's buffer)."""
+        return self.kernel_buffer[len(STATE_FIELDS) :]
 
 
 class DubeyRig(RigPlant):
@@ -560,14 +569,10 @@ class DubeyRig(RigPlant):
     # ------------------------------------------------------------------ the rig
 
     def _reset_state(self) -> None:
-        """Finger open at rest, object held by the hand, sensors relaxed.
-
-        The PES samples live in the kernel's buffer (after :data:`STATE_FIELDS`).
-        """
-        self._buffer = np.zeros(len(STATE_FIELDS) + self.sensors.pes_window)
+        """Finger open at rest, object held by the hand, sensors relaxed."""
         self._state = _State(
             finger_angle=self.parameters.open_angle_rad,
-            pes_buffer=self._buffer[len(STATE_FIELDS) :],
+            kernel_buffer=np.zeros(len(STATE_FIELDS) + self.sensors.pes_window),
         )
         self._fsr_reading = 0.0
 
@@ -729,7 +734,8 @@ class DubeyRig(RigPlant):
             for i in range(steps):
                 gravity.refresh((first + i) * h)
                 inputs[1:, i] = gravity.effective
-        s, buffer = self._state, self._buffer
+        s = self._state
+        buffer = s.kernel_buffer
         buffer[: len(STATE_FIELDS)] = (*_read_state(s), self._torque)
         dubey_steps(constants, buffer, inputs, first, h)
         *floats, dropped, count = buffer[: len(STATE_FIELDS) - 1].tolist()

@@ -6,8 +6,8 @@ those of :meth:`DubeyRig._physics_step <interact.sim.dubey_rig.DubeyRig._physics
 :class:`~interact.friction.NormalLoadLuGre`, the gearhead's
 :class:`~interact.friction.Karnopp`, the hand's release, the pulls, the PES and FSR),
 the same operations in the same order on IEEE doubles, compiled by numba: a step of the
-float path costs 10-20 us of Python and Pinocchio calls, here the 20 steps of a 10 ms
-control period take ~12 us, the Python around the one call included.
+float path costs 10-25 us of Python and Pinocchio calls, here a step of a 10 ms control
+period (20 steps a call) costs 0.6-1.4 us, the Python around the call included.
 
 Pinocchio stays the reference for the rigid-body quantities the step needs: the
 fingertip's x, the x and z entries of its ``LOCAL_WORLD_ALIGNED`` Jacobian column of

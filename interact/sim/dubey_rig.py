@@ -7,7 +7,8 @@ inertia, gearhead friction and torque limit, the frames and the gravity load com
 moving base (rotation terms at the object's first centre, :mod:`interact.sim.base_motion`).
 Rig frame: x from the finger to the support (the contact normal), z up; ``theta`` grows
 as the finger closes, the slip ``s`` is the object's displacement along -z, a positive
-torque closes. Per physics step (semi-implicit Euler at ``physics_step_s``):
+torque closes. Per physics step (semi-implicit Euler at ``physics_step_s``; compiled in
+:mod:`interact.sim.dubey_kernel`, equal to :meth:`DubeyRig._physics_step` to the bit):
 
 * finger: ``J thetaddot = tau_a - F_drive - b thetadot``, ``tau_a = tau -
   tau_spring(theta) + J_tip^T f_pad - g_theta``, ``tau`` saturated, ``tau_spring =
@@ -27,9 +28,7 @@ min(f_0 + |v| / lambda, f_max)``, through ``R tanh(x / R)`` (``R = 1.7 N``), noi
 quantisation; the FSR, ``(1 - c) LP(N_f, tau_fast) + c LP(N_f, tau_creep)`` plus noise,
 clipped. Observation: ``"fsr_force"`` (N), ``"pes_samples"`` (N, the last ``pes_window``
 samples, oldest first), ``"pes_sample_count"``. Command: the motor torque ``[tau]`` (N m);
-:meth:`DubeyRig.held_object` for a carrier. The steps run compiled
-(:mod:`interact.sim.dubey_kernel`, equal to :meth:`DubeyRig._physics_step` to the last
-bit). The model in full: docs/design/dubey-rig.md.
+:meth:`DubeyRig.held_object` for a carrier. The model in full: docs/design/dubey-rig.md.
 """
 
 from __future__ import annotations

@@ -10,12 +10,11 @@ as the finger closes, the slip ``s`` is the object's displacement along -z, a po
 torque closes. Per physics step (semi-implicit Euler at ``physics_step_s``; compiled in
 :mod:`interact.sim.dubey_kernel`, equal to :meth:`DubeyRig._physics_step` to the bit):
 
-* finger: ``J thetaddot = tau_a - F_drive - b thetadot``, ``tau_a = tau -
-  tau_spring(theta) + J_tip^T f_pad - g_theta``, ``tau`` saturated, ``tau_spring =
-  preload + k theta``, ``F_drive`` the gearhead's :class:`~interact.friction.Karnopp`
-  stick-slip friction;
+* finger: ``J thetaddot = tau_a - F_drive - b thetadot``, ``tau_a = tau - tau_spring(theta) +
+  J_tip^T f_pad - g_theta``, ``tau`` saturated, ``tau_spring = preload + k theta``, ``F_drive``
+  the gearhead's :class:`~interact.friction.Karnopp` stick-slip friction;
 * pad (foam over the FSR), Hunt-Crossley: ``N_f = max(k_pad delta (1 + alpha deltadot), 0)``;
-  support, quasi-static: ``N_s = max(N_f + P_n + m g_x, 0)``;
+* support, quasi-static: ``N_s = max(N_f + P_n + m g_x, 0)``;
 * slip: ``m sddot = f_gravity - H + P_t - F_pad - F_support``, each face a
   :class:`~interact.friction.NormalLoadLuGre` under its own load: the object holds while
   ``m g <= mu_s (N_f + N_s)`` (sec 5's ``m g / mu``); the hand's push ``H`` fades from the

@@ -21,9 +21,10 @@ demo: $(STAMP)
 	status=$$?; [ $$status -eq 0 ] || [ $$status -eq 3 ]
 
 # One pytest worker per core; each test file stays on one worker (its experiment fixture
-# runs once), and the experiments' seed pools share the same cores.
+# runs once), the longest files first (tests/conftest.py), and the experiments' seed
+# pools share the same cores.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n auto --dist loadfile
+	$(BIN)/python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

@@ -25,3 +25,29 @@ def rng() -> np.random.Generator:
 def cases(result):
     """The case metrics of the module's ``result`` fixture (an experiment's quick run)."""
     return result.cases
+
+
+# The test files that take longest (an experiment's quick run in a module fixture, a Dask
+# cluster), longest first. `make test` hands whole files to the workers in collection
+# order (pytest-xdist --dist loadfile --no-loadscope-reorder); a long file handed out
+# last would leave the other worker idle at the end, so these go first.
+LONGEST_FIRST = (
+    "test_capisani2012.py",
+    "test_faults_experiment.py",
+    "test_sweep.py",
+    "test_transport.py",
+    "test_spatial_wiping.py",
+    "test_birglen2005.py",
+    "test_dubey1999.py",
+    "test_spatial_hybrid.py",
+    "test_borghesan.py",
+    "test_cli.py",
+    "test_fuzzy.py",
+    "test_otoole2010.py",
+    "test_viz.py",
+)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable within a file

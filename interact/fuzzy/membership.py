@@ -18,7 +18,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from functools import cached_property
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -114,11 +114,12 @@ class _PiecewiseLinear(MembershipFunction):
         return np.interp(np.asarray(x, dtype=float), xs, ys, left=0.0, right=0.0)
 
 
-def _trapezoid(x: ArrayLike, a: float, b: float, c: float, d: float) -> FloatArray:
+def _trapezoid(x: ArrayLike, a: Any, b: Any, c: Any, d: Any) -> FloatArray:
     """Evaluate a trapezoid on arrays by the same arithmetic as ``at``, entry by entry.
 
     So an array and a scalar evaluation agree to the last bit (a batch of trials and
-    the scalar trial it stands for stay identical).
+    the scalar trial it stands for stay identical). The corners broadcast against ``x``
+    (a ``(sets, 1)`` column each evaluates several sets on a ``(sets, batch)`` block).
     """
     x = np.asarray(x, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):

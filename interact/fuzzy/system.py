@@ -38,7 +38,13 @@ from numpy.typing import ArrayLike, NDArray
 from interact._io import atomic_write_text
 from interact.errors import ConfigurationError
 from interact.fuzzy.defuzz import DEFUZZ_METHODS, DefuzzMethod, ExactAggregate, GridAggregate
-from interact.fuzzy.membership import MembershipFunction, SugenoOutput
+from interact.fuzzy.membership import (
+    MembershipFunction,
+    SugenoOutput,
+    Trapezoidal,
+    Triangular,
+    _trapezoid,
+)
 from interact.fuzzy.rules import Rule
 
 __all__ = [
@@ -364,6 +370,18 @@ class FuzzySystem:
             for i, v in enumerate(self._inputs)
             for mf in v.terms.values()
         ]
+        # The triangles and trapezoids in one pass of _trapezoid's arithmetic over a
+        # (sets, batch) block, each row with its corners: same numbers, a few NumPy calls
+        # instead of a few per set.
+        corners = {row: _corners_of(mf) for row, (_, mf) in enumerate(self._sets)}
+        piecewise = [row for row, c in corners.items() if c is not None]
+        self._corner_rows = np.array(piecewise, dtype=np.intp)
+        self._corner_inputs = np.array([self._sets[row][0] for row in piecewise], dtype=np.intp)
+        corner_table = np.array([corners[row] for row in piecewise], dtype=float).reshape(-1, 4)
+        self._corners = tuple(corner_table[:, k : k + 1] for k in range(4))
+        self._other_sets = [
+            (row, i, mf) for row, (i, mf) in enumerate(self._sets) if corners[row] is None
+        ]
         offsets = np.cumsum([0] + [len(v.terms) for v in self._inputs])
         n_sets = len(self._sets)
         inputs = {v.name: i for i, v in enumerate(self._inputs)}
@@ -564,7 +582,9 @@ class FuzzySystem:
         """Weighted firing strength ``(R, B)`` of every rule."""
         n_sets, batch = len(self._sets), x.shape[1]
         table = np.empty((2 * n_sets + 2, batch))
-        for row, (i, mf) in enumerate(self._sets):
+        if self._corner_rows.size:
+            table[self._corner_rows] = _trapezoid(x[self._corner_inputs], *self._corners)
+        for row, i, mf in self._other_sets:
             table[row] = mf(x[i])
         table[n_sets], table[n_sets + 1] = 1.0, 0.0
         if self._negated:
@@ -671,3 +691,12 @@ def _lookup(role: str, name: str, index: Mapping[str, int]) -> int:
     if name not in index:
         raise ConfigurationError(f"rule {role}", name, f"must be one of: {', '.join(index)}")
     return index[name]
+
+
+def _corners_of(mf: MembershipFunction) -> tuple[float, float, float, float] | None:
+    """Return ``(a, b, c, d)`` of a triangle (``b = c``) or trapezoid, None for other sets."""
+    if type(mf) is Trapezoidal:
+        return (mf.a, mf.b, mf.c, mf.d)
+    if type(mf) is Triangular:
+        return (mf.a, mf.b, mf.b, mf.c)
+    return None

@@ -95,6 +95,7 @@ class MomentumObserver:
         self.gravity = bool(gravity)
         self.friction = friction
         self._checked_dt = math.nan  # the dt whose stability bound was checked last
+        self._below = np.tril_indices(robot.nv, -1)  # CRBA fills the upper triangle only
         self.reset(robot.neutral(), np.zeros(robot.nv))
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
@@ -118,8 +119,8 @@ class MomentumObserver:
 
     def _momentum(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """``p = M(q) qdot`` (Pinocchio's CRBA, upper triangle mirrored)."""
-        M = pin.crba(self.model, self.data, q)
-        M = np.triu(M) + np.triu(M, 1).T
+        M = pin.crba(self.model, self.data, q).copy()
+        M[self._below] = M.T[self._below]
         return np.asarray(M @ qd, dtype=float)
 
     def _integrand_terms(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:

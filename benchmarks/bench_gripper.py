@@ -44,15 +44,10 @@ from interact.gripper.otoole import (
     RestPositionObserver,
     sliding_mode_torque,
 )
-from interact.gripper.otoole_trials import GripperTrials
+from interact.gripper.otoole_trials import GripperTrials, _BatchPhysics
 from interact.loop import run
 from interact.robot import load_robot
-from interact.sim.gripper_plant import (
-    GripperPlant,
-    GripperState,
-    gripper_physics_step,
-    table2_friction,
-)
+from interact.sim.gripper_plant import GripperPlant, GripperState, table2_friction
 from interact.types import Command, Controller, Observation
 
 TRIAL_S = 0.5
@@ -184,7 +179,7 @@ def scalar_trials(repeat: int, base: Baseline) -> tuple[float, float]:
 
 
 def batch_parts(n: int, repeat: int, base: Baseline) -> None:
-    """The batch's period itemised, on the public pieces it is made of (N trials)."""
+    """The batch's period itemised, on the pieces it is made of (N trials)."""
     rng = np.random.default_rng(1)
     plant, controller, _ = build(CASES["fsmc_nominal"])
     assert isinstance(controller, FuzzySlidingModeController)  # noqa: S101 (the case's)
@@ -200,6 +195,7 @@ def batch_parts(n: int, repeat: int, base: Baseline) -> None:
         drive_force=c.object_mass * 9.81,
     )
     pending: deque[tuple[float, object]] = deque()
+    physics = _BatchPhysics(c, n, 5e-5)
     readings = {
         "slip": state.slip,
         "finger_angle": state.finger_angle,
@@ -226,7 +222,7 @@ def batch_parts(n: int, repeat: int, base: Baseline) -> None:
     rows = [
         (
             "2 physics steps (eq 1-4, backlash, delay, LuGre)",
-            lambda: [gripper_physics_step(np, c, state, pending, 1.0, 5e-5) for _ in range(2)],
+            lambda: physics.steps(state, pending, 20_000, 2),  # compiled, per trial
         ),
         ("front end (4 gates, Euler rate)", front_end),
         (

@@ -14,7 +14,13 @@ import pinocchio as pin
 import pytest
 
 from interact.friction import FLOAT_MATH
-from interact.sim.gripper_kernel import STATE_FIELDS, gripper_steps, gripper_truth, pack_constants
+from interact.sim.gripper_kernel import (
+    STATE_FIELDS,
+    gripper_batch_steps,
+    gripper_steps,
+    gripper_truth,
+    pack_constants,
+)
 from interact.sim.gripper_plant import (
     GripperParameters,
     GripperPlant,
@@ -136,3 +142,36 @@ def test_without_the_kernels_fingertip_the_truth_asks_pinocchio_and_agrees():
     kernel = gripper.truth()
     gripper._kernel_fingertip = False  # another gripper structure: Pinocchio's path
     assert np.array_equal(gripper.truth().vector, kernel.vector)
+
+
+def test_the_batch_kernel_steps_each_trial_as_the_float_path_on_its_own_coefficients():
+    """gripper_batch_steps: trial k on its own mass, inertia and friction, bit for bit."""
+    rng = np.random.default_rng(11)
+    base = plant(release_time_s=0.01).constants
+    trials = 40
+    own = [
+        base._replace(
+            finger_inertia=base.finger_inertia * rng.uniform(0.8, 1.2),
+            object_mass=base.object_mass * rng.uniform(0.8, 1.2),
+            friction=(
+                *base.friction[:3],
+                *(f * rng.uniform(0.9, 1.1) for f in base.friction[3:5]),  # mu_c, mu_s
+                base.friction[5],
+            ),
+        )
+        for _ in range(trials)
+    ]
+    constants = np.array([pack_constants(c, 1e-9, 1e-12, (0, 0, 0)) for c in own])
+    states = [random_state(rng, c) for c in own]
+    first, steps = 195, 9  # across the release at step 200
+    commands = np.full((steps, trials), math.nan)
+    commands[[0, 4]] = rng.uniform(-200.0, 200.0, (2, trials))
+    buffer = np.column_stack([packed(s) for s in states])
+    gripper_batch_steps(constants, buffer, commands, first, H)
+    for k, (c, state) in enumerate(zip(own, states, strict=True)):
+        pending = deque(
+            [(first * H, float(commands[0, k])), ((first + 4) * H, float(commands[4, k]))]
+        )
+        for i in range(steps):
+            gripper_physics_step(FLOAT_MATH, c, state, pending, (first + i) * H, H)
+        assert np.array_equal(buffer[:, k], packed(state)), k

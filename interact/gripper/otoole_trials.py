@@ -5,9 +5,10 @@ and one controller (:class:`~interact.gripper.otoole.FuzzySlidingModeController`
 :class:`~interact.gripper.otoole.SlipPDController`), and what varies from trial to
 trial: the object's mass and friction coefficients, the finger's inertia, the
 controller's gains. :meth:`GripperTrials.run` runs every trial at once through the same
-code as the scalar plant and controllers (eq 1-4 with backlash, delay and LuGre; the
-eq 8 observer; the eq 15 surface; the law of eq 11-13), each quantity an array with one
-entry per trial. :meth:`GripperTrials.trial` returns trial ``k`` as a scalar plant and
+code as the scalar plant and controllers: the plant's compiled steps (eq 1-4 with
+backlash, delay and LuGre) on each trial's coefficients in one call, and the eq 8
+observer, the eq 15 surface and the law of eq 11-13 on arrays with one entry per
+trial. :meth:`GripperTrials.trial` returns trial ``k`` as a scalar plant and
 controller: :func:`interact.run` on them gives trial ``k`` of the batch (to 1e-9).
 
 Per-trial metrics (:data:`METRICS`, those of ``otoole2010``): ``slip_mm`` (mm, at the
@@ -46,10 +47,12 @@ from interact.gripper.otoole import (
     sliding_mode_torque,
     slip_pd_torque,
 )
+from interact.sim.gripper_kernel import STATE_FIELDS, gripper_batch_steps, pack_constants
 from interact.sim.gripper_plant import (
+    _FLANK_EPS,
+    _TIME_EPS,
     GripperPlant,
     GripperState,
-    gripper_physics_step,
     gripper_variant,
     model_constants,
     scaled_model,
@@ -382,6 +385,7 @@ class GripperTrials:
         every = design.sensors.period_s
         every_steps = None if every is None else int(round(every / h))
         state = _reset_state(p, c, self._drive, n)
+        physics = _BatchPhysics(c, n, h)
         pending: deque[tuple[float, Any]] = deque()
         readings = _sense(design, state)
         law = (
@@ -400,9 +404,13 @@ class GripperTrials:
             record.take(k, c, state, u, bool(tail[k]), law)
             pending.append((t + c.output_delay, u))
             fresh = False
-            for _ in range(substeps):
-                gripper_physics_step(np, c, state, pending, step_index * h, h)
-                step_index += 1
+            done = 0
+            while done < substeps:  # in runs of steps up to each sensor sample
+                steps = substeps - done
+                if every_steps is not None:
+                    steps = min(steps, every_steps - step_index % every_steps)
+                state = physics.steps(state, pending, step_index, steps)
+                step_index, done = step_index + steps, done + steps
                 if every_steps is not None and step_index % every_steps == 0:
                     readings, fresh = _sense(design, state), True
             if every_steps is None:
@@ -472,6 +480,57 @@ def _reset_state(p: Any, c: Any, drive: Any, n: int) -> GripperState:
         friction_force=zeros,
         torque=zeros,
         drive_force=zeros + drive,
+    )
+
+
+class _BatchPhysics:
+    """Every trial's physics steps in one compiled call (:func:`gripper_batch_steps`).
+
+    The steps are the scalar plant's (:mod:`~interact.sim.gripper_kernel`, equal to
+    :func:`~interact.sim.gripper_plant.gripper_physics_step` on floats to the last bit),
+    each trial on its own coefficients.
+    """
+
+    def __init__(self, c: Any, n: int, h: float):
+        rows = [
+            pack_constants(_trial_constants(c, k), _TIME_EPS, _FLANK_EPS, (0, 0, 0))
+            for k in range(n)
+        ]
+        self.constants = np.array(rows)
+        self.buffer = np.empty((len(STATE_FIELDS), n))
+        self.h = h
+
+    def steps(
+        self, s: GripperState, pending: deque[tuple[float, Any]], first: int, steps: int
+    ) -> GripperState:
+        """Return the state after ``steps`` steps from step ``first``, taking due commands.
+
+        ``pending`` holds ``(due time (s), torques (N m))`` in time order; at each step's
+        start the newest command due acts (Table 2's output delay), as in the plant.
+        """
+        commands = np.full((steps, self.buffer.shape[1]), np.nan)
+        for i in range(steps):
+            t = (first + i) * self.h
+            while pending and pending[0][0] <= t + _TIME_EPS:
+                commands[i] = pending.popleft()[1]
+        for row, name in enumerate(STATE_FIELDS):
+            self.buffer[row] = getattr(s, name)
+        gripper_batch_steps(self.constants, self.buffer, commands, first, self.h)
+        after = self.buffer.copy()  # the state's arrays outlive the next call
+        return GripperState(**dict(zip(STATE_FIELDS, after, strict=True)))
+
+
+def _trial_constants(c: Any, k: int) -> Any:
+    """Return trial ``k``'s coefficients (floats) from ``c`` (floats or per-trial arrays)."""
+
+    def pick(value: Any) -> Any:
+        return float(value[k]) if isinstance(value, np.ndarray) else value
+
+    return c._replace(
+        **{
+            name: tuple(map(pick, value)) if isinstance(value, tuple) else pick(value)
+            for name, value in c._asdict().items()
+        }
     )
 
 

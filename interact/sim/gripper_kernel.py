@@ -40,6 +40,7 @@ __all__ = [
     "STATE_FIELDS",
     "TRUTH_START",
     "fingertip_geometry",
+    "gripper_batch_steps",
     "gripper_steps",
     "gripper_truth",
     "pack_constants",
@@ -341,3 +342,27 @@ def gripper_steps(constants, buffer, inputs, first_step, h):
         state[_DRIVE_FORCE] = inputs[1, i]
         _step(constants, state, inputs[0, i], (first_step + i) * h, h)
     gripper_truth(constants, buffer)
+
+
+@_jit
+def gripper_batch_steps(constants, states, commands, first_step, h):
+    """Advance every trial of a batch by ``commands.shape[0]`` physics steps of ``h`` s.
+
+    Trial ``k`` takes the steps of :func:`gripper_steps` on its own coefficients and
+    state (no truth is written). Step ``i`` starts at ``t = (first_step + i) h`` (s).
+
+    Args:
+        constants: ``(trials, size)``: :func:`pack_constants` of each trial's coefficients.
+        states: ``(len(STATE_FIELDS), trials)``: each trial's state, a column, changed in
+            place; its drive force row holds the trial's slip drive force (N).
+        commands: ``(steps, trials)``: the torque that becomes due at each step's start
+            (N m; NaN where none does).
+        first_step: The index of the first step.
+        h: The physics step (s).
+    """
+    state = np.empty(states.shape[0])
+    for k in range(states.shape[1]):
+        state[:] = states[:, k]
+        for i in range(commands.shape[0]):
+            _step(constants[k], state, commands[i, k], (first_step + i) * h, h)
+        states[:, k] = state

@@ -20,9 +20,9 @@ gravity ``R^T (g - a_base)`` of the gripper's frame. The rest are 1-D models:
 Conventions: ``theta`` (rad) grows as the finger closes, ``x`` (m) is the object's slip
 relative to the gripper, positive downwards when the gripper stands upright, a positive
 torque closes. Semi-implicit Euler at ``physics_step_s`` (50 us by default), the bristle
-state on its exact exponential step. One step is :func:`gripper_physics_step`, on floats
-or on arrays over trials (:mod:`interact.gripper.otoole_trials`); the plant runs its
-compiled twin :mod:`interact.sim.gripper_kernel`, equal to the last bit.
+state on its exact exponential step. One step is :func:`gripper_physics_step`; the plant
+and the batched trials (:mod:`interact.gripper.otoole_trials`) run its compiled twin
+:mod:`interact.sim.gripper_kernel`, equal to the last bit.
 
 Observation (:class:`SlipSensors`, held between samples): ``"finger_angle"`` (rad),
 ``"slip"`` (m) and, with rates, ``"finger_rate"`` (rad/s) and ``"slip_rate"`` (m/s).

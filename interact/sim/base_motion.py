@@ -119,10 +119,19 @@ class BaseMotion:
         Raises:
             ConfigurationError: The function of time returned anything but 3 finite values.
         """
-        if self._constant is not None:
-            gravity = self._constant.copy()
+        acceleration = None if self._constant is not None else self.acceleration(t)  # type: ignore[operator]
+        return self.with_acceleration(acceleration, point)
+
+    def with_acceleration(self, acceleration: Any, point: np.ndarray | None = None) -> np.ndarray:
+        """Return :meth:`at` for one value of the acceleration (m/s^2; None: the constant).
+
+        Raises:
+            ConfigurationError: ``acceleration`` is not 3 finite values.
+        """
+        if acceleration is None:
+            gravity = cast(np.ndarray, self._constant).copy()
         else:
-            gravity = self._translational(self.acceleration(t))  # type: ignore[operator]
+            gravity = self._translational(acceleration)
         if point is not None and self.rotates:
             w = cast(np.ndarray, self.angular_velocity).tolist()
             wdot = cast(np.ndarray, self.angular_acceleration).tolist()
@@ -157,7 +166,16 @@ class ModelGravity:
             evaluated; None for the base's origin.
     """
 
-    __slots__ = ("_base", "_carried", "_effective", "_model", "_point", "_point_list", "_varying")
+    __slots__ = (
+        "_base",
+        "_carried",
+        "_effective",
+        "_model",
+        "_point",
+        "_point_list",
+        "_varying",
+        "_written",
+    )
 
     def __init__(self, model: pin.Model, point: np.ndarray | None = None) -> None:
         self._model = model
@@ -167,6 +185,7 @@ class ModelGravity:
         self._carried: tuple[np.ndarray, ...] | None = None
         self._base = BaseMotion()
         self._varying = False
+        self._written: tuple[Any, ...] | None = None  # the acceleration refresh last wrote
         self._effective = self._read_only(self._base.at(0.0))
 
     def set(
@@ -189,6 +208,7 @@ class ModelGravity:
             acceleration, rotation, angular_velocity, angular_acceleration
         )
         self._carried = None
+        self._written = None
         self._varying = not self._base.is_constant
         if not self._varying:
             self._write(0.0)
@@ -221,16 +241,27 @@ class ModelGravity:
         self._model.gravity = pin.Motion(np.array(gravity + [0.0, 0.0, 0.0]))
         self._effective = self._read_only(np.array(gravity))
         self._carried = (acceleration, rotation, angular_velocity, angular_acceleration)
+        self._written = None
         self._varying = False
 
     def refresh(self, t: float) -> None:
         """Rewrite the model's gravity at time ``t`` (s) if the motion varies in time.
 
+        An acceleration returned as the same tuple of values as the one last written
+        (a base at rest between two moves) leaves the model as it is.
+
         Raises:
             ConfigurationError: The function of time returned anything but 3 finite values.
         """
-        if self._varying:
-            self._write(t)
+        if not self._varying:
+            return
+        acceleration = self._base.acceleration(t)  # type: ignore[operator]
+        if type(acceleration) is tuple and acceleration == self._written:
+            return
+        gravity = self._base.with_acceleration(acceleration, self._point)
+        self._model.gravity = pin.Motion(np.concatenate([gravity, np.zeros(3)]))
+        self._effective = self._read_only(gravity)
+        self._written = acceleration if type(acceleration) is tuple else None
 
     @property
     def is_constant(self) -> bool:

@@ -210,12 +210,6 @@ DISTAL_AMPLIFIER = FsrAmplifier.for_ranges(DISTAL_CURVE, precision_kg=1.0, power
 """Distal board, more sensitive (sec III): 0 - 1 kg and 0 - 5 kg (our choice of ranges)."""
 
 
-def _elliptic_cdf(u: float) -> float:
-    """Share of an elliptical (Hertz) pressure profile on ``[-1, u]`` (u clipped to [-1, 1])."""
-    u = -1.0 if u < -1.0 else 1.0 if u > 1.0 else u
-    return 0.5 + (u * math.sqrt(1.0 - u * u) + math.asin(u)) / math.pi
-
-
 def pad_shares(
     contact_m: float,
     half_width_m: float,
@@ -226,8 +220,10 @@ def pad_shares(
 
     The pressure along the phalanx is the elliptical (Hertz line-contact) profile
     ``p(s) ~ sqrt(1 - ((s - s_c) / a)**2)`` of half-width ``a``; a pad covering
-    ``[c - l/2, c + l/2]`` carries its integral, in closed form. Pressure that falls
-    between pads is not sensed, as on the real finger.
+    ``[c - l/2, c + l/2]`` carries its integral, in closed form: the profile's share on
+    ``[-1, u]`` (in units of ``a``, ``u`` clipped to ``[-1, 1]``) is
+    ``1/2 + (u sqrt(1 - u^2) + asin(u)) / pi``. Pressure that falls between pads is
+    not sensed, as on the real finger.
 
     Args:
         contact_m: ``s_c``, the contact's position along the phalanx axis (m).
@@ -239,10 +235,17 @@ def pad_shares(
         One share in ``[0, 1]`` per pad; they sum to at most 1.
     """
     shares = []
+    sqrt, asin, pi = math.sqrt, math.asin, math.pi
     for centre, length in zip(pad_centres_m, pad_lengths_m, strict=True):
-        upper = _elliptic_cdf((centre + 0.5 * length - contact_m) / half_width_m)
-        lower = _elliptic_cdf((centre - 0.5 * length - contact_m) / half_width_m)
-        shares.append(upper - lower)
+        upper = (centre + 0.5 * length - contact_m) / half_width_m
+        lower = (centre - 0.5 * length - contact_m) / half_width_m
+        if upper <= -1.0 or lower >= 1.0:  # the pad is beyond the profile
+            shares.append(0.0)
+            continue
+        # The share at u = 1 is 1 and at u = -1 is 0, exactly in floating point too.
+        high = 1.0 if upper >= 1.0 else 0.5 + (upper * sqrt(1.0 - upper * upper) + asin(upper)) / pi
+        low = 0.0 if lower <= -1.0 else 0.5 + (lower * sqrt(1.0 - lower * lower) + asin(lower)) / pi
+        shares.append(high - low)
     return shares
 
 
@@ -336,11 +339,14 @@ class FsrBoard:
         self.skin = skin
         self.curves = tuple(curves)
         taxels = skin.taxels
-        self._p1 = np.array([c.p1_kohm_kg for c in self.curves])
-        self._q1 = np.array([c.q1_kohm for c in self.curves])
-        self._r2 = np.array([t.amplifier.feedback_kohm(skin.power_grasp) for t in taxels])
-        self._supply = np.array([t.amplifier.supply_v for t in taxels])
-        self._lsb = self._supply / (2**skin.adc_bits - 1)
+        self._p1 = [c.p1_kohm_kg for c in self.curves]
+        self._q1 = [c.q1_kohm for c in self.curves]
+        self._supply = [t.amplifier.supply_v for t in taxels]
+        # R2 Vcc of eq 1 per channel, and one converter step (V).
+        self._gain = [
+            t.amplifier.feedback_kohm(skin.power_grasp) * t.amplifier.supply_v for t in taxels
+        ]
+        self._lsb = [supply / (2**skin.adc_bits - 1) for supply in self._supply]
         self._pads = [
             (
                 [i for i, t in enumerate(taxels) if t.phalanx == k],
@@ -352,7 +358,7 @@ class FsrBoard:
 
     def pad_forces(
         self, phalanx_forces_n: Sequence[float], contacts_m: Sequence[float]
-    ) -> FloatArray:
+    ) -> list[float]:
         """Return the normal force on each pad (N), one contact per phalanx (:func:`pad_shares`).
 
         Args:
@@ -369,14 +375,34 @@ class FsrBoard:
                     index, pad_shares(position, half_width, centres, lengths), strict=True
                 ):
                     forces[i] = force * share
-        return np.array(forces)
+        return forces
 
     def sample(self, pad_forces_n: ArrayLike, rng: np.random.Generator) -> FloatArray:
         """One reading of the board (V per taxel): eq 3 inverted, eq 1, noise, rails, ADC."""
-        forces_kg = np.maximum(np.asarray(pad_forces_n, dtype=float), 0.0) / KG_FORCE_N
-        # V = R2 Vcc / R_FSR with R_FSR = p1 / F - q1 (eq 3): V = R2 Vcc F / (p1 - q1 F).
-        volts = self._r2 * self._supply * forces_kg / (self._p1 - self._q1 * forces_kg)
-        if self.skin.noise_std_v > 0.0:
-            volts = volts + rng.normal(0.0, self.skin.noise_std_v, size=volts.shape)
-        volts = np.clip(volts, 0.0, self._supply)
-        return np.round(volts / self._lsb) * self._lsb
+        forces = np.asarray(pad_forces_n, dtype=float).reshape(len(self.curves)).tolist()
+        return np.array(self.read(forces, rng))
+
+    def read(self, pad_forces_n: Sequence[float], rng: np.random.Generator) -> list[float]:
+        """:meth:`sample` on floats: the volts (V per taxel) as a list, the same numbers."""
+        n = len(self.curves)
+        noise = self.skin.noise_std_v
+        draws = rng.normal(0.0, noise, size=n).tolist() if noise > 0.0 else [0.0] * n
+        volts = []
+        for force, gain, p1, q1, supply, lsb, draw in zip(
+            pad_forces_n,
+            self._gain,
+            self._p1,
+            self._q1,
+            self._supply,
+            self._lsb,
+            draws,
+            strict=True,
+        ):
+            load = (0.0 if force < 0.0 else force) / KG_FORCE_N  # kg
+            # V = R2 Vcc / R_FSR with R_FSR = p1 / F - q1 (eq 3): V = R2 Vcc F / (p1 - q1 F).
+            v = gain * load / (p1 - q1 * load)
+            if noise > 0.0:
+                v = v + draw
+            v = 0.0 if v < 0.0 else supply if v > supply else v
+            volts.append(round(v / lsb) * lsb)
+        return volts

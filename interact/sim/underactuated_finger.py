@@ -33,7 +33,7 @@ The model in full and why: docs/design/mars-finger.md.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
 from interact.friction import NormalLoadLuGre
 from interact.robot import Robot
+from interact.signals import ArrayRecord, SignalLayout, SignalRecord
 from interact.sim.base_motion import BaseAcceleration
 from interact.sim.fsr import (
     DISTAL_AMPLIFIER,
@@ -368,7 +369,62 @@ class _Contact(NamedTuple):
     position_m: float
 
 
+Placement = tuple[float, float, float, float, float, float]
+"""A joint's placement in the finger's plane: ``(R_xx, R_xz, R_zx, R_zz, x, z)``."""
+
 _NO_CONTACT = _Contact(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def planar_placements(q: Sequence[float], offsets: Sequence[float]) -> list[Placement]:
+    """Each joint's placement in the finger's plane, as Pinocchio's forward kinematics.
+
+    ``oMi = oMi[parent] * (offset along z) * R_y(q_i)`` with Pinocchio's SE3 products in
+    its order of operations (the y row and column drop out exactly), so the values are
+    ``data.oMi``'s to the bit (``tests/test_underactuated_finger.py``), without its
+    per-joint Python objects.
+
+    Args:
+        q: The joint angles (rad).
+        offsets: Each joint's origin along its parent's +z (m; :func:`_joint_offsets`).
+
+    Returns:
+        One ``(R_xx, R_xz, R_zx, R_zz, x, z)`` per joint: the rotation's in-plane
+        entries and the origin (m, finger frame).
+    """
+    placements = []
+    xx, xz, zx, zz, x, z = 1.0, 0.0, 0.0, 1.0, 0.0, 0.0
+    for angle, offset in zip(q, offsets, strict=True):
+        c, s = math.cos(angle), math.sin(angle)
+        x, z = x + xz * offset, z + zz * offset
+        xx, xz, zx, zz = xx * c + xz * -s, xx * s + xz * c, zx * c + zz * -s, zx * s + zz * c
+        placements.append((xx, xz, zx, zz, x, z))
+    return placements
+
+
+def _joint_offsets(robot: Robot) -> list[float]:
+    """Return each joint's origin along its parent's +z (m), checking the planar chain.
+
+    Raises:
+        ConfigurationError: A joint that does not turn about +y, or is placed off its
+            parent's z axis or turned relative to it.
+    """
+    model = robot.model
+    offsets = []
+    for name in JOINTS:
+        index = model.getJointId(name)
+        placement = model.jointPlacements[index]
+        x, y, z = placement.translation.tolist()
+        if (
+            model.joints[index].shortname() != "JointModelRY"
+            or x != 0.0
+            or y != 0.0
+            or not np.array_equal(placement.rotation, np.eye(3))
+        ):
+            raise ConfigurationError(
+                "robot", robot.name, f"{name!r} must turn about +y on its parent's z axis"
+            )
+        offsets.append(z)
+    return offsets
 
 
 class UnderactuatedFinger(RigPlant):
@@ -455,10 +511,18 @@ class UnderactuatedFinger(RigPlant):
                 "robot", robot.name, f"{_TIP_FRAME!r} must be on the distal phalanx"
             )
         self._tip_length = float(tip.placement.translation[2])
+        self._offsets = _joint_offsets(robot)
         self._fext = pin.StdVec_Force()
         for _ in range(self._model.njoints):
             self._fext.append(pin.Force.Zero())
-        self._zero_force = pin.Force.Zero()
+        # Views of the phalanges' external forces, written in place each step.
+        self._fext_vectors = [self._fext[joint].vector for joint in (1, 2, 3)]
+        self._contacts_step = -1
+        taxels = len(self.sensors.skin.taxels)
+        self._readings_layout = SignalLayout(
+            [("fsr_voltage", taxels), ("actuator_angle", 1), ("potentiometers", 2)]
+        )
+        self._truth_layout = _truth_layout(taxels)
         self.set_base_motion(base_acceleration, base_rotation)
         self._q0 = np.zeros(3) if q0 is None else robot.check_configuration(np.asarray(q0), "q0")
         self.reset()
@@ -488,7 +552,7 @@ class UnderactuatedFinger(RigPlant):
 
     # ------------------------------------------------------------- Plant protocol
 
-    def truth(self) -> dict[str, float | np.ndarray]:
+    def truth(self) -> SignalRecord:
         """Return the true signals for logs and metrics (never shown to a controller).
 
         ``q`` (rad) and ``dq`` (rad/s) of the joints; ``drive_angle`` ``s`` (rad);
@@ -498,41 +562,41 @@ class UnderactuatedFinger(RigPlant):
         and ``slip_rate`` (m/s) of the object along its axis, ``axial_friction`` and
         ``axial_load`` (N); ``applied_torque`` and ``drive_friction`` (N m);
         ``contact_point`` / ``contact_force`` the force-weighted contact point and the
-        finger's resultant force on the object in the finger's plane (m, N).
+        finger's resultant force on the object in the finger's plane (m, N). One
+        :class:`~interact.signals.SignalRecord` (logged as one block).
         """
         contacts = self._contacts
-        forces = np.array([c.force for c in contacts])
-        total = float(forces.sum())
+        forces = [c.force for c in contacts]
+        total = float(np.array(forces).sum())
         fx = -sum(c.force * c.nx for c in contacts)
         fz = -sum(c.force * c.nz for c in contacts)
         if total > 0.0:
-            point = (
-                np.array(
-                    [sum(c.force * c.px for c in contacts), sum(c.force * c.pz for c in contacts)]
-                )
-                / total
-            )
+            px = sum(c.force * c.px for c in contacts) / total
+            pz = sum(c.force * c.pz for c in contacts) / total
         else:
-            point = np.zeros(2)
-        taxels = self._pads.copy()
-        return {
-            "q": self._q.copy(),
-            "dq": self._v.copy(),
-            "drive_angle": float(self._t @ self._q),
-            "contact_forces": forces,
-            "grasp_force": total,
-            "taxel_forces": taxels,
-            "sensed_force": float(taxels.sum()),
-            "holder_force": math.hypot(fx, fz),
-            "slip": self._slip,
-            "slip_rate": self._slip_rate,
-            "axial_friction": self._axial_friction,
-            "axial_load": self._axial_load,
-            "applied_torque": self._torque,
-            "drive_friction": self._drive_friction,
-            "contact_point": point,
-            "contact_force": np.array([fx, fz]),
-        }
+            px = pz = 0.0
+        taxels = self._pads
+        values = [
+            *self._q_list,
+            *self._v_list,
+            float(self._t @ self._q),
+            *forces,
+            total,
+            *taxels,
+            float(np.array(taxels).sum()),
+            math.hypot(fx, fz),
+            self._slip,
+            self._slip_rate,
+            self._axial_friction,
+            self._axial_load,
+            self._torque,
+            self._drive_friction,
+            px,
+            pz,
+            fx,
+            fz,
+        ]
+        return SignalRecord(self._truth_layout, np.array(values))
 
     def outline(self) -> np.ndarray:
         """Return the object's section in the finger's plane (for drawing)."""
@@ -544,6 +608,7 @@ class UnderactuatedFinger(RigPlant):
         """Back to ``q0`` at rest, the object unslipped, the sensors' draws from their seed."""
         self._q = self._q0.copy()
         self._v = np.zeros(3)
+        self._q_list, self._v_list = self._q.tolist(), self._v.tolist()
         self._drive_friction = 0.0
         self._slip = 0.0
         self._slip_rate = 0.0
@@ -554,8 +619,7 @@ class UnderactuatedFinger(RigPlant):
         self._rng = np.random.default_rng(self.sensors.seed)
         self._board = self.sensors.skin.draw_board(self._rng)
         self._gravity.refresh(0.0)
-        self._kinematics(self._q, self._v)
-        self._contacts = self._contacts_now(0.0)
+        self._refresh_contacts(0, 0.0)
 
     # ------------------------------------------------------------------ physics
 
@@ -567,8 +631,14 @@ class UnderactuatedFinger(RigPlant):
             recession += float(g.deformation(t))
         return recession
 
+    def _refresh_contacts(self, step: int, t: float) -> None:
+        """Compute the joints' placements and the contacts at step ``step`` (time ``t``)."""
+        self._frames = planar_placements(self._q_list, self._offsets)
+        self._contacts = self._contacts_now(t)
+        self._contacts_step = step
+
     def _contacts_now(self, t: float) -> list[_Contact]:
-        """Contacts of the three phalanges at ``t`` from the kinematics in ``self._data``.
+        """Contacts of the three phalanges at ``t`` from the placements in ``self._frames``.
 
         Each phalanx is the capsule about the segment from its joint to the next (the
         fingertip for the distal one). The normal rate of the penalty law is that of
@@ -576,19 +646,21 @@ class UnderactuatedFinger(RigPlant):
         point ``p`` at ``qdot_k (p_z - o_kz, -(p_x - o_kx))`` (rotation about +y).
         """
         g, w = self.grasped, self.phalanx_radius
+        shape, stiffness, damping = (
+            g.shape,
+            g.contact_stiffness_n_per_m,
+            g.contact_damping_n_s_per_m,
+        )
         recession = self._recession(t)
         frames = self._frames
-        origins = [(f[0][3], f[2][3]) for f in frames]
+        origins = [(f[4], f[5]) for f in frames]
         distal = frames[2]
-        tip = (
-            distal[0][3] + self._tip_length * distal[0][2],
-            distal[2][3] + self._tip_length * distal[2][2],
-        )
+        tip = (distal[4] + self._tip_length * distal[1], distal[5] + self._tip_length * distal[3])
         ends = (origins[1], origins[2], tip)
         v = self._v_list
         contacts = []
         for k in range(3):
-            depth, px, pz, nx, nz = g.shape.contact(origins[k], ends[k], w, recession)
+            depth, px, pz, nx, nz = shape.contact(origins[k], ends[k], w, recession)
             if depth <= 0.0:
                 contacts.append(_NO_CONTACT)
                 continue
@@ -598,52 +670,43 @@ class UnderactuatedFinger(RigPlant):
                 vx += v[j] * (pz - oz)
                 vz -= v[j] * (px - ox)
             rate = -(vx * nx + vz * nz)
-            force = g.contact_stiffness_n_per_m * depth + g.contact_damping_n_s_per_m * rate
+            force = stiffness * depth + damping * rate
             if force <= 0.0:
                 contacts.append(_NO_CONTACT)
                 continue
-            rotation = frames[k]
+            xx, xz, zx, zz, sx, sz = frames[k]
             # The inner face's outward normal is the phalanx's local +x, its axis local +z.
-            pressing = -(nx * rotation[0][0] + nz * rotation[2][0])
-            sx, sz = origins[k]
-            position = (px - sx) * rotation[0][2] + (pz - sz) * rotation[2][2]
+            pressing = -(nx * xx + nz * zx)
+            position = (px - sx) * xz + (pz - sz) * zz
             contacts.append(_Contact(force, px, pz, nx, nz, force * max(0.0, pressing), position))
         return contacts
-
-    def _kinematics(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Pinocchio's forward kinematics; the joints' placements as nested lists."""
-        pin.forwardKinematics(self._model, self._data, q, v)
-        oMi = self._data.oMi
-        self._frames = [oMi[j].homogeneous.tolist() for j in (1, 2, 3)]
-        self._v_list = v.tolist()
 
     def _physics_step(self, t: float, h: float) -> None:
         """One semi-implicit Euler step of the finger from ``t`` (see the module docstring).
 
-        The 3-vector arithmetic around Pinocchio's calls is plain Python on floats:
-        for three joints NumPy's per-call cost would dominate the step. At the end of
-        each sensor period the object slides (over the whole period) and the contacts
-        are refreshed for the sample.
+        The 3-vector arithmetic around Pinocchio's ABA and ``M^-1`` is plain Python on
+        floats: for three joints NumPy's per-call cost would dominate the step. At the
+        end of each sensor period the object slides (over the whole period) and the
+        contacts are refreshed for the sample; the next step starts from them.
         """
         tr = self.transmission
         model, data = self._model, self._data
         self._gravity.refresh(t)
-        q, v = self._q, self._v
         t0, t1, t2 = self._t_list
-        self._kinematics(q, v)
-        self._contacts = contacts = self._contacts_now(t)
-        for joint, c in enumerate(contacts, start=1):
+        if self._contacts_step != self._step_index:
+            self._refresh_contacts(self._step_index, t)
+        contacts = self._contacts
+        for c, r, f in zip(contacts, self._frames, self._fext_vectors, strict=True):
             if c.force > 0.0:
                 # The contact force in the joint's frame: R^T f, and its moment about the
                 # joint, (p - o) x f, which lies along y (R, a rotation about y, keeps it).
-                r = self._frames[joint - 1]
                 fx, fz = c.force * c.nx, c.force * c.nz
-                moment = (c.pz - r[2][3]) * fx - (c.px - r[0][3]) * fz
-                local = np.array([r[0][0] * fx + r[2][0] * fz, 0.0, r[0][2] * fx + r[2][2] * fz])
-                self._fext[joint] = pin.Force(local, np.array([0.0, moment, 0.0]))
+                f[0] = r[0] * fx + r[2] * fz
+                f[2] = r[1] * fx + r[3] * fz
+                f[4] = (c.pz - r[5]) * fx - (c.px - r[4]) * fz
             else:
-                self._fext[joint] = self._zero_force
-        vl = self._v_list
+                f[0] = f[2] = f[4] = 0.0
+        ql, vl = self._q_list, self._v_list
         drive_rate = t0 * vl[0] + t1 * vl[1] + t2 * vl[2]
         drive = self._torque - tr.drive_damping_nms_per_rad * drive_rate
         passive = self._passive_torques()
@@ -654,7 +717,8 @@ class UnderactuatedFinger(RigPlant):
                 for t, p, d, w in zip(self._t_list, passive, damping, vl, strict=True)
             ]
         )
-        a0, a1, a2 = pin.aba(model, data, q, v, tau, self._fext).tolist()
+        q = self._q
+        a0, a1, a2 = pin.aba(model, data, q, self._v, tau, self._fext).tolist()
         m = pin.computeMinverse(model, data, q).tolist()
         u = [row[0] * t0 + row[1] * t1 + row[2] * t2 for row in m]
         w_drive = t0 * u[0] + t1 * u[1] + t2 * u[2]
@@ -675,22 +739,21 @@ class UnderactuatedFinger(RigPlant):
         stopping = drive_free / (h * w_drive)
         friction = stopping if abs(stopping) <= bound else math.copysign(bound, stopping)
         self._drive_friction = friction
-        ql = q.tolist()
         v_next = [f - h * friction * x for f, x in zip(free, u, strict=True)]
-        self._v = np.array(v_next)
-        self._q = np.array([a + h * b for a, b in zip(ql, v_next, strict=True)])
+        q_next = [a + h * b for a, b in zip(ql, v_next, strict=True)]
+        self._v_list, self._q_list = v_next, q_next
+        self._v, self._q = np.array(v_next), np.array(q_next)
         end = self._step_index + 1
         if end % self._steps_per_sample == 0:
             t_end = end * h
             self._slide_object(self.sensors.period_s, contacts, t_end)
-            self._kinematics(self._q, self._v)
-            self._contacts = self._contacts_now(t_end)
+            self._refresh_contacts(end, t_end)
 
     def _passive_torques(self) -> list[float]:
         """Springs (joints 2, 3) and end stops (beyond a joint limit only), N m."""
         tr = self.transmission
         (k2, k3), (p2, p3) = tr.spring_stiffness_nm_per_rad, tr.spring_preload_nm
-        q, v = self._q.tolist(), self._v_list
+        q, v = self._q_list, self._v_list
         torques = [0.0, -(p2 + k2 * q[1]), -(p3 + k3 * q[2])]
         for j in range(3):
             beyond = min(q[j] - self._lower[j], 0.0) + max(q[j] - self._upper[j], 0.0)
@@ -722,26 +785,57 @@ class UnderactuatedFinger(RigPlant):
 
     # ----------------------------------------------------------------- sensors
 
-    def _read_sensors(self) -> dict[str, np.ndarray]:
-        """Sample every sensor from the present contacts and joints."""
+    def _read_sensors(self) -> Mapping[str, np.ndarray]:
+        """Sample every sensor from the present contacts and joints.
+
+        One :class:`~interact.signals.ArrayRecord`, or arrays by name if a fault
+        injector corrupts them (it may drop a signal).
+        """
         s = self.sensors
         contacts = self._contacts
+        rng = self._rng
         self._pads = self._board.pad_forces(
             [c.face_force for c in contacts], [c.position_m for c in contacts]
         )
-        volts = self._board.sample(self._pads, self._rng)
+        volts = self._board.read(self._pads, rng)
         angle = quantise(float(self._t @ self._q), s.encoder_resolution_rad)
-        noise = self._rng.normal(0.0, s.potentiometer_noise_std_rad, size=2)
-        pots = [quantise(float(p), s.potentiometer_resolution_rad) for p in self._q[1:] + noise]
+        noise = rng.normal(0.0, s.potentiometer_noise_std_rad, size=2).tolist()
+        resolution = s.potentiometer_resolution_rad
+        q = self._q_list
+        pots = [quantise(q[1] + noise[0], resolution), quantise(q[2] + noise[1], resolution)]
+        if s.corrupt is None:
+            return ArrayRecord(self._readings_layout, np.array([*volts, angle, *pots]))
         readings: dict[str, np.ndarray] = {
-            "fsr_voltage": volts,
+            "fsr_voltage": np.array(volts),
             "actuator_angle": np.array([angle]),
             "potentiometers": np.array(pots),
         }
-        if s.corrupt is not None:
-            corrupted = s.corrupt(self._time, dict(readings))
-            readings = {
-                name: np.array(corrupted.get(name, value), dtype=float).reshape(value.shape)
-                for name, value in readings.items()
-            }
-        return readings
+        corrupted = s.corrupt(self._time, dict(readings))
+        return {
+            name: np.array(corrupted.get(name, value), dtype=float).reshape(value.shape)
+            for name, value in readings.items()
+        }
+
+
+def _truth_layout(taxels: int) -> SignalLayout:
+    """Return the names and shapes of :meth:`UnderactuatedFinger.truth` (``taxels`` pads)."""
+    return SignalLayout(
+        [
+            ("q", 3),
+            ("dq", 3),
+            ("drive_angle", ()),
+            ("contact_forces", 3),
+            ("grasp_force", ()),
+            ("taxel_forces", taxels),
+            ("sensed_force", ()),
+            ("holder_force", ()),
+            ("slip", ()),
+            ("slip_rate", ()),
+            ("axial_friction", ()),
+            ("axial_load", ()),
+            ("applied_torque", ()),
+            ("drive_friction", ()),
+            ("contact_point", 2),
+            ("contact_force", 2),
+        ]
+    )

@@ -678,7 +678,8 @@ class UnderactuatedFinger(RigPlant):
             # The inner face's outward normal is the phalanx's local +x, its axis local +z.
             pressing = -(nx * xx + nz * zx)
             position = (px - sx) * xz + (pz - sz) * zz
-            contacts.append(_Contact(force, px, pz, nx, nz, force * max(0.0, pressing), position))
+            face = force * pressing if pressing > 0.0 else 0.0  # force * max(0, pressing)
+            contacts.append(_Contact(force, px, pz, nx, nz, face, position))
         return contacts
 
     def _physics_step(self, t: float, h: float) -> None:
@@ -755,8 +756,10 @@ class UnderactuatedFinger(RigPlant):
         (k2, k3), (p2, p3) = tr.spring_stiffness_nm_per_rad, tr.spring_preload_nm
         q, v = self._q_list, self._v_list
         torques = [0.0, -(p2 + k2 * q[1]), -(p3 + k3 * q[2])]
-        for j in range(3):
-            beyond = min(q[j] - self._lower[j], 0.0) + max(q[j] - self._upper[j], 0.0)
+        for j, (angle, lower, upper) in enumerate(zip(q, self._lower, self._upper, strict=True)):
+            # min(q - lower, 0) + max(q - upper, 0), NaN kept, without the builtins' calls.
+            below, above = angle - lower, angle - upper
+            beyond = (0.0 if below > 0.0 else below) + (0.0 if above < 0.0 else above)
             if beyond != 0.0:
                 torques[j] -= (
                     tr.stop_stiffness_nm_per_rad * beyond + tr.stop_damping_nms_per_rad * v[j]

@@ -565,14 +565,15 @@ class UnderactuatedFinger(RigPlant):
         finger's resultant force on the object in the finger's plane (m, N). One
         :class:`~interact.signals.SignalRecord` (logged as one block).
         """
-        contacts = self._contacts
-        forces = [c.force for c in contacts]
+        a, b, c = self._contacts
+        forces = [a.force, b.force, c.force]
         total = float(np.array(forces).sum())
-        fx = -sum(c.force * c.nx for c in contacts)
-        fz = -sum(c.force * c.nz for c in contacts)
+        # Sums from 0.0 in order, as the builtin sum of floats.
+        fx = -(0.0 + a.force * a.nx + b.force * b.nx + c.force * c.nx)
+        fz = -(0.0 + a.force * a.nz + b.force * b.nz + c.force * c.nz)
         if total > 0.0:
-            px = sum(c.force * c.px for c in contacts) / total
-            pz = sum(c.force * c.pz for c in contacts) / total
+            px = (0.0 + a.force * a.px + b.force * b.px + c.force * c.px) / total
+            pz = (0.0 + a.force * a.pz + b.force * b.pz + c.force * c.pz) / total
         else:
             px = pz = 0.0
         taxels = self._pads
@@ -707,41 +708,42 @@ class UnderactuatedFinger(RigPlant):
                 f[4] = (c.pz - r[5]) * fx - (c.px - r[4]) * fz
             else:
                 f[0] = f[2] = f[4] = 0.0
-        ql, vl = self._q_list, self._v_list
-        drive_rate = t0 * vl[0] + t1 * vl[1] + t2 * vl[2]
+        v0, v1, v2 = self._v_list
+        drive_rate = t0 * v0 + t1 * v1 + t2 * v2
         drive = self._torque - tr.drive_damping_nms_per_rad * drive_rate
-        passive = self._passive_torques()
-        damping = self._damping_list
+        p0, p1, p2 = self._passive_torques()
+        d0, d1, d2 = self._damping_list
         tau = np.array(
-            [
-                t * drive + p - d * w
-                for t, p, d, w in zip(self._t_list, passive, damping, vl, strict=True)
-            ]
+            [t0 * drive + p0 - d0 * v0, t1 * drive + p1 - d1 * v1, t2 * drive + p2 - d2 * v2]
         )
         q = self._q
         a0, a1, a2 = pin.aba(model, data, q, self._v, tau, self._fext).tolist()
-        m = pin.computeMinverse(model, data, q).tolist()
-        u = [row[0] * t0 + row[1] * t1 + row[2] * t2 for row in m]
-        w_drive = t0 * u[0] + t1 * u[1] + t2 * u[2]
+        m0, m1, m2 = pin.computeMinverse(model, data, q).tolist()
+        u0 = m0[0] * t0 + m0[1] * t1 + m0[2] * t2
+        u1 = m1[0] * t0 + m1[1] * t1 + m1[2] * t2
+        u2 = m2[0] * t0 + m2[1] * t1 + m2[2] * t2
+        w_drive = t0 * u0 + t1 * u1 + t2 * u2
         jm = tr.rotor_inertia_kg_m2
         if jm > 0.0:
             # (M + Jm t t^T)^-1 by Sherman-Morrison: the rotor on the drive coordinate.
             beta = jm / (1.0 + jm * w_drive)
             along = beta * (t0 * a0 + t1 * a1 + t2 * a2)
-            a0, a1, a2 = a0 - along * u[0], a1 - along * u[1], a2 - along * u[2]
+            a0, a1, a2 = a0 - along * u0, a1 - along * u1, a2 - along * u2
             scale = 1.0 - beta * w_drive
-            u = [scale * x for x in u]
+            u0, u1, u2 = scale * u0, scale * u1, scale * u2
             w_drive *= scale
-        free = (vl[0] + h * a0, vl[1] + h * a1, vl[2] + h * a2)
+        f0, f1, f2 = v0 + h * a0, v1 + h * a1, v2 + h * a2
         # Drive friction: the one-coordinate case of joint_friction's LCP, in closed form:
         # the impulse that stops the drive if it is within the Stribeck bound, else the bound.
-        drive_free = t0 * free[0] + t1 * free[1] + t2 * free[2]
+        drive_free = t0 * f0 + t1 * f1 + t2 * f2
         bound = tr.drive_friction_bound(drive_rate)
         stopping = drive_free / (h * w_drive)
         friction = stopping if abs(stopping) <= bound else math.copysign(bound, stopping)
         self._drive_friction = friction
-        v_next = [f - h * friction * x for f, x in zip(free, u, strict=True)]
-        q_next = [a + h * b for a, b in zip(ql, v_next, strict=True)]
+        impulse = h * friction
+        v_next = [f0 - impulse * u0, f1 - impulse * u1, f2 - impulse * u2]
+        q0, q1, q2 = self._q_list
+        q_next = [q0 + h * v_next[0], q1 + h * v_next[1], q2 + h * v_next[2]]
         self._v_list, self._q_list = v_next, q_next
         self._v, self._q = np.array(v_next), np.array(q_next)
         end = self._step_index + 1
@@ -756,6 +758,9 @@ class UnderactuatedFinger(RigPlant):
         (k2, k3), (p2, p3) = tr.spring_stiffness_nm_per_rad, tr.spring_preload_nm
         q, v = self._q_list, self._v_list
         torques = [0.0, -(p2 + k2 * q[1]), -(p3 + k3 * q[2])]
+        lo, hi = self._lower, self._upper
+        if lo[0] < q[0] < hi[0] and lo[1] < q[1] < hi[1] and lo[2] < q[2] < hi[2]:
+            return torques  # within every limit (q - lower > 0 and q - upper < 0)
         for j, (angle, lower, upper) in enumerate(zip(q, self._lower, self._upper, strict=True)):
             # min(q - lower, 0) + max(q - upper, 0), NaN kept, without the builtins' calls.
             below, above = angle - lower, angle - upper
@@ -769,14 +774,16 @@ class UnderactuatedFinger(RigPlant):
     def _slide_object(self, h: float, contacts: list[_Contact], t: float) -> None:
         """Slide the object for ``h`` up to ``t``: LuGre under ``sum N_i + |sum N_i n_i|``."""
         g = self.grasped
-        fx = sum(c.force * c.nx for c in contacts)
-        fz = sum(c.force * c.nz for c in contacts)
-        normal_load = sum(c.force for c in contacts) + math.hypot(fx, fz)
         self._axial_load = g.mass_kg * float(self._gravity.effective[1])
         if t < g.release_time_s:
             self._axial_friction = self._axial_load
             self._slip_acceleration = 0.0
             return
+        a, b, c = contacts
+        # Sums from 0.0 in order, as the builtin sum of floats.
+        fx = 0.0 + a.force * a.nx + b.force * b.nx + c.force * c.nx
+        fz = 0.0 + a.force * a.nz + b.force * b.nz + c.force * c.nz
+        normal_load = (0.0 + a.force + b.force + c.force) + math.hypot(fx, fz)
         state, friction = g.friction.step(
             self._bristle, self._slip_rate, h, normal_force=normal_load
         )

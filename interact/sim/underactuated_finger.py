@@ -654,8 +654,12 @@ class UnderactuatedFinger(RigPlant):
         )
         recession = self._recession(t)
         frames = self._frames
-        origins = [(f[4], f[5]) for f in frames]
-        distal = frames[2]
+        proximal, intermediate, distal = frames
+        origins = (
+            (proximal[4], proximal[5]),
+            (intermediate[4], intermediate[5]),
+            (distal[4], distal[5]),
+        )
         tip = (distal[4] + self._tip_length * distal[1], distal[5] + self._tip_length * distal[3])
         ends = (origins[1], origins[2], tip)
         v = self._v_list
@@ -804,8 +808,9 @@ class UnderactuatedFinger(RigPlant):
         s = self.sensors
         contacts = self._contacts
         rng = self._rng
+        a, b, c = contacts
         self._pads = self._board.pad_forces(
-            [c.face_force for c in contacts], [c.position_m for c in contacts]
+            [a.face_force, b.face_force, c.face_force], [a.position_m, b.position_m, c.position_m]
         )
         volts = self._board.read(self._pads, rng)
         angle = quantise(float(self._t @ self._q), s.encoder_resolution_rad)

@@ -6,6 +6,7 @@ a base acceleration it has written already, and samples its board on floats: eac
 held here to the computation it replaces.
 """
 
+import copy
 import math
 
 import numpy as np
@@ -85,6 +86,19 @@ def test_a_run_equals_the_run_that_recomputes_contacts_and_gravity_every_step(fi
         assert np.array_equal(lean.truth().vector, reference.truth().vector)
         assert np.array_equal(lean.observe().signals.vector, reference.observe().signals.vector)
     assert lean.truth()["grasp_force"] > 1.0 and lean.truth()["slip"] != 0.0
+
+
+def test_a_copied_finger_continues_exactly_as_the_original(finger):
+    """The plant writes its external forces through views: a copy must write its own."""
+    original = _plant(finger, base_acceleration=_ramp)
+    original.apply(Command(np.array([0.9])))
+    original.advance(0.25)
+    copied = copy.deepcopy(original)
+    for plant in (original, copied):
+        plant.advance(0.3)
+    assert original.truth()["grasp_force"] > 1.0
+    assert np.array_equal(copied.truth().vector, original.truth().vector)
+    assert np.array_equal(copied.observe().signals.vector, original.observe().signals.vector)
 
 
 def _elliptic_cdf(u):

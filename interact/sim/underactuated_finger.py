@@ -527,6 +527,14 @@ class UnderactuatedFinger(RigPlant):
         self._q0 = np.zeros(3) if q0 is None else robot.check_configuration(np.asarray(q0), "q0")
         self.reset()
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore a copy (``copy.deepcopy``, pickle), its force views on its own ``fext``.
+
+        A copied view would be an array of its own, which the copy's ABA never reads.
+        """
+        self.__dict__.update(state)
+        self._fext_vectors = [self._fext[joint].vector for joint in (1, 2, 3)]
+
     # ------------------------------------------------------------- configuration
 
     def configuration(self) -> np.ndarray:

@@ -10,8 +10,11 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
+# After installing, the numba kernels are compiled once into their on-disk cache (about a
+# minute on 2 cores), so that the test workers and seed pools load them, not each compile.
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m interact.precompile
 	touch $(STAMP)
 
 # Exit status 3 means "ran and wrote its results, but some paper claims do not hold"

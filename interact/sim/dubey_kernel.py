@@ -37,8 +37,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from interact.friction import _MIN_NORMAL_FORCE, _SERIES_BELOW
-from interact.sim.gripper_kernel import _max, _min
+from interact.sim.gripper_kernel import _SIGMA0, _lugre_step, _max, _min
 
 __all__ = ["STATE_FIELDS", "dubey_steps", "pack_constants", "rig_geometry", "rigid_body"]
 
@@ -367,33 +366,6 @@ def rigid_body(constants, angle, gravity):
 
 
 @_jit
-def _lugre_step(z, v, h, normal, c, k):
-    """:func:`~interact.friction.normal_load_lugre_step` on floats, coefficients at ``c[k:]``.
-
-    Returns ``(z+, mean force)``.
-    """
-    sigma0, sigma1, sigma2, mu_c, mu_s, vs = c[k], c[k + 1], c[k + 2], c[k + 3], c[k + 4], c[k + 5]
-    load = _max(normal, _MIN_NORMAL_FORCE)
-    u = v / vs
-    g = load * (mu_c + (mu_s - mu_c) * math.exp(-(u * u)))
-    # The exact bristle step of LuGre.step with v and g held (Canudas de Wit et al. 1995).
-    rate = sigma0 * abs(v) / g
-    x = rate * h
-    minus_x = -x
-    phi = -math.expm1(minus_x) / _max(x, 1e-300) if x > 0.0 else 1.0
-    if x < _SERIES_BELOW:
-        s = _min(x, _SERIES_BELOW)
-        psi = 0.5 + s * (-1.0 / 6.0 + s * (1.0 / 24.0 - s / 120.0))
-    else:
-        psi = (1.0 - phi) / _max(x, _SERIES_BELOW)
-    held = v * h
-    new_z = z * math.exp(minus_x) + held * phi
-    mean_z = z * phi + held * psi
-    mean_force = sigma0 * mean_z + sigma1 * phi * (v - rate * z) + sigma2 * v
-    return new_z, mean_force
-
-
-@_jit
 def _pull(c, t):
     """``DubeyRig._pull``: the pulls' (tangential, normal) force at ``t`` (N).
 
@@ -450,11 +422,12 @@ def _step(c, s, noise_draw, gravity, t, h):
         slip_speed = s[_SLIP_RATE]
         if t >= c[_RELEASE_TIME]:
             # Slip: m sddot = f_gravity - H + P_t - F_pad - F_support, each face a LuGre.
+            # (The gripper's LuGre step reads its coefficients from _SIGMA0 on.)
             s[_PAD_BRISTLE], pad_friction = _lugre_step(
-                s[_PAD_BRISTLE], slip_speed + tip_rate_z, h, pad, c, _PAD_LUGRE
+                c[_PAD_LUGRE - _SIGMA0 :], s[_PAD_BRISTLE], slip_speed + tip_rate_z, h, pad
             )
             s[_SUPPORT_BRISTLE], support_friction = _lugre_step(
-                s[_SUPPORT_BRISTLE], slip_speed, h, support, c, _SUPPORT_LUGRE
+                c[_SUPPORT_LUGRE - _SIGMA0 :], s[_SUPPORT_BRISTLE], slip_speed, h, support
             )
             s[_HAND] = s[_GRAVITY_LOAD] * _hand_share(c, t)
             acceleration = (

@@ -9,6 +9,7 @@ from interact.control._small import (
     inverse_and_det3,
     matmul3,
     matvec3,
+    pseudo_inverse,
     singular_value_floor3,
     smallest_singular_value3,
 )
@@ -52,3 +53,12 @@ def test_cross3_is_numpys_cross(rng):
     for _ in range(50):
         a, b = rng.normal(size=3), rng.normal(size=3)
         np.testing.assert_allclose(cross3(a.tolist(), b.tolist()), np.cross(a, b), atol=1e-14)
+
+
+def test_pseudo_inverse_is_numpys_pinv_bit_for_bit(rng):
+    for k in range(300):
+        jacobian = rng.normal(size=(6, 7)) * rng.uniform(0.01, 3.0, size=(6, 1))
+        if k % 3 == 0:  # rank deficient: a row repeated, a singular value below the cutoff
+            jacobian[5] = 2.0 * jacobian[4]
+        expected = np.linalg.pinv(jacobian, rcond=1e-10)
+        assert np.array_equal(pseudo_inverse(jacobian, 1e-10), expected)

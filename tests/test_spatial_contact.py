@@ -13,6 +13,7 @@ from interact.estimation import (
     contact_from_wrench,
     spatial_contact_from_wrench,
 )
+from interact.estimation.spatial_contact import _cross, _norm
 
 
 def unit(rng, size=3):
@@ -177,3 +178,10 @@ def test_bad_tools_and_thresholds_are_refused_by_name():
         Wheel([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.05, half_width=-0.01)
     with pytest.raises(ConfigurationError, match="min_force"):
         spatial_contact_from_wrench(np.ones(6), BallTip([0.0, 0.0, 0.0], 0.01), min_force=-1.0)
+
+
+def test_the_written_out_cross_product_and_norm_are_numpys_bit_for_bit(rng):
+    for _ in range(500):
+        a, b = rng.normal(size=3) * 10.0 ** rng.uniform(-3, 3), rng.normal(size=3)
+        assert np.array_equal(_cross(a, b), np.cross(a, b))
+        assert _norm(a) == np.linalg.norm(a)

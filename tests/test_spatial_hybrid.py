@@ -19,6 +19,9 @@ from interact.control import (
     SpatialQPInverseDynamics,
     SuboptimalSlidingMode,
 )
+from interact.control._osqp_workspace import OSQPWorkspace
+from interact.control.qp_inverse_dynamics import acceleration_bounds, mass_matrix, torque_bounds
+from interact.control.spatial_inverse_dynamics import _OSQP_SETTINGS
 from interact.control.spatial_task import SpatialTaskMap, motion_selection, tangent_projector
 from interact.errors import ConfigurationError
 from interact.estimation.spatial_tip_dynamics import SpatialTipDynamics
@@ -192,7 +195,7 @@ def _controller(nominal, sim, sensor, path, settings=None, **replanner_options):
     )
 
 
-def _closed_loop(panda, obstacles, offsets, duration, **replanner_options):
+def _closed_loop(panda, obstacles, offsets, duration, wrap=None, **replanner_options):
     start = panda.frame_position(Q0, TCP)
     sensor = SpatialForceTorqueSensor(rng=np.random.default_rng(3))
     sim = Simulator(
@@ -211,6 +214,8 @@ def _closed_loop(panda, obstacles, offsets, duration, **replanner_options):
     path = SpatialCubicPath.through([[s, *(start + offset)] for s, offset in enumerate(offsets)])
     nominal = panda.perturbed(mass_scale=0.1, seed=1)
     controller = _controller(nominal, sim, sensor, path, **replanner_options)
+    if wrap is not None:
+        wrap(controller)
     return run(sim, controller, duration), controller
 
 
@@ -229,6 +234,61 @@ def press_run(panda):
 
     offsets = [[0.0, 0.0, 0.0], [0.0, 0.0, -0.025], [0.03, 0.0, -0.04], [0.08, 0.02, -0.04]]
     return _closed_loop(panda, floor, np.array(offsets), 4.0)
+
+
+class _NumpyQP:
+    """The QP layer's torque written with NumPy's own calls (pinv, eye, vstack), on a twin
+    OSQP workspace: the reference for the layer's lean arithmetic."""
+
+    def __init__(self):
+        self.previous = None
+        self.pairs = []
+
+    def torque(self, q, dq, task, y, contact_force):
+        layer, model, nv = self.layer, self.layer.robot.model, len(dq)
+        mass = mass_matrix(model, self.data, q)
+        bias = pin.nonLinearEffects(model, self.data, q, dq) + layer.robot.viscous_friction * dq
+        if contact_force is not None:
+            bias = bias + task.jacobian[:3].T @ contact_force
+        jacobian, w = task.jacobian, layer.posture_weight
+        null = np.eye(nv) - np.linalg.pinv(jacobian, rcond=1e-10) @ jacobian
+        kp, kd = layer.posture_gains
+        posture = null @ (kp * (layer.q_posture - q) - kd * dq)
+        cost = jacobian.T @ jacobian + (w + 1.0) * null + layer.regularisation * np.eye(nv)
+        linear = -(jacobian.T @ (y - task.bias) + w * posture)
+        low, high = torque_bounds(layer.torque_limits, None, self.previous, layer.period)
+        lb, ub = acceleration_bounds(layer._limits, q, dq, layer.horizon, layer.period)
+        rows = np.vstack([mass, np.eye(nv)])
+        low, high = np.concatenate([low - bias, lb]), np.concatenate([high - bias, ub])
+        self.previous = mass @ self.workspace.solve(cost, linear, rows, low, high) + bias
+        return self.previous
+
+    def wrap(self, controller):
+        """Run the reference beside the controller's layer, and keep both torques."""
+        self.layer, self.data = controller.inverse_dynamics, controller.robot.make_data()
+        self.workspace = OSQPWorkspace(controller.robot.nv, 2 * controller.robot.nv, _OSQP_SETTINGS)
+        lean = controller.inverse_dynamics.torque_values
+
+        def both(q, dq, task, y, contact_force=None):
+            torque, qdd = lean(q, dq, task, y, contact_force)
+            self.pairs.append((torque.copy(), self.torque(q, dq, task, y, contact_force)))
+            return torque, qdd
+
+        controller.inverse_dynamics.torque_values = both
+
+
+def test_the_lean_qp_step_gives_numpys_torques_bit_for_bit_in_closed_loop(panda):
+    # the press scene's first 1.5 s: the descent, the touchdown and 0.5 s of pushing
+    def floor(start):
+        return [Plane(start - [0.0, 0.0, 0.03], [0.0, 0.0, 1.0])]
+
+    offsets = [[0.0, 0.0, 0.0], [0.0, 0.0, -0.025], [0.03, 0.0, -0.04], [0.08, 0.02, -0.04]]
+    reference = _NumpyQP()
+    log, controller = _closed_loop(panda, floor, np.array(offsets), 1.5, wrap=reference.wrap)
+    assert log["ctrl.hybrid"].any() and controller.inverse_dynamics.fallbacks == 0
+    assert len(reference.pairs) == len(log.time)
+    for lean, numpy_torque in reference.pairs:
+        assert np.array_equal(lean, numpy_torque)
 
 
 def test_free_space_tracking_of_a_3d_path_on_a_perturbed_model(free_run):

@@ -10,7 +10,10 @@ and starts ADMM from zero. A control loop solves a problem of the same shape eve
 period whose data moves a little, so here the workspace is set up once; each solve
 writes the new numbers into it (every entry of ``P``'s upper triangle and of ``A`` is a
 structural non-zero, so the sparsity pattern never changes) and ADMM starts from the
-previous solution and multipliers (OSQP's warm start).
+previous solution and multipliers (OSQP's warm start). After the setup the updates and
+solves go to the extension's solver under ``osqp.OSQP`` (its ``_solver``) with the
+wrapper's own steps (bounds clamped to ``OSQP_INFTY``), less its per-call Python work
+(module look-ups, the result's namespace, the derivative cache): the same numbers.
 """
 
 from __future__ import annotations
@@ -54,6 +57,7 @@ class OSQPWorkspace:
         self._p_rows, self._p_columns = _dense_pattern(n, n, upper=True)
         self._a_rows, self._a_columns = _dense_pattern(m, n, upper=False)
         self._solver: Any = None
+        self._infinity = float(osqp.constant("OSQP_INFTY"))
 
     def reset(self) -> None:
         """Drop the workspace: the next solve sets it up afresh and starts from zero."""
@@ -82,7 +86,7 @@ class OSQPWorkspace:
         """
         # contradictory bounds, NaN ones, or an upper bound of -inf (a lower of +inf):
         # OSQP's setup would raise, its update would solve as if they were not there
-        if not np.all(lower <= upper) or np.any(upper == -np.inf) or np.any(lower == np.inf):
+        if not (lower <= upper).all() or (upper == -np.inf).any() or (lower == np.inf).any():
             self._solver = None
             return None
         try:
@@ -97,14 +101,34 @@ class OSQPWorkspace:
                     **self.settings,
                 )
             else:
-                p_values = cost[self._p_rows, self._p_columns]
-                a_values = rows[self._a_rows, self._a_columns]
-                self._solver.update(q=linear, l=lower, u=upper, Px=p_values, Ax=a_values)
+                self._update(
+                    linear,
+                    lower,
+                    upper,
+                    cost[self._p_rows, self._p_columns],
+                    rows[self._a_rows, self._a_columns],
+                )
         except (ValueError, osqp.OSQPException):  # OSQP's validation refused the data
             self._solver = None
             return None
-        result = self._solver.solve(raise_error=False)
-        if result.info.status != "solved" or result.x is None:
+        native = self._solver._solver
+        native.solve()
+        if native.info.status != "solved" or native.solution.x is None:
             self._solver = None  # a failed solve leaves no iterate worth starting from
             return None
-        return np.array(result.x, dtype=float)
+        return np.array(native.solution.x, dtype=float)
+
+    def _update(
+        self,
+        linear: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        p_values: np.ndarray,
+        a_values: np.ndarray,
+    ) -> None:
+        """``osqp.OSQP.update(q, l, u, Px, Ax)``'s calls into the extension's solver."""
+        native, infinity = self._solver._solver, self._infinity
+        native.update_data_vec(
+            q=linear, l=np.maximum(lower, -infinity), u=np.minimum(upper, infinity)
+        )
+        native.update_data_mat(P_x=p_values, P_i=None, A_x=a_values, A_i=None)

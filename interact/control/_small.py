@@ -3,12 +3,16 @@
 A 3x3 inverse or singular value through NumPy costs 4-15 us of call overhead, more than
 a hundred times its arithmetic. These are the closed forms, on matrices given as three
 rows of three floats; ``tests/test_small.py`` holds them to NumPy on random matrices.
+:func:`pseudo_inverse` is ``numpy.linalg.pinv``'s own steps without its argument
+handling, the same numbers bit for bit (held with ``==`` in the tests).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+
+import numpy as np
 
 Row = Sequence[float]
 Matrix3 = Sequence[Row]
@@ -19,6 +23,7 @@ __all__ = [
     "inverse_and_det3",
     "matmul3",
     "matvec3",
+    "pseudo_inverse",
     "singular_value_floor3",
     "smallest_singular_value3",
 ]
@@ -111,3 +116,16 @@ def smallest_singular_value3(m: Matrix3) -> float:
     angle = math.acos(min(max(half_det, -1.0), 1.0)) / 3.0
     least = mean + 2.0 * p * math.cos(angle + 2.0 * math.pi / 3.0)
     return math.sqrt(max(least, 0.0))
+
+
+def pseudo_inverse(matrix: np.ndarray, rcond: float) -> np.ndarray:
+    """Return ``matrix^+`` of a real 2-D array, ``numpy.linalg.pinv(matrix, rcond)``'s steps.
+
+    One thin SVD ``U S V^T``; singular values at or below ``rcond`` times the largest are
+    dropped, the others inverted: ``V S^+ U^T``.
+    """
+    u, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+    values = singular.tolist()
+    cutoff = rcond * max(values)
+    inverse = np.array([1.0 / value if value > cutoff else 0.0 for value in values])
+    return vt.T @ (inverse[:, np.newaxis] * u.T)

@@ -313,10 +313,10 @@ def within_bounds(
     (low, high), (lb, ub) = torque_range, acceleration_range
     slack = 1e-6 * (1.0 + np.abs(torque_limits))
     return bool(
-        np.all(
+        (
             (tau >= low - slack)
             & (tau <= high + slack)
             & (qdd >= lb - 1e-6 * (1.0 + np.abs(lb)))
             & (qdd <= ub + 1e-6 * (1.0 + np.abs(ub)))
-        )
+        ).all()
     )

@@ -233,7 +233,7 @@ class SpatialHybridController:
             q, dq = observation.signals["q"], observation.signals["dq"]
         except KeyError as missing:
             raise SignalError(str(missing.args[0]), observation.signals) from None
-        if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)):
+        if np.isfinite(q).all() and np.isfinite(dq).all():
             self._last_joints = (q, dq)
             return q, dq
         if first:
@@ -248,7 +248,7 @@ class SpatialHybridController:
         ddq = self.acceleration.derivative
         # a faulty wrench, or an acceleration estimate that overflowed (a plant running
         # away): the sample cannot be compensated (eq 6), so it is discarded
-        if not (np.all(np.isfinite(wrench)) and np.all(np.isfinite(ddq))):
+        if not (np.isfinite(wrench).all() and np.isfinite(ddq).all()):
             self.faults += 1
             self._bad_samples += 1
             if self._bad_samples >= self.settings.max_bad_samples:
@@ -291,8 +291,9 @@ class SpatialHybridController:
         hybrid = reference.mode.hybrid
         switched = hybrid != self._was_hybrid
         self._was_hybrid = hybrid
-        projector = tangent_projector(self.normal) if hybrid else np.eye(3)  # step 4
-        selection = motion_selection(projector)
+        # step 4; motion control alone: the constant I_3 and I_6
+        projector = tangent_projector(self.normal) if hybrid else _IDENTITY3
+        selection = motion_selection(projector) if hybrid else _IDENTITY6
         y, error = self._motion_loop(task, reference, selection, switched)
         desired_force = None
         if hybrid:  # seed 004 eq 27, 39: y_f = (I - Sigma_p) C2 along n; f_cd = R_d n
@@ -303,7 +304,7 @@ class SpatialHybridController:
             y[:3] -= float(self._normal_velocity() @ tangential) * self.normal
             desired_force = self.settings.desired_force * self.normal
         demand, qdd = self.inverse_dynamics.torque_values(q, dq, task, y, desired_force)
-        if not np.all(np.isfinite(demand)):  # step 7's fallback: gravity compensation
+        if not np.isfinite(demand).all():  # step 7's fallback: gravity compensation
             self.faults += 1
             demand = self.robot.gravity(q)
         torque = np.clip(demand, -self.torque_limits, self.torque_limits)
@@ -343,7 +344,7 @@ class SpatialHybridController:
 
     def _normal_velocity(self) -> np.ndarray:
         """``ndot`` (1/s, world) of this sample's normal; zero while the normal is held."""
-        return self.normal_rate.velocity if self._normal_measured else np.zeros(3)
+        return self.normal_rate.velocity if self._normal_measured else _ZERO3
 
     def _motion_loop(
         self,
@@ -393,6 +394,17 @@ class SpatialHybridController:
 
 
 _MODE_CODES = {Mode.FREE: 0.0, Mode.CONTACT: 1.0, Mode.RETURN: 2.0, Mode.DETOUR: 3.0}
+
+
+def _constant(value: np.ndarray) -> np.ndarray:
+    """``value`` made read-only: a constant shared by every step."""
+    value.flags.writeable = False
+    return value
+
+
+_IDENTITY3 = _constant(np.eye(3))
+_IDENTITY6 = _constant(motion_selection(np.eye(3)))  # diag(I, I): no force loop
+_ZERO3 = _constant(np.zeros(3))
 
 
 def _rotation(value: np.ndarray) -> np.ndarray:

@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from interact.control._osqp_workspace import OSQPWorkspace
+from interact.control._small import pseudo_inverse
 from interact.control.qp_inverse_dynamics import (
     acceleration_bounds,
     check_limits,
@@ -113,6 +114,12 @@ class SpatialQPInverseDynamics:
             raise ConfigurationError("robot", robot.name, "needs nq == nv (revolute joints)")
         self._data = robot.make_data()
         self._workspace = OSQPWorkspace(robot.nv, 2 * robot.nv, _OSQP_SETTINGS)
+        nv = robot.nv
+        self._identity = np.eye(nv)
+        self._damping = self.regularisation * np.eye(nv)  # mu I
+        self._task_damping = self.regularisation * np.eye(6)  # mu I of the 6 x 6 gram
+        self._free = (np.full(nv, -1e12), np.full(nv, 1e12))
+        self._rows = np.vstack([np.zeros((nv, nv)), np.eye(nv)])  # [B; I], B set per solve
         self._previous: np.ndarray | None = None
         self.fallbacks = 0
         self.last_status = "not run"
@@ -138,7 +145,7 @@ class SpatialQPInverseDynamics:
         if contact_force is not None:
             bias = bias + task.jacobian[:3].T @ contact_force  # seed 004 eq 23: p J^T f_cd
         jacobian = task.jacobian
-        null = np.eye(len(dq)) - np.linalg.pinv(jacobian, rcond=1e-10) @ jacobian
+        null = self._identity - pseudo_inverse(jacobian, 1e-10) @ jacobian
         kp, kd = self.posture_gains
         posture = null @ (kp * (self.q_posture - q) - kd * dq)
         return mass, bias, null, posture
@@ -164,7 +171,7 @@ class SpatialQPInverseDynamics:
         y: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray]:
         jacobian, mu, w = task.jacobian, self.regularisation, self.posture_weight
-        gram = jacobian @ jacobian.T + mu * np.eye(len(jacobian))
+        gram = jacobian @ jacobian.T + self._task_damping  # J J^T + mu I
         # seed 004 eq 24, redundant arm: the damped pseudo-inverse plus the posture's null part
         qdd = jacobian.T @ np.linalg.solve(gram, y - task.bias) + (w / (w + 1.0 + mu)) * posture
         return mass @ qdd + bias, qdd
@@ -187,22 +194,23 @@ class SpatialQPInverseDynamics:
             contact_force: ``f_cd`` (N, world), the force the tip is to apply, or None.
         """
         mass, bias, null, posture = self._terms(q, dq, task, contact_force)
-        jacobian, w, nv = task.jacobian, self.posture_weight, len(dq)
+        jacobian, w = task.jacobian, self.posture_weight
         # the module's cost: N^T N = N (an orthogonal projector), N^T N qddot_post = posture
-        cost = jacobian.T @ jacobian + (w + 1.0) * null + self.regularisation * np.eye(nv)
+        cost = jacobian.T @ jacobian + (w + 1.0) * null + self._damping
         linear = -(jacobian.T @ (y - task.bias) + w * posture)
         low, high = torque_bounds(self.torque_limits, self.rate_limit, self._previous, self.period)
         if self.use_joint_limits:
             lb, ub = acceleration_bounds(self._limits, q, dq, self.horizon, self.period)
         else:
-            lb, ub = np.full(nv, -1e12), np.full(nv, 1e12)
-        rows = np.vstack([mass, np.eye(nv)])
+            lb, ub = self._free
+        rows = self._rows
+        rows[: len(dq)] = mass
         solution = self._workspace.solve(
             cost, linear, rows, np.concatenate([low - bias, lb]), np.concatenate([high - bias, ub])
         )
         if (
             solution is None
-            or not np.all(np.isfinite(solution))
+            or not np.isfinite(solution).all()
             or not within_bounds(
                 solution, mass @ solution + bias, self.torque_limits, (low, high), (lb, ub)
             )

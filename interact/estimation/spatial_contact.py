@@ -58,6 +58,18 @@ def _vector3(name: str, value: object) -> np.ndarray:
     return vector
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return ``a x b`` of 3-vectors, written out as ``numpy.cross`` computes it."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _norm(vector: np.ndarray) -> float:
+    """Return ``|v|`` as ``numpy.linalg.norm`` computes it, ``sqrt(v . v)``."""
+    return math.sqrt(float(vector.dot(vector)))
+
+
 def _unit_perpendicular(axis: np.ndarray) -> np.ndarray:
     """Return a unit vector perpendicular to the unit vector ``axis``."""
     helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
@@ -109,7 +121,7 @@ class BallTip:
         """
         closest = point - self.centre
         closest = closest - (direction @ closest) * direction  # nearest approach to c
-        distance = float(np.linalg.norm(closest))
+        distance = _norm(closest)
         if distance <= self.radius:
             relative = closest - math.sqrt(self.radius**2 - distance**2) * direction
             normal = relative / self.radius
@@ -247,7 +259,7 @@ def spatial_contact_from_wrench(
             ``min_force``.
     """
     wrench = np.asarray(wrench_in_sensor, dtype=float)
-    if wrench.shape != (6,) or not np.all(np.isfinite(wrench)):
+    if wrench.shape != (6,) or not np.isfinite(wrench).all():
         raise ConfigurationError(
             "wrench_in_sensor",
             wrench_in_sensor,
@@ -255,15 +267,15 @@ def spatial_contact_from_wrench(
         )
     threshold = check_nonnegative("min_force", min_force)
     force, torque = wrench[:3], wrench[3:]
-    magnitude = float(np.linalg.norm(force))
+    magnitude = _norm(force)
     status: ContactStatus
     if magnitude <= threshold:
         point, normal, status = tool.centre, np.zeros(3), "none"
     else:
         direction = force / magnitude
         # seed 004 eq 8-9 generalised: the line of action {p : p x f = tau} = {p0 + s f}
-        line_point = np.cross(force, torque) / magnitude**2
+        line_point = _cross(force, torque) / magnitude**2
         point, normal, hit = tool.intersect_line(line_point, direction)
         status = "contact" if hit else "missed"
-    unexplained = float(np.linalg.norm(torque - np.cross(point, force)))
+    unexplained = _norm(torque - _cross(point, force))
     return SpatialContactEstimate(force.copy(), point, normal, magnitude, status, unexplained)

@@ -56,6 +56,7 @@ _PI_NAMES = ("m", "m_cx", "m_cy", "m_cz", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz"
 THETA_NAMES = _BIAS_NAMES + _PI_NAMES
 _LOCAL = pin.ReferenceFrame.LOCAL
 _PSD_TOLERANCE = 1e-12  # of the largest eigenvalue of J: rounding
+_IDENTITY6 = np.eye(6)
 
 
 @dataclass(frozen=True)
@@ -95,18 +96,31 @@ def spatial_tip_motion(
     """
     model, frame_id = robot.model, robot.frame_id(sensor_frame)
     data = data if data is not None else robot.make_data()
+    if np.ndim(q) == 1:
+        return SpatialTipMotion(*_frame_motion(model, data, frame_id, q, dq, ddq))
     q2, dq2, ddq2 = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, dq, ddq))
     velocity, acceleration = np.empty((len(q2), 6)), np.empty((len(q2), 6))
-    gravity = model.gravity.linear
     for k in range(len(q2)):
-        pin.forwardKinematics(model, data, q2[k], dq2[k], ddq2[k])
-        rotation = pin.updateFramePlacement(model, data, frame_id).rotation
-        velocity[k] = pin.getFrameVelocity(model, data, frame_id, _LOCAL).vector
-        acceleration[k] = pin.getFrameAcceleration(model, data, frame_id, _LOCAL).vector
-        acceleration[k, :3] -= rotation.T @ gravity
-    if np.ndim(q) == 1:
-        return SpatialTipMotion(velocity[0], acceleration[0])
+        velocity[k], acceleration[k] = _frame_motion(model, data, frame_id, q2[k], dq2[k], ddq2[k])
     return SpatialTipMotion(velocity, acceleration)
+
+
+def _frame_motion(
+    model: pin.Model,
+    data: pin.Data,
+    frame_id: int,
+    q: np.ndarray,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One sample's LOCAL velocity and acceleration less gravity of frame ``frame_id``."""
+    q, dq, ddq = (np.asarray(x, dtype=float) for x in (q, dq, ddq))
+    pin.forwardKinematics(model, data, q, dq, ddq)
+    rotation = pin.updateFramePlacement(model, data, frame_id).rotation
+    velocity = np.array(pin.getFrameVelocity(model, data, frame_id, _LOCAL).vector)
+    acceleration = np.array(pin.getFrameAcceleration(model, data, frame_id, _LOCAL).vector)
+    acceleration[:3] -= rotation.T @ model.gravity.linear
+    return velocity, acceleration
 
 
 def spatial_tip_regressor(motion: SpatialTipMotion) -> np.ndarray:
@@ -115,7 +129,7 @@ def spatial_tip_regressor(motion: SpatialTipMotion) -> np.ndarray:
     acceleration = np.asarray(motion.acceleration, dtype=float)
     flat_v, flat_a = velocity.reshape(-1, 6), acceleration.reshape(-1, 6)
     regressor = np.zeros((len(flat_v), 6, 16))
-    regressor[:, :, :6] = np.eye(6)
+    regressor[:, :, :6] = _IDENTITY6
     for k in range(len(flat_v)):
         # seed 004 eq 5 in space: I a_g + v x* I v = Y(v, a_g) pi (pin.bodyRegressor)
         regressor[k, :, 6:] = -pin.bodyRegressor(pin.Motion(flat_v[k]), pin.Motion(flat_a[k]))
@@ -222,7 +236,7 @@ class SpatialTipDynamics:
         inputs = {"wrench": wrench, "motion.velocity": motion.velocity}
         inputs["motion.acceleration"] = motion.acceleration
         for name, value in inputs.items():
-            if not np.all(np.isfinite(value)):
+            if not np.isfinite(value).all():
                 raise ConfigurationError(name, value, "must be finite; gate faulty samples first")
         return wrench - self.predict(motion)  # seed 004 eq 6
 

@@ -86,7 +86,7 @@ class OSQPWorkspace:
         """
         # contradictory bounds, NaN ones, or an upper bound of -inf (a lower of +inf):
         # OSQP's setup would raise, its update would solve as if they were not there
-        if not (lower <= upper).all() or (upper == -np.inf).any() or (lower == np.inf).any():
+        if not ((lower <= upper) & (upper != -np.inf) & (lower != np.inf)).all():
             self._solver = None
             return None
         try:

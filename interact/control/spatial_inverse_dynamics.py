@@ -116,6 +116,7 @@ class SpatialQPInverseDynamics:
         self._workspace = OSQPWorkspace(robot.nv, 2 * robot.nv, _OSQP_SETTINGS)
         nv = robot.nv
         self._identity = np.eye(nv)
+        self._friction = robot.viscous_friction  # Fv (N m s/rad)
         self._damping = self.regularisation * np.eye(nv)  # mu I
         self._task_damping = self.regularisation * np.eye(6)  # mu I of the 6 x 6 gram
         self._free = (np.full(nv, -1e12), np.full(nv, 1e12))
@@ -141,7 +142,7 @@ class SpatialQPInverseDynamics:
         """``B``, ``b = C qdot + g + Fv qdot + J_p^T f_cd`` (eq 23), ``N``, ``N qddot_post``."""
         model, data = self.robot.model, self._data
         mass = mass_matrix(model, data, q)
-        bias = pin.nonLinearEffects(model, data, q, dq) + self.robot.viscous_friction * dq
+        bias = pin.nonLinearEffects(model, data, q, dq) + self._friction * dq
         if contact_force is not None:
             bias = bias + task.jacobian[:3].T @ contact_force  # seed 004 eq 23: p J^T f_cd
         jacobian = task.jacobian

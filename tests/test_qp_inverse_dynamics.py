@@ -11,6 +11,7 @@ from interact.control import (
     QPInverseDynamics,
     TaskInverseDynamics,
 )
+from interact.control.qp_inverse_dynamics import within_bounds
 from interact.errors import ConfigurationError
 from interact.estimation.tip_dynamics import TipDynamics
 from interact.loop import run
@@ -190,3 +191,36 @@ def test_data_osqp_refuses_gives_no_solution_instead_of_an_osqp_error():
     assert workspace.solve(cost, linear, rows, free, minus_inf) is None  # update
     nan_cost = np.array([[np.nan, 0.0], [0.0, 1.0]])
     assert workspace.solve(nan_cost, linear, rows, -np.ones(2), np.ones(2)) is None
+
+
+def test_within_bounds_is_the_array_test_per_joint(rng):
+    # the reference: the bounds widened by the solver's tolerance, as arrays
+    def array_form(qdd, tau, limits, low, high, lb, ub):
+        slack = 1e-6 * (1.0 + np.abs(limits))
+        return bool(
+            np.all(
+                (tau >= low - slack)
+                & (tau <= high + slack)
+                & (qdd >= lb - 1e-6 * (1.0 + np.abs(lb)))
+                & (qdd <= ub + 1e-6 * (1.0 + np.abs(ub)))
+            )
+        )
+
+    outcomes = set()
+    for k in range(3000):
+        limits = rng.uniform(1.0, 80.0, 7)
+        low, high = -limits + rng.uniform(0.0, 1e-5, 7) * (k % 2), limits.copy()
+        lb = rng.uniform(-50.0, 0.0, 7)
+        ub = lb + rng.uniform(0.0, 100.0, 7)
+        tau = rng.uniform(-1.0, 1.0, 7) * limits * (1.0 + 2e-6 * (k % 3))
+        qdd = rng.uniform(lb - 1e-4, ub + 1e-4)
+        if k % 7 == 0:
+            tau[k % 5] = np.nan
+        if k % 11 == 0:
+            ub[k % 3] = np.inf
+        if k % 13 == 0:
+            qdd[0] = ub[0] + 1e-6 * (1.0 + abs(ub[0]))  # on the widened bound
+        expected = array_form(qdd, tau, limits, low, high, lb, ub)
+        assert within_bounds(qdd, tau, limits, (low, high), (lb, ub)) == expected
+        outcomes.add(expected)
+    assert outcomes == {True, False}

@@ -56,6 +56,9 @@ class OSQPWorkspace:
         self.settings = {**settings, "verbose": False, "warm_starting": True}
         self._p_rows, self._p_columns = _dense_pattern(n, n, upper=True)
         self._a_rows, self._a_columns = _dense_pattern(m, n, upper=False)
+        # the same entries as flat (row-major) indices: ``take`` reads them at a third the cost
+        self._p_flat = self._p_rows * n + self._p_columns
+        self._a_flat = self._a_rows * n + self._a_columns
         self._solver: Any = None
         self._infinity = float(osqp.constant("OSQP_INFTY"))
 
@@ -105,8 +108,8 @@ class OSQPWorkspace:
                     linear,
                     lower,
                     upper,
-                    cost[self._p_rows, self._p_columns],
-                    rows[self._a_rows, self._a_columns],
+                    cost.take(self._p_flat),
+                    rows.take(self._a_flat),
                 )
         except (ValueError, osqp.OSQPException):  # OSQP's validation refused the data
             self._solver = None

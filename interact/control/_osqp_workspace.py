@@ -10,10 +10,7 @@ and starts ADMM from zero. A control loop solves a problem of the same shape eve
 period whose data moves a little, so here the workspace is set up once; each solve
 writes the new numbers into it (every entry of ``P``'s upper triangle and of ``A`` is a
 structural non-zero, so the sparsity pattern never changes) and ADMM starts from the
-previous solution and multipliers (OSQP's warm start). After the setup the updates and
-solves go to the extension's solver under ``osqp.OSQP`` (its ``_solver``) with the
-wrapper's own steps (bounds clamped to ``OSQP_INFTY``), less its per-call Python work
-(module look-ups, the result's namespace, the derivative cache): the same numbers.
+previous solution and multipliers (OSQP's warm start).
 """
 
 from __future__ import annotations
@@ -60,7 +57,6 @@ class OSQPWorkspace:
         self._p_flat = self._p_rows * n + self._p_columns
         self._a_flat = self._a_rows * n + self._a_columns
         self._solver: Any = None
-        self._infinity = float(osqp.constant("OSQP_INFTY"))
 
     def reset(self) -> None:
         """Drop the workspace: the next solve sets it up afresh and starts from zero."""
@@ -104,34 +100,13 @@ class OSQPWorkspace:
                     **self.settings,
                 )
             else:
-                self._update(
-                    linear,
-                    lower,
-                    upper,
-                    cost.take(self._p_flat),
-                    rows.take(self._a_flat),
-                )
+                p_values, a_values = cost.take(self._p_flat), rows.take(self._a_flat)
+                self._solver.update(q=linear, l=lower, u=upper, Px=p_values, Ax=a_values)
         except (ValueError, osqp.OSQPException):  # OSQP's validation refused the data
             self._solver = None
             return None
-        native = self._solver._solver
-        native.solve()
-        if native.info.status != "solved" or native.solution.x is None:
+        result = self._solver.solve(raise_error=False)
+        if result.info.status != "solved" or result.x is None:
             self._solver = None  # a failed solve leaves no iterate worth starting from
             return None
-        return np.array(native.solution.x, dtype=float)
-
-    def _update(
-        self,
-        linear: np.ndarray,
-        lower: np.ndarray,
-        upper: np.ndarray,
-        p_values: np.ndarray,
-        a_values: np.ndarray,
-    ) -> None:
-        """``osqp.OSQP.update(q, l, u, Px, Ax)``'s calls into the extension's solver."""
-        native, infinity = self._solver._solver, self._infinity
-        native.update_data_vec(
-            q=linear, l=np.maximum(lower, -infinity), u=np.minimum(upper, infinity)
-        )
-        native.update_data_mat(P_x=p_values, P_i=None, A_x=a_values, A_i=None)
+        return np.array(result.x, dtype=float)

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from interact._small import inverse_and_det3, singular_value_floor3
 from interact.control import hybrid_sensing as hs
-from interact.control._small import inverse_and_det3, singular_value_floor3
 from interact.control.hybrid_sensing import HybridSensing
 from interact.estimation import TipDynamics
 from interact.estimation.contact import contact_values

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from interact.control._small import (
+from interact._small import (
     cross3,
     inverse3,
     inverse_and_det3,

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from interact.control._small import inverse3, matvec3
+from interact._small import inverse3, matvec3
 from interact.control.hybrid_sensing import (
     DIRECTION,
     JOINTS_BAD,

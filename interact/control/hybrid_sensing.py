@@ -10,7 +10,7 @@ oracle (``tests/test_hybrid_sensing.py`` holds the kernel to them, bit for bit):
 - the joint acceleration for eq 6: :class:`~interact.estimation.differentiation.FilteredDerivative`;
 - the task ``P``, ``Pdot``, ``J``, ``Jdot qdot`` (eq 1-3): :class:`~interact.robot.PlanarTaskMap`
   (the frame kinematics of :mod:`interact.chain_kernel`, held to Pinocchio), and the
-  closed-form ``J^-1`` of eq 24 with its singular-value floor (``interact.control._small``);
+  closed-form ``J^-1`` of eq 24 with its singular-value floor (``interact._small``);
 - the tip velocity of chi_2 (step 5):
   :class:`~interact.estimation.differentiation.InputObserver`;
 - on a fresh force sample, the contact wrench ``fc = f - Phi theta_LS`` (eq 5-6):

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from interact.control._small import (
+from interact._small import (
     inverse3,
     inverse_and_det3,
     matmul3,

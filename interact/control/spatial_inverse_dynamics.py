@@ -31,8 +31,8 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from interact._small import pseudo_inverse
 from interact.control._osqp_workspace import OSQPWorkspace
-from interact.control._small import pseudo_inverse
 from interact.control.qp_inverse_dynamics import (
     acceleration_bounds,
     check_limits,

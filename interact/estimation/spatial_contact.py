@@ -35,6 +35,7 @@ from typing import Literal, Protocol
 import numpy as np
 import pinocchio as pin
 
+from interact._small import cross3
 from interact.errors import ConfigurationError, check_nonnegative, check_positive
 
 __all__ = [
@@ -59,10 +60,8 @@ def _vector3(name: str, value: object) -> np.ndarray:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Return ``a x b`` of 3-vectors, written out as ``numpy.cross`` computes it."""
-    a0, a1, a2 = a.tolist()
-    b0, b1, b2 = b.tolist()
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    """Return ``a x b`` of 3-vectors (:func:`cross3`: as ``numpy.cross`` computes it)."""
+    return np.array(cross3(a.tolist(), b.tolist()))
 
 
 def _norm(vector: np.ndarray) -> float:

@@ -37,7 +37,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from interact.control._small import cross3
+from interact._small import cross3
 from interact.errors import ConfigurationError
 
 __all__ = ["GRAVITY_WORLD", "BaseAcceleration", "BaseMotion", "ModelGravity"]

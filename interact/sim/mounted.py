@@ -35,7 +35,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from interact.control._small import cross3, matvec3
+from interact._small import cross3, matvec3
 from interact.errors import ConfigurationError, ControllerError, check_whole_steps
 from interact.robot import Robot
 from interact.signals import SignalLayout, SignalRecord

@@ -1,4 +1,4 @@
-"""Closed-form 3x3 linear algebra on floats, for the control loop.
+"""Closed-form 3x3 linear algebra on floats, for the control and simulation loops.
 
 A 3x3 inverse or singular value through NumPy costs 4-15 us of call overhead, more than
 a hundred times its arithmetic. These are the closed forms, on matrices given as three

@@ -317,13 +317,10 @@ def _with_values(signals: Mapping[str, Any], values: dict[str, np.ndarray]) -> M
     vector), so that controllers and the log keep their one-vector paths.
     """
     if isinstance(signals, SignalRecord):
-        layout = signals.layout
-        if all(
-            np.size(v) == layout.entry(n).stop - layout.entry(n).start for n, v in values.items()
-        ):
+        entries = {name: signals.layout.entry(name) for name in values}
+        if all(np.size(v) == entries[n].stop - entries[n].start for n, v in values.items()):
             vector = signals.vector.copy()
             for name, value in values.items():
-                entry = layout.entry(name)
-                vector[entry.start : entry.stop] = np.reshape(value, -1)
-            return type(signals)(layout, vector)
+                vector[entries[name].start : entries[name].stop] = np.reshape(value, -1)
+            return type(signals)(signals.layout, vector)
     return {**signals, **values}
